@@ -1,0 +1,135 @@
+#include "simulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "errors.hpp"
+
+namespace drillcpp {
+
+Model build_model(const CaseSpec& spec) {
+  spec.validate();
+  Model m;
+  m.sections = make_sections(spec.sections);
+  m.grid = make_grid(m.sections, spec.grid);
+  m.survey = Survey(spec.survey_md, spec.survey_inc, spec.survey_azi);
+  const double L = spec.string_length();
+  const double md_top = spec.initial_bit_depth() - L;
+  const double tol = 1e-6 * std::max(1.0, L);
+  if (m.survey.md_first() > md_top + tol || m.survey.md_last() < md_top + L - tol)
+    throw InputError("survey: stations cover MD " + fmt_num(m.survey.md_first()) + " to " +
+                     fmt_num(m.survey.md_last()) + " m but the string spans " + fmt_num(md_top) + " to " +
+                     fmt_num(md_top + L) + " m");
+  m.nf = NormalForce(m.sections, m.survey, md_top, spec.normal_force, spec.mud_density, spec.gravity);
+  return m;
+}
+
+void Axial::advance(double v, double dt) {
+  bit_depth += v * dt;
+  if (bit_depth >= hole_depth) {  // tagging or drilling: the hole deepens with the bit
+    hole_depth = bit_depth;
+    on_bottom = true;
+  } else {
+    on_bottom = false;
+  }
+}
+
+Simulator::Simulator(const CaseSpec& spec) : spec_(spec) {
+  Model m = build_model(spec_);
+  sections_ = std::move(m.sections);
+  grid_ = m.grid;
+  survey_ = std::move(m.survey);
+  nf_ = std::move(m.nf);
+  solver_ = WaveSolver(sections_, grid_, spec_.viscous_damping, spec_.omega_c);
+  td_ = TopDrive(spec_.top_drive, grid_.dt);
+  const double sample = grid_.dt * grid_.steps_per_sample;
+  ssi_ = SlidingWindow(static_cast<int>(std::lround(spec_.ssi_window_s / sample)));
+  reset();
+}
+
+void Simulator::reset() {
+  solver_.reset();
+  td_.reset();
+  ssi_.reset();
+  step_count_ = 0;
+  cur_cmd_ = cur_rop_ = cur_wob_ = 0;
+  bit_angle_ = omega_bit_ = tau_bit_ = 0;
+  axial_.bit_depth = spec_.initial_bit_depth();
+  axial_.hole_depth = std::isnan(spec_.hole_depth) ? INFINITY : spec_.hole_depth;
+  axial_.on_bottom = axial_.bit_depth >= axial_.hole_depth;
+  wob_applied_ = -1;  // force a first update
+  apply_wob(0.0);
+}
+
+void Simulator::apply_wob(double wob) {
+  if (wob == wob_applied_) return;
+  if (spec_.normal_force == NormalForceModel::SoftString || wob_applied_ < 0) nf_.update(wob);
+  solver_.set_normal_force(nf_.force());
+  wob_applied_ = wob;
+}
+
+void Simulator::step(const double* in, double* out) {
+  const double dt = grid_.dt;
+  const Schedule& cmd_sched = spec_.top_drive.mode == TopDriveMode::Torque ? spec_.torque : spec_.setpoint;
+  const double t_start = time();
+  double wob = in ? in[kInWob] : spec_.wob.at(t_start, cur_wob_);
+  apply_wob(axial_.on_bottom ? wob : 0.0);
+  double rop = 0;
+  for (int s = 0; s < grid_.steps_per_sample; ++s) {
+    ++step_count_;
+    const double t = time();
+    const double cmd = in ? in[kInCommand] : cmd_sched.at(t, cur_cmd_);
+    rop = in ? in[kInRop] : spec_.rop.at(t, cur_rop_);
+    axial_.advance(rop, dt);
+    solver_.source_and_transport(spec_.mu_static, spec_.mu_kinetic);
+    const double b0 = solver_.beta_top();
+    const double w_td = td_.step(cmd, solver_.zeta_top(), b0);
+    solver_.set_alpha_top(2.0 * w_td - b0);
+    const double zb = solver_.zeta_bit();
+    const double a_bit = solver_.alpha_bit();
+    const BitState bs = solve_bit(spec_.bit, a_bit, zb, rop, axial_.on_bottom);
+    solver_.set_beta_bit(a_bit - 2.0 * bs.tau / zb);
+    omega_bit_ = bs.omega;
+    tau_bit_ = bs.tau;
+    bit_angle_ += bs.omega * dt;
+  }
+  ssi_.push(omega_bit_);
+  const double mean = ssi_.mean();
+  out[kColTime] = time();
+  out[kColOmegaTD] = td_.omega();
+  out[kColTauMotor] = td_.motor_torque();
+  out[kColTauTop] = td_.string_torque();
+  out[kColOmegaBit] = omega_bit_;
+  out[kColTauBit] = tau_bit_;
+  out[kColRop] = rop;
+  out[kColBitDepth] = axial_.bit_depth;
+  out[kColOnBottom] = axial_.on_bottom ? 1.0 : 0.0;
+  out[kColBitAngle] = bit_angle_;
+  out[kColSSI] = mean > 1e-2 ? (ssi_.max() - ssi_.min()) / (2.0 * mean) : NAN;
+  out[kColHoleDepth] = std::isinf(axial_.hole_depth) ? NAN : axial_.hole_depth;
+  out[kColWob] = axial_.on_bottom ? wob : 0.0;
+}
+
+void Simulator::node_positions(double* x) const {
+  for (const Section& s : sections_)
+    for (int j = 0; j <= s.cells; ++j) x[s.first_node + j] = s.x_top + j * s.dx;
+}
+
+StaticAnalysis Simulator::static_analysis() const {
+  // Trapezoidal quadrature on the node grid, torque integrated from the bit up.
+  const Eigen::ArrayXd& fn = nf_.force();
+  double torque = 0, twist = 0;
+  for (auto s = sections_.rbegin(); s != sections_.rend(); ++s) {
+    const double JG = s->J * s->spec.shear_modulus;
+    for (int j = s->cells; j > 0; --j) {
+      const int k = s->first_node + j;
+      const double dT = 0.5 * s->dx * s->r_o * (fn[k] + fn[k - 1]);
+      twist += s->dx * (torque + 0.5 * dT) / JG;
+      torque += dT;
+    }
+  }
+  const double F = torque;  // int r_o F_N dx
+  return {spec_.mu_static * F, spec_.mu_kinetic * F, spec_.mu_static * twist};
+}
+
+}  // namespace drillcpp

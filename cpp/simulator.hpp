@@ -1,0 +1,79 @@
+// The torsional drilling simulator: wave solver + top drive + bit + axial
+// kinematics, stepping one output sample at a time. Everything is allocated in
+// the constructor; reset() and the step functions allocate nothing.
+#pragma once
+#include <Eigen/Core>
+#include <vector>
+
+#include "case_spec.hpp"
+#include "sliding_window.hpp"
+#include "survey.hpp"
+#include "top_drive.hpp"
+#include "wave_solver.hpp"
+
+namespace drillcpp {
+
+// Output columns of one sample (the C ABI exposes the same order).
+enum SimColumn {
+  kColTime = 0, kColOmegaTD, kColTauMotor, kColTauTop, kColOmegaBit, kColTauBit, kColRop, kColBitDepth,
+  kColOnBottom, kColBitAngle, kColSSI, kColHoleDepth, kColWob, kSimColumns
+};
+// Per-sample inputs when the caller drives the run with arrays.
+enum SimInput { kInCommand = 0, kInRop, kInWob, kSimInputs };
+
+struct StaticAnalysis {
+  double breakoff_torque;  // int mu_s r_o F_N dx, N m
+  double sliding_torque;   // int mu_k r_o F_N dx, N m
+  double twist;            // twist at the top drive with the break-off torque distribution, rad
+};
+
+// Axial state of the bit: block velocity moves it; the hole deepens while on bottom.
+struct Axial {
+  double bit_depth = 0, hole_depth = 0;
+  bool on_bottom = false;
+  void advance(double v, double dt);
+};
+
+class Simulator {
+ public:
+  explicit Simulator(const CaseSpec& spec);
+  void reset();
+  // One output sample. `inputs` (kSimInputs values) overrides the schedules for
+  // this sample when not null. Writes kSimColumns values to `out`.
+  void step(const double* inputs, double* out);
+
+  const CaseSpec& spec() const { return spec_; }
+  const std::vector<Section>& sections() const { return sections_; }
+  const Grid& grid() const { return grid_; }
+  const WaveSolver& solver() const { return solver_; }
+  const NormalForce& normal_force() const { return nf_; }
+  double time() const { return step_count_ * grid_.dt; }
+  void node_positions(double* x) const;
+  StaticAnalysis static_analysis() const;
+
+ private:
+  void apply_wob(double wob);
+  CaseSpec spec_;
+  std::vector<Section> sections_;
+  Grid grid_;
+  Survey survey_;
+  NormalForce nf_;
+  WaveSolver solver_;
+  TopDrive td_;
+  Axial axial_;
+  SlidingWindow ssi_;
+  long step_count_ = 0;
+  std::size_t cur_cmd_ = 0, cur_rop_ = 0, cur_wob_ = 0;
+  double wob_applied_ = 0, bit_angle_ = 0, omega_bit_ = 0, tau_bit_ = 0;
+};
+
+// Solves a case's geometry, survey and grid (shared by simulator and observer).
+struct Model {
+  std::vector<Section> sections;
+  Grid grid;
+  Survey survey;
+  NormalForce nf;
+};
+Model build_model(const CaseSpec& spec);
+
+}  // namespace drillcpp

@@ -1,0 +1,57 @@
+// Well survey (minimum curvature between stations) and the normal force the
+// borehole wall exerts on the string: weight-only (2018) or soft-string
+// (buoyed weight plus tension times curvature, 3-D Johancsik form).
+#pragma once
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+#include "geometry.hpp"
+
+namespace drillcpp {
+
+using Vec3 = std::array<double, 3>;  // (north, east, down)
+
+class Survey {
+ public:
+  Survey() = default;
+  // md in m, inclination and azimuth in rad. Validates every field.
+  Survey(std::vector<double> md, std::vector<double> inc, std::vector<double> azi);
+
+  std::size_t size() const { return md_.size(); }
+  double md_first() const { return md_.front(); }
+  double md_last() const { return md_.back(); }
+  // Unit tangent t and its derivative dt/dMD on the minimum-curvature arc
+  // through `md`. Beyond the last station the hole is extended straight.
+  void tangent(double md, Vec3& t, Vec3& dt_dmd) const;
+  // Position of every station by the minimum-curvature formula.
+  std::vector<Vec3> station_positions() const;
+
+ private:
+  std::vector<double> md_, inc_, azi_;
+  std::vector<Vec3> t_;        // station tangents
+  std::vector<double> dogleg_; // interval dogleg angles
+};
+
+enum class NormalForceModel { WeightOnly = 0, SoftString = 1 };
+
+// Per-node normal force. Geometry is evaluated once; `update(wob)` recomputes
+// tension and F_N in place (no allocation) when the weight on bit changes.
+class NormalForce {
+ public:
+  NormalForce() = default;
+  NormalForce(const std::vector<Section>& sections, const Survey& survey, double md_top,
+              NormalForceModel model, double mud_density, double gravity);
+  void update(double wob);
+  const Eigen::ArrayXd& force() const { return fn_; }       // N/m per node
+  const Eigen::ArrayXd& tension() const { return tension_; } // N per node
+  const Eigen::ArrayXd& inclination() const { return inc_; } // rad per node
+  const Eigen::ArrayXd& md() const { return md_; }
+
+ private:
+  NormalForceModel model_ = NormalForceModel::WeightOnly;
+  Eigen::ArrayXd md_, wb_, cos_inc_, inc_, fn_, tension_;
+  Eigen::Array<double, Eigen::Dynamic, 3> gperp_, dt_;  // weight direction normal to axis; dt/dMD
+};
+
+}  // namespace drillcpp

@@ -1,0 +1,59 @@
+// The distributed torsional wave model in Riemann invariants on the
+// characteristic grid (dx_i = c_eff,i dt): each step applies the source
+// (viscous damping and Coulomb side friction) at every node, then moves alpha
+// one node down and beta one node up, exactly, and fills the junctions.
+// The top and bit boundaries belong to the caller (top drive, bit), so the
+// simulator and the observer share this code. No allocation after construction.
+#pragma once
+#include <Eigen/Core>
+#include <vector>
+
+#include "geometry.hpp"
+
+namespace drillcpp {
+
+class WaveSolver {
+ public:
+  WaveSolver() = default;
+  WaveSolver(const std::vector<Section>& sections, const Grid& grid, double viscous_damping, double omega_c);
+
+  // Static friction capacity per node from the normal force F_N (N/m):
+  // the velocity change mu * cap_k that friction mu r_o F_N can cause in one step.
+  void set_normal_force(const Eigen::ArrayXd& fn);
+  void reset();  // rest: omega = tau = 0
+
+  // Source step, exact transport, junction conditions. After it, alpha at the
+  // top node and beta at the bit node are stale until the caller's boundary
+  // conditions set them. `junction_injection` is added to every outgoing beta
+  // above a junction (observer gain P1 e); the simulator passes 0.
+  void source_and_transport(double mu_s, double mu_k, double junction_injection = 0.0);
+
+  double beta_top() const { return b_[0]; }
+  void set_alpha_top(double a) { a_[0] = a; }
+  double alpha_bit() const { return a_[n_ - 1]; }
+  void set_beta_bit(double b) { b_[n_ - 1] = b; }
+
+  int nodes() const { return static_cast<int>(n_); }
+  double zeta_top() const { return zeta_[0]; }
+  double zeta_bit() const { return zeta_[n_ - 1]; }
+  double omega(int k) const { return 0.5 * (a_[k] + b_[k]); }
+  double tau(int k) const { return 0.5 * zeta_[k] * (a_[k] - b_[k]); }
+  const Eigen::ArrayXd& alpha() const { return a_; }
+  const Eigen::ArrayXd& beta() const { return b_; }
+  // Writes omega or tau at every node into caller memory of nodes() doubles.
+  void omega_profile(double* out) const;
+  void tau_profile(double* out) const;
+  // Direct state access (observer initialisation, tests).
+  Eigen::ArrayXd& alpha_mut() { return a_; }
+  Eigen::ArrayXd& beta_mut() { return b_; }
+
+ private:
+  void apply_junctions(double beta_injection);
+  Eigen::Index n_ = 0;
+  double visc_factor_ = 1.0, omega_c_ = 0.0;
+  Eigen::ArrayXd a_, b_, a_next_, b_next_, d_, cap_, zeta_, inv_inertia_dt_, r_o_;
+  struct Joint { int above, below; double Z; };
+  std::vector<Joint> joints_;
+};
+
+}  // namespace drillcpp

@@ -1,0 +1,190 @@
+/* drillcpp: real-time torsional drill-string model, C ABI.
+ *
+ * Rules of this interface
+ * - Every public name starts with drillcpp_ / DRILLCPP_.
+ * - Handles are opaque. Each *_create has a *_destroy; destroy accepts NULL.
+ * - Every function that can fail returns a status (DRILLCPP_OK = 0). The
+ *   message of the last failure on a handle is returned by *_errmsg(handle);
+ *   the pointer is owned by the handle and valid until the next call on it.
+ *   A failing *_create writes its message into the case handle it was given.
+ * - No exception, abort or longjmp crosses this interface.
+ * - Allocation happens only in drillcpp_case_* calls and in *_create. The
+ *   step, run, profile and getter calls never allocate.
+ * - There is no global mutable state. A handle must be used by one thread at
+ *   a time; independent handles may run in parallel threads.
+ * - All quantities are SI: m, s, rad, rad/s, N, N m, kg, Pa.
+ * - Array arguments are caller-owned; the library reads or writes exactly the
+ *   documented number of elements and keeps no pointer after the call returns.
+ *
+ * The text between the CDEF markers is read verbatim by the Python package
+ * (cffi ABI mode), so it contains declarations and integer #defines only.
+ */
+#ifndef DRILLCPP_H
+#define DRILLCPP_H
+
+#include <stddef.h>
+
+#if defined(_WIN32)
+#define DRILLCPP_API __declspec(dllexport)
+#elif defined(__GNUC__)
+#define DRILLCPP_API __attribute__((visibility("default")))
+#else
+#define DRILLCPP_API
+#endif
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* CDEF BEGIN */
+#define DRILLCPP_VERSION_MAJOR 0
+#define DRILLCPP_VERSION_MINOR 1
+#define DRILLCPP_VERSION_PATCH 0
+/* DRILLCPP_VERSION_NUMBER = major * 10000 + minor * 100 + patch */
+#define DRILLCPP_VERSION_NUMBER 100
+
+/* Status codes */
+#define DRILLCPP_OK 0
+#define DRILLCPP_ERR_INVALID 1  /* an input value or argument is invalid */
+#define DRILLCPP_ERR_NULL 2     /* a required pointer is NULL */
+#define DRILLCPP_ERR_STATE 3    /* call not valid in the handle's state */
+#define DRILLCPP_ERR_NOMEM 4    /* allocation failed */
+#define DRILLCPP_ERR_INTERNAL 5 /* unexpected internal error (a bug) */
+
+/* Case parameters (drillcpp_case_set / drillcpp_case_get) */
+#define DRILLCPP_P_NORMAL_FORCE 0    /* 0 weight-only, 1 soft-string */
+#define DRILLCPP_P_MUD_DENSITY 1     /* kg/m^3 */
+#define DRILLCPP_P_MU_STATIC 2
+#define DRILLCPP_P_MU_KINETIC 3
+#define DRILLCPP_P_OMEGA_C 4         /* side-friction stick threshold, rad/s */
+#define DRILLCPP_P_VISCOUS_DAMPING 5 /* k_t, 1/s */
+#define DRILLCPP_P_TD_MODE 6         /* 0 PI, 1 prescribed speed, 2 prescribed motor torque */
+#define DRILLCPP_P_TD_INERTIA 7      /* kg m^2 */
+#define DRILLCPP_P_TD_KP 8           /* N m s/rad */
+#define DRILLCPP_P_TD_KI 9           /* N m/rad */
+#define DRILLCPP_P_TD_FILTER 10      /* set-point filter time constant, s; 0 = none */
+#define DRILLCPP_P_CELLS 11          /* total cells; setting it clears CELL_SIZE */
+#define DRILLCPP_P_CELL_SIZE 12      /* m; setting it clears CELLS */
+#define DRILLCPP_P_SAMPLE 13         /* output sample interval, s */
+#define DRILLCPP_P_BIT_A1 14         /* N */
+#define DRILLCPP_P_BIT_A2 15         /* N m */
+#define DRILLCPP_P_BIT_OMEGA_C 16    /* bit-rock regularisation threshold, rad/s */
+#define DRILLCPP_P_BIT_DEPTH 17      /* MD of the bit at t = 0, m (default: string length) */
+#define DRILLCPP_P_HOLE_DEPTH 18     /* MD of the hole bottom, m (default: never reached) */
+#define DRILLCPP_P_GRAVITY 19        /* m/s^2 */
+#define DRILLCPP_P_SSI_WINDOW 20     /* stick-slip index window, s */
+#define DRILLCPP_P_COUNT 21
+
+/* Schedules: piecewise linear in time, held before the first and after the last point */
+#define DRILLCPP_S_SETPOINT 0 /* top-drive speed set point, rad/s (PI and speed modes) */
+#define DRILLCPP_S_TORQUE 1   /* motor torque, N m (torque mode) */
+#define DRILLCPP_S_ROP 2      /* block velocity, m/s, positive down */
+#define DRILLCPP_S_WOB 3      /* weight on bit, N (acts on bottom) */
+
+/* Output columns of one simulator sample */
+#define DRILLCPP_COL_TIME 0
+#define DRILLCPP_COL_OMEGA_TD 1
+#define DRILLCPP_COL_TAU_MOTOR 2
+#define DRILLCPP_COL_TAU_TOP 3
+#define DRILLCPP_COL_OMEGA_BIT 4
+#define DRILLCPP_COL_TAU_BIT 5
+#define DRILLCPP_COL_ROP 6
+#define DRILLCPP_COL_BIT_DEPTH 7
+#define DRILLCPP_COL_ON_BOTTOM 8
+#define DRILLCPP_COL_BIT_ANGLE 9
+#define DRILLCPP_COL_SSI 10 /* NaN while the window's mean bit speed is below 0.01 rad/s */
+#define DRILLCPP_COL_HOLE_DEPTH 11 /* NaN while no hole depth is set */
+#define DRILLCPP_COL_WOB 12
+#define DRILLCPP_SIM_COLUMNS 13
+
+/* Input columns of drillcpp_sim_run (one row per sample) */
+#define DRILLCPP_IN_COMMAND 0 /* set point (rad/s) or motor torque (N m), by top-drive mode */
+#define DRILLCPP_IN_ROP 1     /* m/s */
+#define DRILLCPP_IN_WOB 2     /* N */
+#define DRILLCPP_SIM_INPUTS 3
+
+/* Node profiles (drillcpp_sim_profile) */
+#define DRILLCPP_PROF_X 0            /* m from the top drive; junction nodes appear twice */
+#define DRILLCPP_PROF_OMEGA 1        /* rad/s */
+#define DRILLCPP_PROF_TAU 2          /* N m */
+#define DRILLCPP_PROF_NORMAL_FORCE 3 /* N/m */
+#define DRILLCPP_PROF_TENSION 4      /* N */
+#define DRILLCPP_PROF_INCLINATION 5  /* rad */
+#define DRILLCPP_PROF_MD 6           /* m */
+
+/* Scalar information (drillcpp_sim_info) */
+#define DRILLCPP_INFO_DT 0              /* internal step, s */
+#define DRILLCPP_INFO_STEPS_PER_SAMPLE 1
+#define DRILLCPP_INFO_NODES 2
+#define DRILLCPP_INFO_CELLS 3
+#define DRILLCPP_INFO_TRAVEL_TIME 4     /* sum L_i / c_i, s */
+#define DRILLCPP_INFO_TIME 5            /* simulated time, s */
+#define DRILLCPP_INFO_LENGTH 6          /* m */
+#define DRILLCPP_INFO_BREAKOFF_TORQUE 7 /* static analysis: int mu_s r_o F_N dx, N m */
+#define DRILLCPP_INFO_SLIDING_TORQUE 8  /* int mu_k r_o F_N dx, N m */
+#define DRILLCPP_INFO_TWIST 9           /* twist at break-off, rad */
+#define DRILLCPP_INFO_SECTIONS 10
+
+typedef struct drillcpp_case drillcpp_case;
+typedef struct drillcpp_sim drillcpp_sim;
+
+/* Version of the loaded library (compare with DRILLCPP_VERSION_NUMBER). */
+DRILLCPP_API int drillcpp_version_number(void);
+/* Static string owned by the library. */
+DRILLCPP_API const char* drillcpp_version_string(void);
+/* Static string naming a status code. */
+DRILLCPP_API const char* drillcpp_status_string(int status);
+
+/* ---- Case description: plain values, no file parsing ---- */
+/* Creates an empty case with defaults (allocates). *out receives the handle. */
+DRILLCPP_API int drillcpp_case_create(drillcpp_case** out);
+DRILLCPP_API void drillcpp_case_destroy(drillcpp_case* c);
+/* Message of the last failure on c (or of a failed drillcpp_sim_create). */
+DRILLCPP_API const char* drillcpp_case_errmsg(const drillcpp_case* c);
+/* Appends a section below the last one. name may be NULL (copied).
+ * contact_radius, polar_moment, area: 0 selects the default (od/2, from od and id). */
+DRILLCPP_API int drillcpp_case_add_section(drillcpp_case* c, const char* name, double length, double od,
+                                           double id, double shear_modulus, double density,
+                                           double contact_radius, double polar_moment, double area);
+DRILLCPP_API int drillcpp_case_clear_sections(drillcpp_case* c);
+/* Survey stations: n values each of MD (m), inclination (rad), azimuth (rad); copied. */
+DRILLCPP_API int drillcpp_case_set_survey(drillcpp_case* c, size_t n, const double* md, const double* inclination,
+                                          const double* azimuth);
+DRILLCPP_API int drillcpp_case_set(drillcpp_case* c, int param, double value);
+DRILLCPP_API int drillcpp_case_get(const drillcpp_case* c, int param, double* value);
+/* n (time s, value) points, copied; times strictly increasing. */
+DRILLCPP_API int drillcpp_case_set_schedule(drillcpp_case* c, int which, size_t n, const double* t,
+                                            const double* value);
+/* Bit-rock parameters from bit and rock data, MODEL.md §8:
+ * a1 = pi a^2 eps [N], a2 = mu gamma a^2 l sigma [N m]. */
+DRILLCPP_API int drillcpp_bit_params(double radius, double specific_energy, double mu_gamma, double wear_flat,
+                                     double contact_stress, double* a1, double* a2);
+
+/* ---- Simulator ---- */
+/* Validates the case and builds a simulator at rest (allocates). On failure
+ * *out is NULL and drillcpp_case_errmsg(c) names the field and the problem. */
+DRILLCPP_API int drillcpp_sim_create(drillcpp_case* c, drillcpp_sim** out);
+DRILLCPP_API void drillcpp_sim_destroy(drillcpp_sim* s);
+DRILLCPP_API const char* drillcpp_sim_errmsg(const drillcpp_sim* s);
+/* Back to rest at t = 0, schedules restarted. */
+DRILLCPP_API int drillcpp_sim_reset(drillcpp_sim* s);
+/* Advances one output sample using the case's schedules; writes
+ * DRILLCPP_SIM_COLUMNS doubles to out. */
+DRILLCPP_API int drillcpp_sim_step(drillcpp_sim* s, double* out);
+/* Advances n samples. inputs: NULL (use the schedules) or n * DRILLCPP_SIM_INPUTS
+ * doubles, row-major, held over each sample; all are checked before any step.
+ * out: n * DRILLCPP_SIM_COLUMNS doubles, row-major. */
+DRILLCPP_API int drillcpp_sim_run(drillcpp_sim* s, size_t n, const double* inputs, double* out);
+/* Number of profile nodes. */
+DRILLCPP_API int drillcpp_sim_nodes(const drillcpp_sim* s, size_t* n);
+/* Writes one profile (DRILLCPP_PROF_*) into out, which holds n doubles; n must
+ * equal drillcpp_sim_nodes. */
+DRILLCPP_API int drillcpp_sim_profile(drillcpp_sim* s, int which, double* out, size_t n);
+DRILLCPP_API int drillcpp_sim_info(drillcpp_sim* s, int which, double* value);
+/* CDEF END */
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* DRILLCPP_H */

@@ -1,0 +1,86 @@
+project('drillcpp', ['c', 'cpp'],
+  version: '0.1.0',
+  license: 'MIT',
+  meson_version: '>=1.1',
+  default_options: ['cpp_std=c++17', 'c_std=c99', 'buildtype=release', 'warning_level=2', 'b_ndebug=if-release'])
+
+eigen = dependency('eigen3', version: '>=3.4', include_type: 'system')
+threads = dependency('threads')
+python_build = get_option('python')
+
+core_sources = files(
+  'cpp/schedule.cpp',
+  'cpp/geometry.cpp',
+  'cpp/survey.cpp',
+  'cpp/wave_solver.cpp',
+  'cpp/top_drive.cpp',
+  'cpp/bit.cpp',
+  'cpp/case_spec.cpp',
+  'cpp/simulator.cpp',
+)
+inc = include_directories('include')
+# -O3 lets GCC vectorize the Eigen array kernels; no -ffast-math (NaN checks must survive).
+core_args = ['-O3']
+
+if python_build
+  py = import('python').find_installation(pure: false)
+  lib_dir = py.get_install_dir() / 'drillcpp'
+else
+  lib_dir = get_option('libdir')
+endif
+
+# The core as a static archive (C++ tests and the benchmark link it directly)
+# and the shared library that exports only the C ABI.
+core = static_library('drillcpp_core', core_sources,
+  dependencies: [eigen], cpp_args: core_args, pic: true,
+  gnu_symbol_visibility: 'hidden')
+core_dep = declare_dependency(link_with: core, include_directories: include_directories('cpp'),
+  dependencies: [eigen])
+
+libdrillcpp = shared_library('drillcpp', 'cpp/capi.cpp',
+  include_directories: inc,
+  dependencies: [eigen],
+  link_whole: core,
+  cpp_args: core_args,
+  gnu_symbol_visibility: 'hidden',
+  version: python_build ? [] : meson.project_version(),
+  install: true,
+  install_dir: lib_dir)
+
+drillcpp_dep = declare_dependency(link_with: libdrillcpp, include_directories: inc)
+
+if python_build
+  py.install_sources(
+    files('python/drillcpp/__init__.py', 'python/drillcpp/_lib.py', 'python/drillcpp/case.py',
+          'python/drillcpp/cli.py', 'python/drillcpp/estimate.py', 'python/drillcpp/demo.py',
+          'python/drillcpp/__main__.py'),
+    subdir: 'drillcpp')
+  install_data('include/drillcpp.h', install_dir: lib_dir)
+  install_subdir('cases', install_dir: lib_dir)
+else
+  install_headers('include/drillcpp.h')
+  pkg = import('pkgconfig')
+  pkg.generate(libdrillcpp,
+    name: 'drillcpp',
+    description: 'Real-time torsional drill-string model with a self-tuning observer',
+    subdirs: [])
+  # C++ tests over the core (meson test).
+  # The C ABI from plain C99: the shipped example, built and run as a test.
+  example = executable('example_c', 'examples/simulate.c',
+    dependencies: drillcpp_dep, c_args: ['-Wall', '-Wextra', '-pedantic'])
+  test('c_example', example, suite: 'c')
+  test_env = environment()
+  t_noalloc = executable('test_no_alloc', 'tests/cpp/test_no_alloc.cpp',
+    dependencies: [drillcpp_dep, eigen], cpp_args: ['-O2'])
+  test('no_alloc', t_noalloc, suite: 'cpp')
+  t_threads = executable('test_threads', 'tests/cpp/test_threads.cpp',
+    dependencies: [drillcpp_dep, threads])
+  test('threads', t_threads, suite: 'cpp')
+  t_core = executable('test_core', 'tests/cpp/test_core.cpp', dependencies: [core_dep])
+  test('core', t_core, suite: 'cpp')
+  test('pkgconfig', find_program('tests/cpp/test_pkgconfig.sh'),
+    args: [meson.project_source_root(), meson.project_build_root()], suite: 'c', timeout: 300)
+  bench_exe = executable('drillcpp_bench', 'bench/bench.cpp',
+    dependencies: [core_dep], cpp_args: ['-O3'])
+  benchmark('bench', bench_exe)
+endif

@@ -1,0 +1,11 @@
+"""drillcpp: real-time torsional drill-string model (Auriol, Aarsnes & Shor, ACC 2020)."""
+from ._lib import DrillcppError, ffi, lib
+from .case import (Bit, Case, CaseError, Drilling, Friction, Numerics, ObserverSettings, Section, Survey,
+                   TopDrive, bit_coefficients, RPM, DEG, M_H)
+from .simulator import COLUMNS, Simulator, simulate
+
+__version__ = ffi.string(lib.drillcpp_version_string()).decode()
+
+__all__ = ["Bit", "Case", "CaseError", "COLUMNS", "DrillcppError", "Drilling", "Friction", "Numerics",
+           "ObserverSettings", "Section", "Simulator", "Survey", "TopDrive", "bit_coefficients", "simulate",
+           "RPM", "DEG", "M_H"]

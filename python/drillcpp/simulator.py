@@ -1,0 +1,121 @@
+"""The simulator handle: step, run batches into numpy arrays, read profiles."""
+from __future__ import annotations
+
+import numpy as np
+
+from ._lib import DrillcppError, as_double_ptr, check, ffi, lib
+from .case import Case
+
+COLUMNS = ["t_s", "omega_td_rad_s", "tau_motor_Nm", "tau_top_Nm", "omega_bit_rad_s", "tau_bit_Nm",
+           "rop_m_s", "bit_depth_m", "on_bottom", "bit_angle_rad", "ssi", "hole_depth_m", "wob_N"]
+assert len(COLUMNS) == lib.DRILLCPP_SIM_COLUMNS
+INPUTS = ["command", "rop_m_s", "wob_N"]
+PROFILES = {"x": lib.DRILLCPP_PROF_X, "omega": lib.DRILLCPP_PROF_OMEGA, "tau": lib.DRILLCPP_PROF_TAU,
+            "normal_force": lib.DRILLCPP_PROF_NORMAL_FORCE, "tension": lib.DRILLCPP_PROF_TENSION,
+            "inclination": lib.DRILLCPP_PROF_INCLINATION, "md": lib.DRILLCPP_PROF_MD}
+INFO = {"dt": lib.DRILLCPP_INFO_DT, "steps_per_sample": lib.DRILLCPP_INFO_STEPS_PER_SAMPLE,
+        "nodes": lib.DRILLCPP_INFO_NODES, "cells": lib.DRILLCPP_INFO_CELLS,
+        "travel_time": lib.DRILLCPP_INFO_TRAVEL_TIME, "time": lib.DRILLCPP_INFO_TIME,
+        "length": lib.DRILLCPP_INFO_LENGTH, "breakoff_torque": lib.DRILLCPP_INFO_BREAKOFF_TORQUE,
+        "sliding_torque": lib.DRILLCPP_INFO_SLIDING_TORQUE, "twist": lib.DRILLCPP_INFO_TWIST,
+        "sections": lib.DRILLCPP_INFO_SECTIONS}
+
+
+class Simulator:
+    """A running simulation of one case. Use as a context manager or call close()."""
+
+    def __init__(self, case: Case):
+        self.case = case
+        self._case_h = case.build_handle()
+        p = ffi.new("drillcpp_sim **")
+        check(lib.drillcpp_sim_create(self._case_h, p), lib.drillcpp_case_errmsg, self._case_h)
+        self._h = ffi.gc(p[0], lib.drillcpp_sim_destroy)
+        n = ffi.new("size_t *")
+        self._check(lib.drillcpp_sim_nodes(self._h, n))
+        self.nodes = int(n[0])
+
+    def _check(self, status):
+        if self._h is None:
+            raise DrillcppError("simulator is closed")
+        check(status, lib.drillcpp_sim_errmsg, self._h)
+
+    def close(self):
+        if self._h is not None:
+            lib.drillcpp_sim_destroy(ffi.gc(self._h, None))
+            self._h = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    @property
+    def sample_s(self) -> float:
+        return self.info("dt") * self.info("steps_per_sample")
+
+    def info(self, name: str) -> float:
+        v = ffi.new("double *")
+        if self._h is None:
+            raise DrillcppError("simulator is closed")
+        self._check(lib.drillcpp_sim_info(self._h, INFO[name], v))
+        return float(v[0])
+
+    def reset(self) -> None:
+        self._check(lib.drillcpp_sim_reset(self._h) if self._h is not None else 1)
+
+    def step(self) -> np.ndarray:
+        out = np.empty(lib.DRILLCPP_SIM_COLUMNS)
+        self._check(lib.drillcpp_sim_step(self._h, as_double_ptr(out)) if self._h is not None else 1)
+        return out
+
+    def run(self, n: int, inputs: np.ndarray | None = None, out: np.ndarray | None = None) -> np.ndarray:
+        """Advances n samples; returns an (n, len(COLUMNS)) array (written in place into `out` if given).
+
+        inputs: None (the case's schedules) or an (n, 3) float64 array of
+        [command, rop_m_s, wob_N] per sample, command being the set point in
+        rad/s (pi, speed) or the motor torque in N m (torque mode)."""
+        n = int(n)
+        if n < 0:
+            raise DrillcppError("run: n must be >= 0")
+        if out is None:
+            out = np.empty((n, lib.DRILLCPP_SIM_COLUMNS))
+        elif out.shape != (n, lib.DRILLCPP_SIM_COLUMNS) or out.dtype != np.float64 or not out.flags.c_contiguous:
+            raise DrillcppError(f"run: out must be a C-contiguous float64 array of shape ({n}, {len(COLUMNS)})")
+        in_ptr = ffi.NULL
+        if inputs is not None:
+            inputs = np.asarray(inputs)
+            if inputs.shape != (n, lib.DRILLCPP_SIM_INPUTS):
+                raise DrillcppError(f"run: inputs must have shape ({n}, {lib.DRILLCPP_SIM_INPUTS}), got {inputs.shape}")
+            inputs = np.ascontiguousarray(inputs, dtype=np.float64)
+            in_ptr = as_double_ptr(inputs)
+        if self._h is None:
+            raise DrillcppError("simulator is closed")
+        self._check(lib.drillcpp_sim_run(self._h, n, in_ptr, as_double_ptr(out)))
+        return out
+
+    def run_for(self, duration_s: float, progress=None) -> np.ndarray:
+        """Runs the case's schedules for duration_s, in chunks (progress(done, total) after each)."""
+        n = int(round(duration_s / self.sample_s))
+        out = np.empty((n, lib.DRILLCPP_SIM_COLUMNS))
+        chunk = max(1, min(n, int(round(1.0 / self.sample_s))))
+        for i in range(0, n, chunk):
+            j = min(n, i + chunk)
+            self.run(j - i, out=out[i:j])
+            if progress:
+                progress(j, n)
+        return out
+
+    def profile(self, name: str, out: np.ndarray | None = None) -> np.ndarray:
+        if out is None:
+            out = np.empty(self.nodes)
+        if self._h is None:
+            raise DrillcppError("simulator is closed")
+        self._check(lib.drillcpp_sim_profile(self._h, PROFILES[name], as_double_ptr(out), out.size))
+        return out
+
+
+def simulate(case: Case, duration_s: float | None = None, progress=None) -> np.ndarray:
+    """Runs a case from rest; returns the (n, len(COLUMNS)) output array."""
+    with Simulator(case) as sim:
+        return sim.run_for(case.numerics.duration_s if duration_s is None else duration_s, progress)
