@@ -41,7 +41,7 @@ class Simulator:
 
     def close(self):
         if self._h is not None:
-            lib.drillcpp_sim_destroy(ffi.gc(self._h, None))
+            ffi.release(self._h)  # runs drillcpp_sim_destroy now
             self._h = None
 
     def __enter__(self):

@@ -1,0 +1,41 @@
+"""Shared case builders. Every test runs the real library through cffi."""
+import math
+
+import numpy as np
+import pytest
+
+import drillcpp as dc
+
+PIPE = dict(od_m=0.146529, id_m=0.123024, shear_modulus_Pa=61e9, density_kg_m3=7850.0)
+
+
+def well_b_survey():
+    """MODEL.md §11: inclination linear in MD from 0 at 500 m to 60 deg at 1600 m, then 60."""
+    return dc.Survey([0.0, 500.0, 1600.0, 3000.0], [0.0, 0.0, 60.0, 60.0], [0.0] * 4)
+
+
+def well_b_case(cells=1000, **friction):
+    """The static-check case of MODEL.md §11 (2018 paper's Well B parameters)."""
+    f = dict(normal_force="weight-only", mu_static=0.3, mu_kinetic=0.195, omega_threshold_rad_s=1.0,
+             viscous_damping_1_s=0.0)
+    f.update(friction)
+    return dc.Case(
+        sections=[
+            dc.Section(name="drill pipe", length_m=2270.0, **PIPE, contact_radius_m=0.0732645, area_m2=4.9762e-3),
+            dc.Section(name="collars", length_m=230.0, od_m=0.2, id_m=0.07, shear_modulus_Pa=61e9,
+                       density_kg_m3=7850.0, contact_radius_m=0.0971289, polar_moment_m4=4.7067e-4,
+                       area_m2=0.0228662),
+        ],
+        survey=well_b_survey(),
+        friction=dc.Friction(**f),
+        numerics=dc.Numerics(cells=cells, sample_s=0.01),
+    )
+
+
+def vertical_survey(length):
+    return dc.Survey([0.0, length + 100.0], [0.0, 0.0], [0.0, 0.0])
+
+
+@pytest.fixture
+def wellb():
+    return well_b_case()
