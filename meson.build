@@ -19,8 +19,9 @@ core_sources = files(
   'cpp/simulator.cpp',
 )
 inc = include_directories('include')
-# -O3 lets GCC vectorize the Eigen array kernels; no -ffast-math (NaN checks must survive).
-core_args = ['-O3']
+# -O3 and -fno-trapping-math let GCC vectorize the transport loop (no FP traps
+# are used); no -ffast-math: NaN and infinity checks on inputs must survive.
+core_args = ['-O3', '-fno-trapping-math']
 
 if python_build
   py = import('python').find_installation(pure: false)
@@ -43,7 +44,7 @@ libdrillcpp = shared_library('drillcpp', 'cpp/capi.cpp',
   link_whole: core,
   cpp_args: core_args,
   gnu_symbol_visibility: 'hidden',
-  version: python_build ? [] : meson.project_version(),
+  kwargs: python_build ? {} : {'version': meson.project_version()},
   install: true,
   install_dir: lib_dir)
 
@@ -52,7 +53,7 @@ drillcpp_dep = declare_dependency(link_with: libdrillcpp, include_directories: i
 if python_build
   py.install_sources(
     files('python/drillcpp/__init__.py', 'python/drillcpp/_lib.py', 'python/drillcpp/case.py',
-          'python/drillcpp/cli.py', 'python/drillcpp/estimate.py', 'python/drillcpp/demo.py',
+          'python/drillcpp/cli.py', 'python/drillcpp/simulator.py',
           'python/drillcpp/__main__.py'),
     subdir: 'drillcpp')
   install_data('include/drillcpp.h', install_dir: lib_dir)
@@ -80,7 +81,8 @@ else
   test('core', t_core, suite: 'cpp')
   test('pkgconfig', find_program('tests/cpp/test_pkgconfig.sh'),
     args: [meson.project_source_root(), meson.project_build_root()], suite: 'c', timeout: 300)
+  c_ref = static_library('c_reference', 'bench/c_reference.c', c_args: ['-O3', '-fno-trapping-math'])
   bench_exe = executable('drillcpp_bench', 'bench/bench.cpp',
-    dependencies: [core_dep], cpp_args: ['-O3'])
+    dependencies: [core_dep], link_with: c_ref, cpp_args: ['-O3'])
   benchmark('bench', bench_exe)
 endif

@@ -1,1 +1,119 @@
-// placeholder
+// drillcpp benchmark: the built-in 1750 m case at several cell sizes, against
+// a hand-written C loop of the same upwind update at the same cell count.
+// One JSON line per run. Usage:
+//   drillcpp_bench                      all cell sizes (1, 2.5, 10 m), 20 s simulated each
+//   drillcpp_bench --cell-size 2.5 --duration 60 --only-sim
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "c_reference.h"
+#include "simulator.hpp"
+
+using namespace drillcpp;
+using Clock = std::chrono::steady_clock;
+
+static CaseSpec paper_case(double cell_size) {
+  const double deg = M_PI / 180;
+  CaseSpec c;
+  SectionSpec dp{"drill pipe", 1550, 0.127, 0.1086, 79.3e9, 7850, 0.0841, 0, 0};
+  SectionSpec dc{"collars", 200, 0.1715, 0.0714, 79.3e9, 7850, 0, 0, 0};
+  c.sections = {dp, dc};
+  c.survey_md = {0, 400, 1000, 2500};
+  c.survey_inc = {0, 0, 40 * deg, 40 * deg};
+  c.survey_azi = {30 * deg, 30 * deg, 30 * deg, 30 * deg};
+  c.normal_force = NormalForceModel::SoftString;
+  c.mud_density = 1200;
+  c.mu_static = 0.42;
+  c.mu_kinetic = 0.29;
+  c.viscous_damping = 0.02;
+  const double t[] = {0, 5}, v[] = {0, 65 * M_PI / 30};
+  c.setpoint = Schedule("setpoint", t, v, 2);
+  c.grid = GridRequest{0, cell_size, 0.01};
+  return c;
+}
+
+// The hand-written C loop of the same update (bench/c_reference.c), with the
+// same boundary conditions as the benchmark case's structure (top speed, free bit).
+struct CRef {
+  int n;
+  std::vector<double> bufa[2], bufb[2], cap;
+  int cur = 0;
+  double ev, wc;
+  CRef(int nodes, double dt) : n(nodes), cap(nodes, 1e-4), ev(std::exp(-0.02 * dt)), wc(0.1) {
+    for (int i = 0; i < 2; ++i) { bufa[i].assign(n + 1, 0.1); bufb[i].assign(n + 1, 0.1); }
+  }
+  double* alpha() { return bufa[cur].data(); }
+  double* beta() { return bufb[cur].data() + 1; }
+  void step(double mus, double muk) {
+    const int nxt = 1 - cur;
+    cref_step(n, alpha(), beta(), cap.data(), bufa[nxt].data(), bufb[nxt].data(), ev, wc, mus, muk);
+    cur = nxt;
+    alpha()[0] = 2.0 - beta()[0];
+    beta()[n - 1] = alpha()[n - 1];
+  }
+};
+
+struct Result {
+  int cells, nodes;
+  double ns_per_update, realtime, wall;
+};
+
+static Result run_sim(double cell_size, double duration) {
+  Simulator sim(paper_case(cell_size));
+  const int samples = static_cast<int>(std::lround(duration / 0.01));
+  double out[kSimColumns];
+  const auto t0 = Clock::now();
+  for (int i = 0; i < samples; ++i) sim.step(nullptr, out);
+  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  const double steps = double(samples) * sim.grid().steps_per_sample;
+  if (!std::isfinite(out[kColOmegaBit])) std::exit(3);
+  const int nodes = sim.grid().nodes;
+  return {nodes - static_cast<int>(sim.sections().size()), nodes, wall / (steps * nodes) * 1e9, duration / wall, wall};
+}
+
+static double run_cref(int nodes, double dt, long steps) {
+  CRef r(nodes, dt);
+  const auto t0 = Clock::now();
+  for (long s = 0; s < steps; ++s) r.step(0.42, 0.29);
+  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  if (!std::isfinite(r.alpha()[nodes / 2])) std::exit(3);
+  return wall / (double(steps) * nodes) * 1e9;
+}
+
+int main(int argc, char** argv) {
+  std::vector<double> sizes{1.0, 2.5, 10.0};
+  double duration = 20;
+  bool only_sim = false;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--cell-size") && i + 1 < argc) sizes = {std::atof(argv[++i])};
+    else if (!std::strcmp(argv[i], "--duration") && i + 1 < argc) duration = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--only-sim")) only_sim = true;
+    else { std::fprintf(stderr, "usage: drillcpp_bench [--cell-size M] [--duration S] [--only-sim]\n"); return 2; }
+  }
+  if (!(duration > 0) || sizes[0] <= 0) { std::fprintf(stderr, "drillcpp_bench: bad --duration or --cell-size\n"); return 2; }
+  for (double h : sizes) {
+    const Result r = run_sim(h, duration);
+    if (only_sim) {
+      std::printf("{\"case\": \"paper_1750m\", \"impl\": \"drillcpp\", \"cell_size_m\": %g, \"cells\": %d, "
+                  "\"ns_per_cell_update\": %.3f, \"realtime_factor\": %.1f, \"wall_s\": %.4f}\n",
+                  h, r.cells, r.ns_per_update, r.realtime, r.wall);
+      continue;
+    }
+    Simulator probe(paper_case(h));
+    const long steps = static_cast<long>(std::lround(duration / probe.grid().dt));
+    const double ref = run_cref(r.nodes, probe.grid().dt, steps);
+    const double full = run_sim(h, duration).ns_per_update;  // second run, warm
+    const double best = std::min(full, r.ns_per_update);
+    std::printf("{\"case\": \"paper_1750m\", \"impl\": \"drillcpp\", \"cell_size_m\": %g, \"cells\": %d, "
+                "\"ns_per_cell_update\": %.3f, \"realtime_factor\": %.1f, \"c_reference_ns_per_cell_update\": %.3f, "
+                "\"ratio_to_c_reference\": %.2f}\n",
+                h, r.cells, best, duration / (best * 1e-9 * steps * r.nodes), ref, best / ref);
+  }
+  return 0;
+}

@@ -28,30 +28,35 @@ class WaveSolver {
   // above a junction (observer gain P1 e); the simulator passes 0.
   void source_and_transport(double mu_s, double mu_k, double junction_injection = 0.0);
 
-  double beta_top() const { return b_[0]; }
+  double beta_top() const { return b_[1]; }
   void set_alpha_top(double a) { a_[0] = a; }
   double alpha_bit() const { return a_[n_ - 1]; }
-  void set_beta_bit(double b) { b_[n_ - 1] = b; }
+  void set_beta_bit(double b) { b_[n_] = b; }
 
   int nodes() const { return static_cast<int>(n_); }
   double zeta_top() const { return zeta_[0]; }
   double zeta_bit() const { return zeta_[n_ - 1]; }
-  double omega(int k) const { return 0.5 * (a_[k] + b_[k]); }
-  double tau(int k) const { return 0.5 * zeta_[k] * (a_[k] - b_[k]); }
-  const Eigen::ArrayXd& alpha() const { return a_; }
-  const Eigen::ArrayXd& beta() const { return b_; }
+  double omega(int k) const { return 0.5 * (a_[k] + b_[k + 1]); }
+  double tau(int k) const { return 0.5 * zeta_[k] * (a_[k] - b_[k + 1]); }
+  using ConstView = Eigen::Map<const Eigen::ArrayXd>;
+  using View = Eigen::Map<Eigen::ArrayXd>;
+  ConstView alpha() const { return ConstView(a_.data(), n_); }
+  ConstView beta() const { return ConstView(b_.data() + 1, n_); }
   // Writes omega or tau at every node into caller memory of nodes() doubles.
   void omega_profile(double* out) const;
   void tau_profile(double* out) const;
   // Direct state access (observer initialisation, tests).
-  Eigen::ArrayXd& alpha_mut() { return a_; }
-  Eigen::ArrayXd& beta_mut() { return b_; }
+  View alpha_mut() { return View(a_.data(), n_); }
+  View beta_mut() { return View(b_.data() + 1, n_); }
 
  private:
   void apply_junctions(double beta_injection);
   Eigen::Index n_ = 0;
   double visc_factor_ = 1.0, omega_c_ = 0.0;
-  Eigen::ArrayXd a_, b_, a_next_, b_next_, d_, cap_, zeta_, inv_inertia_dt_, r_o_;
+  // n+1 values each, so the transport loop has no boundary branches: node k
+  // is a_[k] and b_[k + 1]; a_[n] and b_[0] are scratch.
+  Eigen::ArrayXd a_, b_, a_next_, b_next_;
+  Eigen::ArrayXd cap_, zeta_, inv_inertia_dt_, r_o_;  // per node
   struct Joint { int above, below; double Z; };
   std::vector<Joint> joints_;
 };

@@ -1,0 +1,11 @@
+#ifndef DRILLCPP_BENCH_C_REFERENCE_H
+#define DRILLCPP_BENCH_C_REFERENCE_H
+#ifdef __cplusplus
+extern "C" {
+#endif
+void cref_step(int n, const double* A, const double* B, const double* C, double* A2, double* B2, double ev,
+               double wc, double mus, double muk);
+#ifdef __cplusplus
+}
+#endif
+#endif
