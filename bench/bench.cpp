@@ -50,9 +50,10 @@ struct CRef {
   }
   double* alpha() { return bufa[cur].data(); }
   double* beta() { return bufb[cur].data() + 1; }
-  void step(double mus, double muk) {
+  template <class Kernel>
+  void step(Kernel kernel, double mus, double muk) {
     const int nxt = 1 - cur;
-    cref_step(n, alpha(), beta(), cap.data(), bufa[nxt].data(), bufb[nxt].data(), ev, wc, mus, muk);
+    kernel(n, alpha(), beta(), cap.data(), bufa[nxt].data(), bufb[nxt].data(), ev, wc, mus, muk);
     cur = nxt;
     alpha()[0] = 2.0 - beta()[0];
     beta()[n - 1] = alpha()[n - 1];
@@ -77,10 +78,11 @@ static Result run_sim(double cell_size, double duration) {
   return {nodes - static_cast<int>(sim.sections().size()), nodes, wall / (steps * nodes) * 1e9, duration / wall, wall};
 }
 
-static double run_cref(int nodes, double dt, long steps) {
+template <class Kernel>
+static double run_cref(Kernel kernel, int nodes, double dt, long steps) {
   CRef r(nodes, dt);
   const auto t0 = Clock::now();
-  for (long s = 0; s < steps; ++s) r.step(0.42, 0.29);
+  for (long s = 0; s < steps; ++s) r.step(kernel, 0.42, 0.29);
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
   if (!std::isfinite(r.alpha()[nodes / 2])) std::exit(3);
   return wall / (double(steps) * nodes) * 1e9;
@@ -97,8 +99,13 @@ int main(int argc, char** argv) {
     else { std::fprintf(stderr, "usage: drillcpp_bench [--cell-size M] [--duration S] [--only-sim]\n"); return 2; }
   }
   if (!(duration > 0) || sizes[0] <= 0) { std::fprintf(stderr, "drillcpp_bench: bad --duration or --cell-size\n"); return 2; }
+  const int reps = only_sim ? 1 : 3;  // best of 3: the machine is shared
   for (double h : sizes) {
-    const Result r = run_sim(h, duration);
+    Result r = run_sim(h, duration);
+    for (int i = 1; i < reps; ++i) {
+      const Result again = run_sim(h, duration);
+      if (again.wall < r.wall) r = again;
+    }
     if (only_sim) {
       std::printf("{\"case\": \"paper_1750m\", \"impl\": \"drillcpp\", \"cell_size_m\": %g, \"cells\": %d, "
                   "\"ns_per_cell_update\": %.3f, \"realtime_factor\": %.1f, \"wall_s\": %.4f}\n",
@@ -107,13 +114,16 @@ int main(int argc, char** argv) {
     }
     Simulator probe(paper_case(h));
     const long steps = static_cast<long>(std::lround(duration / probe.grid().dt));
-    const double ref = run_cref(r.nodes, probe.grid().dt, steps);
-    const double full = run_sim(h, duration).ns_per_update;  // second run, warm
-    const double best = std::min(full, r.ns_per_update);
+    double ref = 1e300, ref_avx = 1e300;
+    for (int i = 0; i < reps; ++i) {
+      ref = std::min(ref, run_cref(cref_step, r.nodes, probe.grid().dt, steps));
+      ref_avx = std::min(ref_avx, run_cref(cref_step_dispatch, r.nodes, probe.grid().dt, steps));
+    }
     std::printf("{\"case\": \"paper_1750m\", \"impl\": \"drillcpp\", \"cell_size_m\": %g, \"cells\": %d, "
-                "\"ns_per_cell_update\": %.3f, \"realtime_factor\": %.1f, \"c_reference_ns_per_cell_update\": %.3f, "
-                "\"ratio_to_c_reference\": %.2f}\n",
-                h, r.cells, best, duration / (best * 1e-9 * steps * r.nodes), ref, best / ref);
+                "\"ns_per_cell_update\": %.3f, \"realtime_factor\": %.1f, "
+                "\"c_reference_ns_per_cell_update\": %.3f, \"c_reference_dispatch_ns_per_cell_update\": %.3f, "
+                "\"ratio_to_c_reference\": %.2f, \"ratio_to_c_reference_dispatch\": %.2f}\n",
+                h, r.cells, r.ns_per_update, r.realtime, ref, ref_avx, r.ns_per_update / ref, r.ns_per_update / ref_avx);
   }
   return 0;
 }

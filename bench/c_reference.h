@@ -3,8 +3,12 @@
 #ifdef __cplusplus
 extern "C" {
 #endif
-void cref_step(int n, const double* A, const double* B, const double* C, double* A2, double* B2, double ev,
+/* Baseline ISA build. */
+void cref_step(long n, const double* A, const double* B, const double* C, double* A2, double* B2, double ev,
                double wc, double mus, double muk);
+/* Same loop with an AVX2 clone chosen at run time. */
+void cref_step_dispatch(long n, const double* A, const double* B, const double* C, double* A2, double* B2,
+                        double ev, double wc, double mus, double muk);
 #ifdef __cplusplus
 }
 #endif

@@ -28,20 +28,20 @@ void WaveSolver::reset() {
   a_.setZero(); b_.setZero(); a_next_.setZero(); b_next_.setZero();
 }
 
-void WaveSolver::source_and_transport(double mu_s, double mu_k, double junction_injection) {
-  // Coulomb inclusion (MODEL.md §4): below omega_c friction holds the node at
-  // rest up to mu_s; above it acts at mu_k but never reverses the motion.
-  // One fused loop over the Eigen storage (the compiler vectorizes it; the
-  // library is built with -fno-trapping-math, not -ffast-math, so NaN
-  // semantics are kept). Node k feeds alpha at k+1 and beta at k-1.
-  const double ev = visc_factor_, wc = omega_c_;
-  const Eigen::Index n = n_;
-  const double* __restrict A = a_.data();
-  const double* __restrict B = b_.data() + 1;
-  const double* __restrict C = cap_.data();
-  double* __restrict A2 = a_next_.data();
-  double* __restrict B2 = b_next_.data();
-  for (Eigen::Index k = 0; k < n; ++k) {
+namespace {
+
+// Coulomb inclusion (MODEL.md §4) and transport, one fused loop the compiler
+// vectorizes: below omega_c friction holds the node at rest up to mu_s; above
+// it acts at mu_k but never reverses the motion. Node k feeds alpha at k+1 and
+// beta at k-1 (B2[k] holds node k-1). Built for AVX2 and baseline x86-64 with
+// run-time dispatch; -fno-trapping-math (not -ffast-math) keeps NaN semantics.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void transport_kernel(long n, const double* __restrict A, const double* __restrict B, const double* __restrict C,
+                      double* __restrict A2, double* __restrict B2, double ev, double wc, double mu_s,
+                      double mu_k) {
+  for (long k = 0; k < n; ++k) {
     const double w = 0.5 * (A[k] + B[k]);
     const double ws = ev * w;
     const double aw = std::abs(ws);
@@ -54,6 +54,13 @@ void WaveSolver::source_and_transport(double mu_s, double mu_k, double junction_
     A2[k + 1] = A[k] + d;
     B2[k] = B[k] + d;
   }
+}
+
+}  // namespace
+
+void WaveSolver::source_and_transport(double mu_s, double mu_k, double junction_injection) {
+  transport_kernel(n_, a_.data(), b_.data() + 1, cap_.data(), a_next_.data(), b_next_.data(), visc_factor_, omega_c_,
+                   mu_s, mu_k);
   a_.swap(a_next_);  // pointer swaps, no allocation
   b_.swap(b_next_);
   apply_junctions(junction_injection);
