@@ -125,8 +125,7 @@ int drillcpp_case_add_section(drillcpp_case* c, const char* name, double length,
     s.name = name ? name : "";
     s.length = length; s.od = od; s.id = id; s.shear_modulus = shear_modulus; s.density = density;
     s.contact_radius = contact_radius; s.polar_moment = polar_moment; s.area = area;
-    std::vector<SectionSpec> one{s};
-    make_sections(one);  // validate now so the message points at this call
+    validate_section(c->spec.sections.size(), s);  // now, so the message points at this call
     c->spec.sections.push_back(s);
     return DRILLCPP_OK;
   });

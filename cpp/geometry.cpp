@@ -12,25 +12,29 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr int kMaxCells = 20000000;
 }  // namespace
 
+void validate_section(std::size_t i, const SectionSpec& s) {
+  const std::string f = "section[" + std::to_string(i) + "]" + (s.name.empty() ? "" : " (" + s.name + ")");
+  require_positive(f + ".length_m", s.length);
+  require_positive(f + ".od_m", s.od);
+  require_nonnegative(f + ".id_m", s.id);
+  if (!(s.id < s.od))
+    throw InputError(f + ".id_m must be smaller than od_m (id " + fmt_num(s.id) + " >= od " + fmt_num(s.od) + ")");
+  require_positive(f + ".shear_modulus_Pa", s.shear_modulus);
+  require_positive(f + ".density_kg_m3", s.density);
+  require_nonnegative(f + ".contact_radius_m", s.contact_radius);
+  require_nonnegative(f + ".polar_moment_m4", s.polar_moment);
+  require_nonnegative(f + ".area_m2", s.area);
+  if (s.length > 1e6) throw InputError(f + ".length_m = " + fmt_num(s.length) + " is not a drill string (> 1000 km)");
+  if (s.od > 10) throw InputError(f + ".od_m = " + fmt_num(s.od) + " m is absurd (> 10 m); the case is in SI units");
+}
+
 std::vector<Section> make_sections(const std::vector<SectionSpec>& specs) {
   if (specs.empty()) throw InputError("section: the string needs at least one section");
   std::vector<Section> out;
   double x = 0;
   for (std::size_t i = 0; i < specs.size(); ++i) {
     const SectionSpec& s = specs[i];
-    const std::string f = "section[" + std::to_string(i) + "]" + (s.name.empty() ? "" : " (" + s.name + ")");
-    require_positive(f + ".length_m", s.length);
-    require_positive(f + ".od_m", s.od);
-    require_nonnegative(f + ".id_m", s.id);
-    if (!(s.id < s.od))
-      throw InputError(f + ".id_m must be smaller than od_m (id " + fmt_num(s.id) + " >= od " + fmt_num(s.od) + ")");
-    require_positive(f + ".shear_modulus_Pa", s.shear_modulus);
-    require_positive(f + ".density_kg_m3", s.density);
-    require_nonnegative(f + ".contact_radius_m", s.contact_radius);
-    require_nonnegative(f + ".polar_moment_m4", s.polar_moment);
-    require_nonnegative(f + ".area_m2", s.area);
-    if (s.length > 1e6) throw InputError(f + ".length_m = " + fmt_num(s.length) + " is not a drill string (> 1000 km)");
-    if (s.od > 10) throw InputError(f + ".od_m = " + fmt_num(s.od) + " m is absurd (> 10 m); the case is in SI units");
+    validate_section(i, s);
     Section sec;
     sec.spec = s;
     sec.J = s.polar_moment > 0 ? s.polar_moment : kPi * (std::pow(s.od, 4) - std::pow(s.id, 4)) / 32.0;

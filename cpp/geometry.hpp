@@ -33,7 +33,9 @@ struct Section {
   double inertia_per_length() const { return zeta / c_eff; }
 };
 
-// Validates the section list (field names in messages).
+// Validates one section given as the i-th (field names in messages).
+void validate_section(std::size_t i, const SectionSpec& s);
+// Validates the section list and derives the torsional properties.
 std::vector<Section> make_sections(const std::vector<SectionSpec>& specs);
 
 struct GridRequest {
