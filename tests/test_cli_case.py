@@ -1,0 +1,82 @@
+"""Case files, the CLI and the numpy interface."""
+import csv
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import drillcpp as dc
+from conftest import well_b_case
+
+CASES = Path(__file__).parents[1] / "cases"
+
+
+def test_case_round_trip(tmp_path):
+    case = dc.Case.load(str(CASES / "paper_1750m.toml"))
+    f = tmp_path / "c.toml"
+    case.save(str(f))
+    again = dc.Case.load(str(f))
+    assert again == case
+    a = dc.simulate(case, 2.0)
+    b = dc.simulate(again, 2.0)
+    assert np.array_equal(a, b, equal_nan=True)
+
+
+def test_survey_from_csv_file(tmp_path):
+    (tmp_path / "s.csv").write_text("md_m,inclination_deg,azimuth_deg\n0,0,0\n500,0,0\n1600,60,0\n3000,60,0\n")
+    case = well_b_case(cells=200)
+    d = case.to_dict()
+    d["survey"] = {"file": "s.csv"}
+    case2 = dc.Case.from_dict(d, base_dir=str(tmp_path))
+    with dc.Simulator(case) as s1, dc.Simulator(case2) as s2:
+        assert s1.info("breakoff_torque") == s2.info("breakoff_torque")
+
+
+def test_cli_simulate_writes_csv_and_plot(tmp_path):
+    out, png = tmp_path / "o.csv", tmp_path / "o.png"
+    r = subprocess.run([sys.executable, "-m", "drillcpp", "simulate", str(CASES / "well_b.toml"), "-o", str(out),
+                        "--duration", "3", "--plot", str(png)], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    with open(out) as f:
+        header = next(csv.reader(f))
+    assert header[:11] == ["t_s", "omega_td_rad_s", "tau_motor_Nm", "tau_top_Nm", "omega_bit_rad_s", "tau_bit_Nm",
+                           "rop_m_s", "bit_depth_m", "on_bottom", "bit_angle_rad", "ssi"]
+    data = np.loadtxt(out, delimiter=",", skiprows=1)
+    assert data.shape == (300, len(dc.COLUMNS))
+    assert np.allclose(data[:, 0], np.arange(1, 301) * 0.01)
+    # same numbers as the library called directly
+    direct = dc.simulate(dc.Case.load(str(CASES / "well_b.toml")), 3.0)
+    assert np.allclose(data[:, 1], direct[:, 1], rtol=1e-8, atol=1e-12)
+    assert png.stat().st_size > 10_000 and png.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_run_writes_into_caller_array_without_copy():
+    with dc.Simulator(well_b_case(cells=200)) as sim:
+        buf = np.zeros((50, len(dc.COLUMNS)))
+        ret = sim.run(50, out=buf)
+        assert ret is buf and np.all(buf[:, 0] > 0)
+        prof = np.zeros(sim.nodes)
+        assert sim.profile("x", out=prof) is prof and prof[-1] == pytest.approx(2500.0)
+
+
+def test_run_with_input_arrays_matches_schedules():
+    """Driving the run with per-sample arrays equals the same inputs as a schedule."""
+    case = well_b_case(cells=200)
+    case.top_drive.setpoint_rpm = [[0.0, 30.0]]
+    case.top_drive.setpoint_filter_s = 0.5
+    with dc.Simulator(case) as sim:
+        a = sim.run(300)
+        sim.reset()
+        inputs = np.zeros((300, 3))
+        inputs[:, 0] = 30.0 * dc.RPM
+        b = sim.run(300, inputs)
+    assert np.array_equal(a, b, equal_nan=True)
+
+
+def test_python_header_matches_library():
+    from drillcpp import _lib
+    assert dc.lib.drillcpp_version_number() == dc.lib.DRILLCPP_VERSION_NUMBER
+    repo_header = (Path(__file__).parents[1] / "include" / "drillcpp.h").read_text()
+    assert _lib.cdef_text(repo_header) == _lib.cdef_text(_lib.header_text())
