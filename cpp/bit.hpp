@@ -18,8 +18,10 @@ struct BitState {
 };
 
 // Bit speed and torque for incoming alpha, impedance zeta, block velocity v
-// (m/s, >= 0 used) and on/off bottom. The outgoing beta is alpha - 2 tau/zeta.
-BitState solve_bit(const BitParams& p, double alpha, double zeta, double v, bool on_bottom);
+// (m/s, >= 0 used), on/off bottom and the bit speed of the previous step
+// (which picks the branch where the law allows two). The outgoing beta is
+// alpha - 2 tau/zeta.
+BitState solve_bit(const BitParams& p, double alpha, double zeta, double v, bool on_bottom, double prev_omega);
 
 // a1 and a2 from bit and rock data: radius a (m), intrinsic specific energy
 // eps (Pa), bit friction mu, blade/contact factor gamma, wear-flat length l (m)

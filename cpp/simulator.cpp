@@ -87,7 +87,7 @@ void Simulator::step(const double* in, double* out) {
     solver_.set_alpha_top(2.0 * w_td - b0);
     const double zb = solver_.zeta_bit();
     const double a_bit = solver_.alpha_bit();
-    const BitState bs = solve_bit(spec_.bit, a_bit, zb, rop, axial_.on_bottom);
+    const BitState bs = solve_bit(spec_.bit, a_bit, zb, rop, axial_.on_bottom, omega_bit_);
     solver_.set_beta_bit(a_bit - 2.0 * bs.tau / zb);
     omega_bit_ = bs.omega;
     tau_bit_ = bs.tau;

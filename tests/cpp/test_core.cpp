@@ -36,15 +36,19 @@ static void bit_checks() {
   BitParams p{2.2e6, 4.6e3, 0.05};
   const double zeta = 3000, v = 30.0 / 3600;
   for (double alpha : {1.0, 3.0, 5.0, 8.0, 20.0}) {
-    const BitState s = solve_bit(p, alpha, zeta, v, true);
+    const BitState s = solve_bit(p, alpha, zeta, v, true, 1.0);
     // Boundary relation omega = alpha - tau/zeta always holds.
     REQUIRE(std::abs(s.omega - (alpha - s.tau / zeta)) < 1e-9);
     if (s.omega > p.omega_c) REQUIRE(std::abs(s.tau - (p.a2 + p.a1 * v / s.omega)) < 1e-6 * s.tau);
     if (s.stuck) REQUIRE(s.tau <= p.a2 + p.a1 * v / p.omega_c);
   }
-  const BitState stuck = solve_bit(p, 1.0, zeta, 0.0, true);  // 3 kN m < a2: held
+  const BitState stuck = solve_bit(p, 1.0, zeta, 0.0, true, 0.0);  // 3 kN m < a2: held
   REQUIRE(stuck.stuck && stuck.omega == 0 && std::abs(stuck.tau - 3000) < 1e-9);
-  const BitState free_bit = solve_bit(p, 4.0, zeta, v, false);
+  const BitState free_bit = solve_bit(p, 4.0, zeta, v, false, 0.0);
+  // Hysteresis: the same alpha gives a turning bit if it was turning, a stuck one if not.
+  const BitState turning = solve_bit(p, 8.0, zeta, v, true, 8.0);
+  const BitState resting = solve_bit(p, 8.0, zeta, v, true, 0.0);
+  REQUIRE(!turning.stuck && turning.omega > 1.0 && resting.stuck);
   REQUIRE(free_bit.tau == 0 && free_bit.omega == 4.0);
   // Helper: MODEL.md §8 numbers.
   REQUIRE(std::abs(bit_a1(0.108, 60e6) - 2.2e6) < 0.01e6);
