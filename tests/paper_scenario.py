@@ -1,0 +1,44 @@
+"""Metrics of the paper-like drilling scenario (cases/paper_1750m.toml), shared
+by the regression test and the script that writes its reference file:
+    python tests/paper_scenario.py > tests/data/paper_1750m_regression.json"""
+import json
+from pathlib import Path
+
+import numpy as np
+
+import drillcpp as dc
+
+CASE_FILE = Path(__file__).parents[1] / "cases" / "paper_1750m.toml"
+
+
+def period(t, w, level, gap):
+    """Mean spacing of upward crossings of `level` (one per cycle)."""
+    up = t[1:][(w[1:] > level) & (w[:-1] <= level)]
+    up = up[np.concatenate([[True], np.diff(up) > gap])] if up.size else up
+    return float(np.mean(np.diff(up))) if up.size > 2 else float("nan")
+
+
+def scenario_metrics(out):
+    t, w_b, tau_top, tau_b, on = out[:, 0], out[:, 4], out[:, 3], out[:, 5], out[:, 8]
+    off = (t > 10) & (t < 30)
+    late = t > 90
+    rpm = w_b / dc.RPM
+    return {
+        "tag_time_s": float(t[np.argmax(on == 1)]),
+        "off_bottom_period_s": period(t[off], rpm[off], 65.0, 1.0),
+        "on_bottom_period_s": period(t[late], rpm[late], 150.0, 1.5),
+        "off_bottom_bit_rpm_range": float(np.ptp(rpm[off])),
+        "on_bottom_bit_rpm_max": float(rpm[late].max()),
+        "on_bottom_mean_tob_Nm": float(tau_b[late].mean()),
+        "on_bottom_mean_surface_torque_Nm": float(tau_top[late].mean()),
+        "off_bottom_mean_surface_torque_Nm": float(tau_top[off].mean()),
+        "final_ssi": float(out[-1, 10]),
+    }
+
+
+def run():
+    return scenario_metrics(dc.simulate(dc.Case.load(str(CASE_FILE))))
+
+
+if __name__ == "__main__":
+    print(json.dumps(run(), indent=2))
