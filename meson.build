@@ -17,6 +17,7 @@ core_sources = files(
   'cpp/bit.cpp',
   'cpp/case_spec.cpp',
   'cpp/simulator.cpp',
+  'cpp/observer.cpp',
 )
 inc = include_directories('include')
 # -O3 and -fno-trapping-math let GCC vectorize the transport loop (no FP traps
@@ -54,6 +55,7 @@ if python_build
   py.install_sources(
     files('python/drillcpp/__init__.py', 'python/drillcpp/_lib.py', 'python/drillcpp/case.py',
           'python/drillcpp/cli.py', 'python/drillcpp/simulator.py',
+          'python/drillcpp/observer.py', 'python/drillcpp/estimate.py',
           'python/drillcpp/__main__.py'),
     subdir: 'drillcpp')
   install_data('include/drillcpp.h', install_dir: lib_dir)

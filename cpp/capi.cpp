@@ -9,12 +9,20 @@
 #include "../include/drillcpp.h"
 #include "case_spec.hpp"
 #include "errors.hpp"
+#include "observer.hpp"
 #include "simulator.hpp"
 
 using namespace drillcpp;
 
 struct drillcpp_case {
   CaseSpec spec;
+  ObserverParams obs;
+  std::string err;
+};
+
+struct drillcpp_obs {
+  drillcpp_obs(const CaseSpec& s, const ObserverParams& p) : obs(s, p) {}
+  Observer obs;
   std::string err;
 };
 
@@ -58,10 +66,30 @@ const char* kParamNames[DRILLCPP_P_COUNT] = {
     "top_drive.inertia_kg_m2", "top_drive.kp_Nm_s_rad", "top_drive.ki_Nm_rad", "top_drive.setpoint_filter_s",
     "numerics.cells", "numerics.cell_size_m", "numerics.sample_s", "bit.a1_N", "bit.a2_Nm",
     "bit.omega_threshold_rad_s", "drilling.bit_depth_m", "drilling.hole_depth_m", "gravity_m_s2",
-    "output.ssi_window_s"};
+    "drilling.ssi_window_s", "observer.mu_static", "observer.mu_kinetic", "observer.a1_N", "observer.a2_Nm",
+    "observer.input", "observer.cells", "observer.top_reflection", "observer.input_filter_s",
+    "observer.junction_gain", "observer.adapt_time_mu_s", "observer.adapt_time_bit_s", "observer.rpm_on_threshold",
+    "observer.rop_threshold_m_s", "observer.settle_s", "observer.excitation_window_s",
+    "observer.excitation_threshold"};
 
-double* param_ref(CaseSpec& s, int p) {
+double* param_ref(drillcpp_case& c, int p) {
+  CaseSpec& s = c.spec;
+  ObserverParams& o = c.obs;
   switch (p) {
+    case DRILLCPP_P_OBS_MU_STATIC: return &o.mu_static;
+    case DRILLCPP_P_OBS_MU_KINETIC: return &o.mu_kinetic;
+    case DRILLCPP_P_OBS_A1: return &o.a1;
+    case DRILLCPP_P_OBS_A2: return &o.a2;
+    case DRILLCPP_P_OBS_TOP_REFLECTION: return &o.top_reflection;
+    case DRILLCPP_P_OBS_INPUT_FILTER: return &o.input_filter_s;
+    case DRILLCPP_P_OBS_JUNCTION_GAIN: return &o.junction_gain;
+    case DRILLCPP_P_OBS_ADAPT_TIME_MU: return &o.adapt_time_mu_s;
+    case DRILLCPP_P_OBS_ADAPT_TIME_BIT: return &o.adapt_time_bit_s;
+    case DRILLCPP_P_OBS_RPM_ON: return &o.rpm_on;
+    case DRILLCPP_P_OBS_ROP_ON: return &o.rop_on;
+    case DRILLCPP_P_OBS_SETTLE: return &o.settle_s;
+    case DRILLCPP_P_OBS_EXCITATION_WINDOW: return &o.excitation_window_s;
+    case DRILLCPP_P_OBS_EXCITATION_THRESHOLD: return &o.excitation_threshold;
     case DRILLCPP_P_MUD_DENSITY: return &s.mud_density;
     case DRILLCPP_P_MU_STATIC: return &s.mu_static;
     case DRILLCPP_P_MU_KINETIC: return &s.mu_kinetic;
@@ -178,8 +206,17 @@ int drillcpp_case_set(drillcpp_case* c, int p, double v) {
         s.grid.cell_size = v;
         s.grid.cells = 0;
         return DRILLCPP_OK;
+      case DRILLCPP_P_OBS_INPUT:
+        if (v != 0 && v != 1) throw InputError(name + " must be 0 (motor torque) or 1 (surface torque), got " + fmt_num(v));
+        c->obs.input = static_cast<ObsInput>(static_cast<int>(v));
+        return DRILLCPP_OK;
+      case DRILLCPP_P_OBS_CELLS:
+        if (v < 0 || v > 2e7 || v != std::floor(v))
+          throw InputError(name + " must be a whole number in [0, 2e7], got " + fmt_num(v));
+        c->obs.cells = static_cast<int>(v);
+        return DRILLCPP_OK;
       default:
-        *param_ref(s, p) = v;  // range checks in CaseSpec::validate at sim creation
+        *param_ref(*c, p) = v;  // range checks at sim/observer creation
         return DRILLCPP_OK;
     }
   });
@@ -187,13 +224,16 @@ int drillcpp_case_set(drillcpp_case* c, int p, double v) {
 
 int drillcpp_case_get(const drillcpp_case* c, int p, double* v) {
   if (!c || !v) return DRILLCPP_ERR_NULL;
-  CaseSpec& s = const_cast<CaseSpec&>(c->spec);
+  drillcpp_case& cc = const_cast<drillcpp_case&>(*c);
+  const CaseSpec& s = c->spec;
   switch (p) {
     case DRILLCPP_P_NORMAL_FORCE: *v = static_cast<int>(s.normal_force); return DRILLCPP_OK;
     case DRILLCPP_P_TD_MODE: *v = static_cast<int>(s.top_drive.mode); return DRILLCPP_OK;
     case DRILLCPP_P_CELLS: *v = s.grid.cells; return DRILLCPP_OK;
+    case DRILLCPP_P_OBS_INPUT: *v = static_cast<int>(c->obs.input); return DRILLCPP_OK;
+    case DRILLCPP_P_OBS_CELLS: *v = c->obs.cells; return DRILLCPP_OK;
     default: {
-      double* r = param_ref(s, p);
+      double* r = param_ref(cc, p);
       if (!r) return DRILLCPP_ERR_INVALID;
       *v = *r;
       return DRILLCPP_OK;
@@ -282,24 +322,33 @@ int drillcpp_sim_nodes(const drillcpp_sim* s, size_t* n) {
   return DRILLCPP_OK;
 }
 
-int drillcpp_sim_profile(drillcpp_sim* s, int which, double* out, size_t n) {
-  if (!s) return DRILLCPP_ERR_NULL;
-  if (!out) return fail(s->err, DRILLCPP_ERR_NULL, "profile: output array is NULL");
-  if (n != static_cast<size_t>(s->sim.grid().nodes))
-    return fail(s->err, DRILLCPP_ERR_INVALID, "profile: n must equal the node count (drillcpp_sim_nodes)");
-  const NormalForce& nf = s->sim.normal_force();
+namespace {
+// Profiles of a model (shared by the simulator and the observer handles).
+int write_profile(std::string& err, const Model& m, const WaveSolver& w, int which, double* out, size_t n) {
+  if (!out) return fail(err, DRILLCPP_ERR_NULL, "profile: output array is NULL");
+  if (n != static_cast<size_t>(m.grid.nodes))
+    return fail(err, DRILLCPP_ERR_INVALID, "profile: n must equal the node count (*_nodes)");
   Eigen::Map<Eigen::ArrayXd> o(out, static_cast<Eigen::Index>(n));
   switch (which) {
-    case DRILLCPP_PROF_X: s->sim.node_positions(out); break;
-    case DRILLCPP_PROF_OMEGA: s->sim.solver().omega_profile(out); break;
-    case DRILLCPP_PROF_TAU: s->sim.solver().tau_profile(out); break;
-    case DRILLCPP_PROF_NORMAL_FORCE: o = nf.force(); break;
-    case DRILLCPP_PROF_TENSION: o = nf.tension(); break;
-    case DRILLCPP_PROF_INCLINATION: o = nf.inclination(); break;
-    case DRILLCPP_PROF_MD: o = nf.md(); break;
-    default: return fail(s->err, DRILLCPP_ERR_INVALID, "profile: unknown profile id");
+    case DRILLCPP_PROF_X:
+      for (const Section& s : m.sections)
+        for (int j = 0; j <= s.cells; ++j) out[s.first_node + j] = s.x_top + j * s.dx;
+      break;
+    case DRILLCPP_PROF_OMEGA: w.omega_profile(out); break;
+    case DRILLCPP_PROF_TAU: w.tau_profile(out); break;
+    case DRILLCPP_PROF_NORMAL_FORCE: o = m.nf.force(); break;
+    case DRILLCPP_PROF_TENSION: o = m.nf.tension(); break;
+    case DRILLCPP_PROF_INCLINATION: o = m.nf.inclination(); break;
+    case DRILLCPP_PROF_MD: o = m.nf.md(); break;
+    default: return fail(err, DRILLCPP_ERR_INVALID, "profile: unknown profile id");
   }
   return DRILLCPP_OK;
+}
+}  // namespace
+
+int drillcpp_sim_profile(drillcpp_sim* s, int which, double* out, size_t n) {
+  if (!s) return DRILLCPP_ERR_NULL;
+  return write_profile(s->err, s->sim.model(), s->sim.solver(), which, out, n);
 }
 
 int drillcpp_sim_info(drillcpp_sim* s, int which, double* v) {
@@ -319,6 +368,104 @@ int drillcpp_sim_info(drillcpp_sim* s, int which, double* v) {
     case DRILLCPP_INFO_SECTIONS: *v = static_cast<double>(s->sim.sections().size()); break;
     default: return fail(s->err, DRILLCPP_ERR_INVALID, "info: unknown info id");
   }
+  return DRILLCPP_OK;
+}
+
+int drillcpp_obs_create(drillcpp_case* c, drillcpp_obs** out) {
+  if (!out) return DRILLCPP_ERR_NULL;
+  *out = nullptr;
+  if (!c) return DRILLCPP_ERR_NULL;
+  return guarded(&c->err, [&] {
+    *out = new drillcpp_obs(c->spec, c->obs);
+    return DRILLCPP_OK;
+  });
+}
+
+void drillcpp_obs_destroy(drillcpp_obs* o) { delete o; }
+
+const char* drillcpp_obs_errmsg(const drillcpp_obs* o) { return o ? o->err.c_str() : "observer handle is NULL"; }
+
+int drillcpp_obs_reset(drillcpp_obs* o) {
+  if (!o) return DRILLCPP_ERR_NULL;
+  o->obs.reset();
+  return DRILLCPP_OK;
+}
+
+int drillcpp_obs_update(drillcpp_obs* o, const double* meas, double* est) { return drillcpp_obs_run(o, 1, meas, est); }
+
+int drillcpp_obs_run(drillcpp_obs* o, size_t n, const double* meas, double* est) {
+  if (!o) return DRILLCPP_ERR_NULL;
+  if (n > 0 && (!meas || !est)) return fail(o->err, DRILLCPP_ERR_NULL, "observer run: an array is NULL");
+  // Times first, so a bad batch changes nothing. The checks allocate nothing
+  // unless they fail (the message).
+  return guarded(&o->err, [&] {
+    double prev = -INFINITY;
+    for (size_t i = 0; i < n; ++i) {
+      const double t = meas[i * DRILLCPP_MEAS_COLUMNS + DRILLCPP_MEAS_TIME];
+      if (i == 0) o->obs.check_time(t);
+      else if (!std::isfinite(t) || t < prev)
+        throw InputError("measurements[" + std::to_string(i) + "].t_s = " + fmt_num(t) +
+                         (std::isfinite(t) ? " goes backwards" : " is not finite"));
+      prev = t;
+    }
+    for (size_t i = 0; i < n; ++i)
+      o->obs.update(meas + i * DRILLCPP_MEAS_COLUMNS, est + i * DRILLCPP_EST_COLUMNS);
+    return DRILLCPP_OK;
+  });
+}
+
+int drillcpp_obs_freeze(drillcpp_obs* o, int group, int frozen) {
+  if (!o) return DRILLCPP_ERR_NULL;
+  if (group != DRILLCPP_GROUP_SIDE_FRICTION && group != DRILLCPP_GROUP_BIT)
+    return fail(o->err, DRILLCPP_ERR_INVALID, "freeze: unknown parameter group");
+  o->obs.freeze(group, frozen != 0);
+  return DRILLCPP_OK;
+}
+
+int drillcpp_obs_nodes(const drillcpp_obs* o, size_t* n) {
+  if (!o || !n) return DRILLCPP_ERR_NULL;
+  *n = static_cast<size_t>(o->obs.model().grid.nodes);
+  return DRILLCPP_OK;
+}
+
+int drillcpp_obs_profile(drillcpp_obs* o, int which, double* out, size_t n) {
+  if (!o) return DRILLCPP_ERR_NULL;
+  return write_profile(o->err, o->obs.model(), o->obs.solver(), which, out, n);
+}
+
+int drillcpp_obs_set_state(drillcpp_obs* o, const double* omega, const double* tau, size_t n) {
+  if (!o) return DRILLCPP_ERR_NULL;
+  if (!omega || !tau) return fail(o->err, DRILLCPP_ERR_NULL, "set_state: an array is NULL");
+  const WaveSolver& w = o->obs.solver();
+  if (n != static_cast<size_t>(w.nodes()))
+    return fail(o->err, DRILLCPP_ERR_INVALID, "set_state: n must equal the node count (drillcpp_obs_nodes)");
+  for (size_t k = 0; k < n; ++k)
+    if (!std::isfinite(omega[k]) || !std::isfinite(tau[k]))
+      return fail(o->err, DRILLCPP_ERR_INVALID, "set_state: omega and tau must be finite");
+  Eigen::Map<const Eigen::ArrayXd> om(omega, n), ta(tau, n);
+  WaveSolver& ws = o->obs.solver_mut();
+  // alpha = omega + tau/zeta, beta = omega - tau/zeta
+  const Eigen::ArrayXd inv_zeta = 1.0 / ws.zeta_profile();
+  ws.alpha_mut() = om + ta * inv_zeta;
+  ws.beta_mut() = om - ta * inv_zeta;
+  return DRILLCPP_OK;
+}
+
+int drillcpp_obs_phase_count(const drillcpp_obs* o, size_t* n) {
+  if (!o || !n) return DRILLCPP_ERR_NULL;
+  *n = static_cast<size_t>(o->obs.phase_changes());
+  return DRILLCPP_OK;
+}
+
+int drillcpp_obs_phase_change(drillcpp_obs* o, size_t i, double* time, int* phase) {
+  if (!o) return DRILLCPP_ERR_NULL;
+  if (!time || !phase) return fail(o->err, DRILLCPP_ERR_NULL, "phase_change: an output pointer is NULL");
+  const size_t count = static_cast<size_t>(o->obs.phase_changes());
+  const size_t kept = std::min<size_t>(count, Observer::kLogSize);
+  if (i < count - kept || i >= count) return fail(o->err, DRILLCPP_ERR_INVALID, "phase_change: index not kept");
+  const PhaseChange& pc = o->obs.phase_change(static_cast<int>(i));
+  *time = pc.time;
+  *phase = static_cast<int>(pc.phase);
   return DRILLCPP_OK;
 }
 

@@ -34,12 +34,7 @@ void Axial::advance(double v, double dt) {
   }
 }
 
-Simulator::Simulator(const CaseSpec& spec) : spec_(spec) {
-  Model m = build_model(spec_);
-  sections_ = std::move(m.sections);
-  grid_ = m.grid;
-  survey_ = std::move(m.survey);
-  nf_ = std::move(m.nf);
+Simulator::Simulator(const CaseSpec& spec) : spec_(spec), model_(build_model(spec_)) {
   solver_ = WaveSolver(sections_, grid_, spec_.viscous_damping, spec_.omega_c);
   td_ = TopDrive(spec_.top_drive, grid_.dt);
   const double sample = grid_.dt * grid_.steps_per_sample;
@@ -110,16 +105,10 @@ void Simulator::step(const double* in, double* out) {
   out[kColWob] = axial_.on_bottom ? wob : 0.0;
 }
 
-void Simulator::node_positions(double* x) const {
-  for (const Section& s : sections_)
-    for (int j = 0; j <= s.cells; ++j) x[s.first_node + j] = s.x_top + j * s.dx;
-}
-
-StaticAnalysis Simulator::static_analysis() const {
+ContactTorque contact_torque(const std::vector<Section>& sections, const Eigen::ArrayXd& fn) {
   // Trapezoidal quadrature on the node grid, torque integrated from the bit up.
-  const Eigen::ArrayXd& fn = nf_.force();
   double torque = 0, twist = 0;
-  for (auto s = sections_.rbegin(); s != sections_.rend(); ++s) {
+  for (auto s = sections.rbegin(); s != sections.rend(); ++s) {
     const double JG = s->J * s->spec.shear_modulus;
     for (int j = s->cells; j > 0; --j) {
       const int k = s->first_node + j;
@@ -128,8 +117,12 @@ StaticAnalysis Simulator::static_analysis() const {
       torque += dT;
     }
   }
-  const double F = torque;  // int r_o F_N dx
-  return {spec_.mu_static * F, spec_.mu_kinetic * F, spec_.mu_static * twist};
+  return {torque, twist};
+}
+
+StaticAnalysis Simulator::static_analysis() const {
+  const ContactTorque c = contact_torque(sections_, nf_.force());
+  return {spec_.mu_static * c.torque, spec_.mu_kinetic * c.torque, spec_.mu_static * c.twist};
 }
 
 }  // namespace drillcpp

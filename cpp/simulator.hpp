@@ -34,9 +34,18 @@ struct Axial {
   void advance(double v, double dt);
 };
 
+// Solves a case's geometry, survey and grid (shared by simulator and observer).
+struct Model {
+  std::vector<Section> sections;
+  Grid grid;
+  Survey survey;
+  NormalForce nf;
+};
 class Simulator {
  public:
   explicit Simulator(const CaseSpec& spec);
+  Simulator(const Simulator&) = delete;  // holds references into its own model
+  Simulator& operator=(const Simulator&) = delete;
   void reset();
   // One output sample. `inputs` (kSimInputs values) overrides the schedules for
   // this sample when not null. Writes kSimColumns values to `out`.
@@ -46,18 +55,18 @@ class Simulator {
   const std::vector<Section>& sections() const { return sections_; }
   const Grid& grid() const { return grid_; }
   const WaveSolver& solver() const { return solver_; }
-  const NormalForce& normal_force() const { return nf_; }
+  const Model& model() const { return model_; }
+  const NormalForce& normal_force() const { return model_.nf; }
   double time() const { return step_count_ * grid_.dt; }
-  void node_positions(double* x) const;
   StaticAnalysis static_analysis() const;
 
  private:
   void apply_wob(double wob);
   CaseSpec spec_;
-  std::vector<Section> sections_;
-  Grid grid_;
-  Survey survey_;
-  NormalForce nf_;
+  Model model_;
+  const std::vector<Section>& sections_ = model_.sections;
+  const Grid& grid_ = model_.grid;
+  NormalForce& nf_ = model_.nf;
   WaveSolver solver_;
   TopDrive td_;
   Axial axial_;
@@ -67,13 +76,13 @@ class Simulator {
   double wob_applied_ = 0, bit_angle_ = 0, omega_bit_ = 0, tau_bit_ = 0;
 };
 
-// Solves a case's geometry, survey and grid (shared by simulator and observer).
-struct Model {
-  std::vector<Section> sections;
-  Grid grid;
-  Survey survey;
-  NormalForce nf;
-};
 Model build_model(const CaseSpec& spec);
+
+// int r_o F_N dx over the string (N m per unit friction coefficient) and the
+// twist at the top when every element carries that distribution, per unit mu.
+struct ContactTorque {
+  double torque, twist;
+};
+ContactTorque contact_torque(const std::vector<Section>& sections, const Eigen::ArrayXd& fn);
 
 }  // namespace drillcpp

@@ -73,7 +73,24 @@ extern "C" {
 #define DRILLCPP_P_HOLE_DEPTH 18     /* MD of the hole bottom, m (default: never reached) */
 #define DRILLCPP_P_GRAVITY 19        /* m/s^2 */
 #define DRILLCPP_P_SSI_WINDOW 20     /* stick-slip index window, s */
-#define DRILLCPP_P_COUNT 21
+/* Observer settings (docs/OBSERVER.md) */
+#define DRILLCPP_P_OBS_MU_STATIC 21  /* initial estimate */
+#define DRILLCPP_P_OBS_MU_KINETIC 22 /* initial estimate */
+#define DRILLCPP_P_OBS_A1 23         /* initial estimate, N (> 0) */
+#define DRILLCPP_P_OBS_A2 24         /* initial estimate, N m (> 0) */
+#define DRILLCPP_P_OBS_INPUT 25      /* 0: motor torque (with J_TD), 1: measured surface torque */
+#define DRILLCPP_P_OBS_CELLS 26      /* observer grid cells; 0 = the case's resolution */
+#define DRILLCPP_P_OBS_TOP_REFLECTION 27 /* kappa in [0, 1): error reflection at the top */
+#define DRILLCPP_P_OBS_INPUT_FILTER 28   /* s, first-order filter on measured speed and torque */
+#define DRILLCPP_P_OBS_JUNCTION_GAIN 29  /* P1 */
+#define DRILLCPP_P_OBS_ADAPT_TIME_MU 30  /* s, time constant of the mu laws */
+#define DRILLCPP_P_OBS_ADAPT_TIME_BIT 31 /* s, time constant of the a1, a2 laws */
+#define DRILLCPP_P_OBS_RPM_ON 32         /* RPM: rotating above this */
+#define DRILLCPP_P_OBS_ROP_ON 33         /* m/s: axial motion above this */
+#define DRILLCPP_P_OBS_SETTLE 34         /* s on bottom before tuning a1, a2 */
+#define DRILLCPP_P_OBS_EXCITATION_WINDOW 35 /* s */
+#define DRILLCPP_P_OBS_EXCITATION_THRESHOLD 36 /* relative range of v/omega_b that separates a1 from a2 */
+#define DRILLCPP_P_COUNT 37
 
 /* Schedules: piecewise linear in time, held before the first and after the last point */
 #define DRILLCPP_S_SETPOINT 0 /* top-drive speed set point, rad/s (PI and speed modes) */
@@ -125,8 +142,51 @@ extern "C" {
 #define DRILLCPP_INFO_TWIST 9           /* twist at break-off, rad */
 #define DRILLCPP_INFO_SECTIONS 10
 
+/* Observer measurement columns (one row per sample). NaN in an optional
+ * channel (ROP and after) means "not provided"; NaN in speed or torque is a
+ * dropout: the observer runs open loop for that sample and flags it. */
+#define DRILLCPP_MEAS_TIME 0       /* s, non-decreasing; intervals may be irregular */
+#define DRILLCPP_MEAS_OMEGA_TD 1   /* rad/s */
+#define DRILLCPP_MEAS_TORQUE 2     /* N m: motor torque or surface torque (DRILLCPP_P_OBS_INPUT) */
+#define DRILLCPP_MEAS_ROP 3        /* m/s (NaN: 0) */
+#define DRILLCPP_MEAS_BIT_DEPTH 4  /* m (optional) */
+#define DRILLCPP_MEAS_HOLE_DEPTH 5 /* m (optional) */
+#define DRILLCPP_MEAS_WOB 6        /* N (optional) */
+#define DRILLCPP_MEAS_ON_BOTTOM 7  /* 0/1 (optional; overrides the depths) */
+#define DRILLCPP_MEAS_COLUMNS 8
+
+/* Observer estimate columns */
+#define DRILLCPP_EST_TIME 0
+#define DRILLCPP_EST_OMEGA_TD 1
+#define DRILLCPP_EST_OMEGA_BIT 2
+#define DRILLCPP_EST_TAU_BIT 3
+#define DRILLCPP_EST_BIT_ANGLE 4
+#define DRILLCPP_EST_MU_STATIC 5
+#define DRILLCPP_EST_MU_KINETIC 6
+#define DRILLCPP_EST_A1 7
+#define DRILLCPP_EST_A2 8
+#define DRILLCPP_EST_PHASE 9       /* DRILLCPP_PHASE_* */
+#define DRILLCPP_EST_ERROR 10      /* output error e = measured - estimated top speed, rad/s */
+#define DRILLCPP_EST_VALID 11      /* 0 for a dropout sample */
+#define DRILLCPP_EST_A1_EXCITED 12 /* 1 while v/omega_b varies enough to separate a1 from a2 */
+#define DRILLCPP_EST_ON_BOTTOM 13
+#define DRILLCPP_EST_TAU_TOP 14    /* estimated torque at the top of the string, N m */
+#define DRILLCPP_EST_COLUMNS 15
+
+/* Estimation phases (paper §III.B) */
+#define DRILLCPP_PHASE_IDLE 0
+#define DRILLCPP_PHASE_OFF_BOTTOM_TUNING 1 /* tune mu_s, mu_k */
+#define DRILLCPP_PHASE_AXIAL_MOTION 2      /* side friction frozen */
+#define DRILLCPP_PHASE_ON_BOTTOM_SETTLING 3
+#define DRILLCPP_PHASE_ON_BOTTOM_TUNING 4  /* tune a1, a2 */
+
+/* Parameter groups for drillcpp_obs_freeze */
+#define DRILLCPP_GROUP_SIDE_FRICTION 0
+#define DRILLCPP_GROUP_BIT 1
+
 typedef struct drillcpp_case drillcpp_case;
 typedef struct drillcpp_sim drillcpp_sim;
+typedef struct drillcpp_obs drillcpp_obs;
 
 /* Version of the loaded library (compare with DRILLCPP_VERSION_NUMBER). */
 DRILLCPP_API int drillcpp_version_number(void);
@@ -181,6 +241,32 @@ DRILLCPP_API int drillcpp_sim_nodes(const drillcpp_sim* s, size_t* n);
  * equal drillcpp_sim_nodes. */
 DRILLCPP_API int drillcpp_sim_profile(drillcpp_sim* s, int which, double* out, size_t n);
 DRILLCPP_API int drillcpp_sim_info(drillcpp_sim* s, int which, double* value);
+
+/* ---- Observer ---- */
+/* Builds an observer from the case (its string, survey, friction model, top
+ * drive inertia, bit threshold and the DRILLCPP_P_OBS_* settings); allocates.
+ * On failure *out is NULL and drillcpp_case_errmsg(c) says why. */
+DRILLCPP_API int drillcpp_obs_create(drillcpp_case* c, drillcpp_obs** out);
+DRILLCPP_API void drillcpp_obs_destroy(drillcpp_obs* o);
+DRILLCPP_API const char* drillcpp_obs_errmsg(const drillcpp_obs* o);
+/* Back to rest with the initial estimates; freezes are kept. */
+DRILLCPP_API int drillcpp_obs_reset(drillcpp_obs* o);
+/* One measurement (DRILLCPP_MEAS_COLUMNS doubles) in, one estimate row
+ * (DRILLCPP_EST_COLUMNS doubles) out. */
+DRILLCPP_API int drillcpp_obs_update(drillcpp_obs* o, const double* meas, double* est);
+/* n rows of measurements in, n estimate rows out; times are checked for all
+ * rows before any is processed. */
+DRILLCPP_API int drillcpp_obs_run(drillcpp_obs* o, size_t n, const double* meas, double* est);
+/* Freezes (1) or releases (0) a parameter group (DRILLCPP_GROUP_*). */
+DRILLCPP_API int drillcpp_obs_freeze(drillcpp_obs* o, int group, int frozen);
+DRILLCPP_API int drillcpp_obs_nodes(const drillcpp_obs* o, size_t* n);
+/* DRILLCPP_PROF_X, _OMEGA, _TAU, _NORMAL_FORCE, _TENSION, _INCLINATION, _MD of the observer's model. */
+DRILLCPP_API int drillcpp_obs_profile(drillcpp_obs* o, int which, double* out, size_t n);
+/* Sets the estimated state: omega and tau at every node (n = drillcpp_obs_nodes). */
+DRILLCPP_API int drillcpp_obs_set_state(drillcpp_obs* o, const double* omega, const double* tau, size_t n);
+/* Number of phase changes so far (the last 256 are kept) and one of them. */
+DRILLCPP_API int drillcpp_obs_phase_count(const drillcpp_obs* o, size_t* n);
+DRILLCPP_API int drillcpp_obs_phase_change(drillcpp_obs* o, size_t i, double* time, int* phase);
 /* CDEF END */
 
 #ifdef __cplusplus

@@ -162,20 +162,23 @@ class Drilling:
 
 @dataclass
 class ObserverSettings:
+    """The [observer] table: initial estimates and the gains (docs/OBSERVER.md)."""
     mu_static: float = 0.3
     mu_kinetic: float = 0.2
     a1_N: float = 1e6
     a2_Nm: float = 2e3
-    input: str = "motor-torque"  # or "surface-torque"
-    cells: Optional[int] = None
-    gain_top: float = 1.0          # P0 scale: 1 = non-reflecting top for the error
-    gain_td: float = 1.0           # p0 scale
-    gain_mu_static: float = 0.3    # l_s, 1/(rad/s)/s
-    gain_mu_kinetic: float = 0.3   # l_k
-    gain_a1: float = 1.0           # l_a1, relative: fraction per (rad/s) s
-    gain_a2: float = 1.0           # l_a2, relative
-    rpm_on_threshold: float = 5.0  # rotating when omega_TD above this (RPM)
-    rop_threshold_m_h: float = 0.5 # axial motion when |ROP| above this
+    input: str = "motor-torque"      # or "surface-torque"
+    cells: Optional[int] = None      # observer grid; default: the case's
+    top_reflection: float = 0.2      # kappa: reflection of the error wave at the top
+    input_filter_s: float = 0.05     # first-order filter on measured speed and torque
+    junction_gain: float = 0.0       # P1
+    adapt_time_mu_s: float = 5.0     # time constant of the mu_s, mu_k laws
+    adapt_time_bit_s: float = 5.0    # time constant of the a1, a2 laws
+    rpm_on_threshold: float = 5.0    # rotating above this top-drive speed
+    rop_threshold_m_h: float = 0.5   # axial motion above this block speed
+    settle_s: float = 5.0            # on bottom this long before tuning a1, a2
+    excitation_window_s: float = 20.0
+    excitation_threshold: float = 0.05
 
 
 _TABLES = {
@@ -347,6 +350,21 @@ class Case:
         if self.drilling.hole_depth_m is not None:
             params.append((P.DRILLCPP_P_HOLE_DEPTH, self.drilling.hole_depth_m))
         for pid, v in params:
+            ok(lib.drillcpp_case_set(h, pid, float(v)))
+        ob = self.observer
+        inputs = {"motor-torque": 0, "surface-torque": 1}
+        if ob.input not in inputs:
+            raise CaseError(f"[observer] input must be 'motor-torque' or 'surface-torque', got {ob.input!r}")
+        for pid, v in [
+            (P.DRILLCPP_P_OBS_MU_STATIC, ob.mu_static), (P.DRILLCPP_P_OBS_MU_KINETIC, ob.mu_kinetic),
+            (P.DRILLCPP_P_OBS_A1, ob.a1_N), (P.DRILLCPP_P_OBS_A2, ob.a2_Nm), (P.DRILLCPP_P_OBS_INPUT, inputs[ob.input]),
+            (P.DRILLCPP_P_OBS_CELLS, ob.cells or 0), (P.DRILLCPP_P_OBS_TOP_REFLECTION, ob.top_reflection),
+            (P.DRILLCPP_P_OBS_INPUT_FILTER, ob.input_filter_s), (P.DRILLCPP_P_OBS_JUNCTION_GAIN, ob.junction_gain),
+            (P.DRILLCPP_P_OBS_ADAPT_TIME_MU, ob.adapt_time_mu_s), (P.DRILLCPP_P_OBS_ADAPT_TIME_BIT, ob.adapt_time_bit_s),
+            (P.DRILLCPP_P_OBS_RPM_ON, ob.rpm_on_threshold), (P.DRILLCPP_P_OBS_ROP_ON, ob.rop_threshold_m_h * M_H),
+            (P.DRILLCPP_P_OBS_SETTLE, ob.settle_s), (P.DRILLCPP_P_OBS_EXCITATION_WINDOW, ob.excitation_window_s),
+            (P.DRILLCPP_P_OBS_EXCITATION_THRESHOLD, ob.excitation_threshold),
+        ]:
             ok(lib.drillcpp_case_set(h, pid, float(v)))
         for which, name, pairs, scale in [
             (P.DRILLCPP_S_SETPOINT, "[top_drive] setpoint_rpm", td.setpoint_rpm, RPM),

@@ -1,0 +1,220 @@
+#include "observer.hpp"
+
+#include <algorithm>
+
+#include "errors.hpp"
+
+namespace drillcpp {
+
+namespace {
+// Physical bounds on every estimate.
+constexpr double kMuMax = 1.0, kA1Max = 5e7, kA2Max = 1e5;
+constexpr double kTwoPiOver60 = 3.14159265358979323846 / 30.0;
+}  // namespace
+
+void ObserverParams::validate() const {
+  require_nonnegative("observer.mu_static", mu_static);
+  require_nonnegative("observer.mu_kinetic", mu_kinetic);
+  if (mu_static > kMuMax || mu_kinetic > kMuMax)
+    throw InputError("observer: initial friction estimates must be <= " + fmt_num(kMuMax));
+  require_positive("observer.a1_N", a1);
+  require_positive("observer.a2_Nm", a2);
+  if (a1 > kA1Max || a2 > kA2Max) throw InputError("observer: initial a1_N or a2_Nm beyond physical bounds");
+  if (cells < 0) throw InputError("observer.cells must be >= 0");
+  require_nonnegative("observer.top_reflection", top_reflection);
+  if (top_reflection >= 1) throw InputError("observer.top_reflection must be in [0, 1), got " + fmt_num(top_reflection));
+  require_nonnegative("observer.input_filter_s", input_filter_s);
+  require_finite("observer.junction_gain", junction_gain);
+  require_positive("observer.adapt_time_mu_s", adapt_time_mu_s);
+  require_positive("observer.adapt_time_bit_s", adapt_time_bit_s);
+  require_nonnegative("observer.rpm_on_threshold", rpm_on);
+  require_nonnegative("observer.rop_threshold_m_h", rop_on);
+  require_nonnegative("observer.settle_s", settle_s);
+  require_positive("observer.excitation_window_s", excitation_window_s);
+  require_positive("observer.excitation_threshold", excitation_threshold);
+}
+
+static CaseSpec observer_spec(const CaseSpec& spec, const ObserverParams& p) {
+  CaseSpec s = spec;
+  if (p.cells > 0) {
+    s.grid.cells = p.cells;
+    s.grid.cell_size = 0;
+  }
+  return s;
+}
+
+Observer::Observer(const CaseSpec& spec, const ObserverParams& p)
+    : spec_(observer_spec(spec, p)), p_(p), model_(build_model(spec_)) {
+  p_.validate();
+  solver_ = WaveSolver(model_.sections, model_.grid, spec_.viscous_damping, spec_.omega_c);
+  zeta0_ = model_.sections.front().zeta;
+  // Steady-state sensitivity of the output error to a torque mismatch dT
+  // somewhere in the string: e = (1 - kappa) dT / (zeta0 (1 + kappa))
+  // (docs/OBSERVER.md). The gains make each law a first-order convergence
+  // with the given time constant.
+  const double k = p_.top_reflection;
+  const double e_per_Nm = (1.0 - k) / (zeta0_ * (1.0 + k));
+  const double contact = contact_torque(model_.sections, model_.nf.force()).torque;
+  gain_mu_ = 1.0 / (p_.adapt_time_mu_s * e_per_Nm * std::max(contact, 1.0));
+  gain_bit_ = 1.0 / (p_.adapt_time_bit_s * e_per_Nm);
+  phi_n_ = p_.a2 / p_.a1;
+  const double sample = model_.grid.dt * model_.grid.steps_per_sample;
+  regressor_ = SlidingWindow(static_cast<int>(std::lround(p_.excitation_window_s / sample)));
+  reset();
+}
+
+void Observer::reset() {
+  solver_.reset();
+  model_.nf.update(0.0);
+  solver_.set_normal_force(model_.nf.force());
+  regressor_.reset();
+  steps_ = 0;
+  started_ = false;
+  t_last_ = omega_f_ = torque_f_ = omega_f_prev_ = tau0_hold_ = 0;
+  mu_s_ = p_.mu_static;
+  mu_k_ = std::min(p_.mu_kinetic, p_.mu_static);
+  a1_ = p_.a1;
+  a2_ = p_.a2;
+  omega_bit_ = tau_bit_ = bit_angle_ = e_ = tau_top_ = 0;
+  axial_.bit_depth = spec_.initial_bit_depth();
+  axial_.hole_depth = std::isnan(spec_.hole_depth) ? INFINITY : spec_.hole_depth;
+  axial_.on_bottom = axial_.bit_depth >= axial_.hole_depth;
+  phase_ = Phase::Idle;
+  on_bottom_since_ = 0;
+  wob_applied_ = 0;
+  a1_excited_ = false;
+  log_count_ = 0;
+}
+
+void Observer::check_time(double t) const {
+  if (!std::isfinite(t)) throw InputError("measurement time t_s must be finite, got " + fmt_num(t));
+  if (started_ && t < t_last_)
+    throw InputError("measurement time t_s = " + fmt_num(t) + " goes backwards (previous " + fmt_num(t_last_) + ")");
+  if (t > 1e9) throw InputError("measurement time t_s = " + fmt_num(t) + " is absurd");
+}
+
+void Observer::set_phase(Phase p, double t) {
+  if (p == phase_ && log_count_ > 0) return;
+  phase_ = p;
+  log_[log_count_ % kLogSize] = {t, p};
+  ++log_count_;
+}
+
+Phase Observer::decide_phase(bool rotating, bool moving, bool on_bottom, double t) {
+  if (!rotating) return Phase::Idle;
+  if (on_bottom) return (t - on_bottom_since_ >= p_.settle_s && moving) ? Phase::OnBottomTuning : Phase::OnBottomSettling;
+  return moving ? Phase::AxialMotion : Phase::OffBottomTuning;
+}
+
+void Observer::update(const double* m, double* est) {
+  const double t = m[kMeasTime];
+  check_time(t);
+  const bool valid = std::isfinite(m[kMeasOmega]) && std::isfinite(m[kMeasTorque]);
+  const double rop = std::isfinite(m[kMeasRop]) ? m[kMeasRop] : 0.0;
+  const double dtm = started_ ? t - t_last_ : 0.0;
+  // Axial state: explicit flag, else measured depths, else our own tracking.
+  axial_.advance(rop, dtm);
+  bool on_bottom = axial_.on_bottom;
+  if (std::isfinite(m[kMeasOnBottom])) on_bottom = m[kMeasOnBottom] > 0.5;
+  else if (std::isfinite(m[kMeasBitDepth]) && std::isfinite(m[kMeasHoleDepth]))
+    on_bottom = m[kMeasBitDepth] >= m[kMeasHoleDepth] - 1e-3;
+  if (on_bottom && !(phase_ == Phase::OnBottomSettling || phase_ == Phase::OnBottomTuning)) on_bottom_since_ = t;
+  const double wob = (on_bottom && std::isfinite(m[kMeasWob])) ? std::max(0.0, m[kMeasWob]) : 0.0;
+  if (spec_.normal_force == NormalForceModel::SoftString && wob != wob_applied_) {
+    model_.nf.update(wob);
+    solver_.set_normal_force(model_.nf.force());
+    wob_applied_ = wob;
+  }
+  if (valid) {
+    // First-order filter on speed and torque; in motor-torque mode the string
+    // torque at the top follows from the top-drive equation (11):
+    // tau(0) = tau_m - J_TD d(omega)/dt.
+    const double a = (!started_ || p_.input_filter_s <= 0) ? 0.0 : std::exp(-dtm / p_.input_filter_s);
+    omega_f_prev_ = started_ ? omega_f_ : m[kMeasOmega];
+    omega_f_ = a * omega_f_ + (1 - a) * m[kMeasOmega];
+    torque_f_ = a * torque_f_ + (1 - a) * m[kMeasTorque];
+    double tau0 = torque_f_;
+    if (p_.input == ObsInput::MotorTorque && dtm > 0)
+      tau0 -= spec_.top_drive.inertia * (omega_f_ - omega_f_prev_) / dtm;
+    tau0_hold_ = tau0;
+    const bool rotating = omega_f_ > p_.rpm_on * kTwoPiOver60;
+    set_phase(decide_phase(rotating, std::abs(rop) > p_.rop_on, on_bottom, t), t);
+  }
+  started_ = true;
+  t_last_ = t;
+  const double dt = model_.grid.dt;
+  while ((steps_ + 1) * dt <= t + 0.5 * dt) internal_step(valid, omega_f_, tau0_hold_, rop, on_bottom);
+  // Excitation of the bit-rock regression: does v / omega_b vary?
+  if (on_bottom && rop > p_.rop_on) {
+    regressor_.push(rop / std::max(omega_bit_, spec_.bit.omega_c));
+    a1_excited_ = regressor_.size() > 10 && regressor_.mean() > 0 &&
+                  (regressor_.max() - regressor_.min()) / regressor_.mean() > p_.excitation_threshold;
+  } else {
+    a1_excited_ = false;
+  }
+  est[kEstTime] = t;
+  est[kEstOmegaTD] = 0.5 * (solver_.alpha()[0] + solver_.beta_top());
+  est[kEstOmegaBit] = omega_bit_;
+  est[kEstTauBit] = tau_bit_;
+  est[kEstBitAngle] = bit_angle_;
+  est[kEstMuS] = mu_s_;
+  est[kEstMuK] = mu_k_;
+  est[kEstA1] = a1_;
+  est[kEstA2] = a2_;
+  est[kEstPhase] = static_cast<double>(phase_);
+  est[kEstError] = e_;
+  est[kEstValid] = valid ? 1.0 : 0.0;
+  est[kEstA1Excited] = a1_excited_ ? 1.0 : 0.0;
+  est[kEstOnBottom] = on_bottom ? 1.0 : 0.0;
+  est[kEstTauTop] = tau_top_;
+}
+
+void Observer::internal_step(bool valid, double omega_m, double tau0, double rop, bool on_bottom) {
+  ++steps_;
+  const double dt = model_.grid.dt;
+  solver_.source_and_transport(mu_s_, mu_k_, valid ? p_.junction_gain * e_ : 0.0);
+  const double b0 = solver_.beta_top();
+  double a0;
+  if (valid) {
+    // The measured downgoing invariant omega + tau(0)/zeta, blended with the
+    // speed-held boundary 2 omega - beta: the error reflects with -kappa.
+    const double k = p_.top_reflection;
+    a0 = (1 - k) * (omega_m + tau0 / zeta0_) + k * (2 * omega_m - b0);
+  } else {
+    a0 = b0 + 2 * tau0 / zeta0_;  // open loop: the last torque, no speed correction
+  }
+  solver_.set_alpha_top(a0);
+  e_ = valid ? omega_m - 0.5 * (a0 + b0) : 0.0;
+  tau_top_ = 0.5 * zeta0_ * (a0 - b0);
+  const BitParams bp{a1_, a2_, spec_.bit.omega_c};
+  const double zb = solver_.zeta_bit(), ab = solver_.alpha_bit();
+  const BitState bs = solve_bit(bp, ab, zb, rop, on_bottom, omega_bit_);
+  solver_.set_beta_bit(ab - 2.0 * bs.tau / zb);
+  omega_bit_ = bs.omega;
+  tau_bit_ = bs.tau;
+  bit_angle_ += bs.omega * dt;
+  if (!valid) return;
+  // Adaptive laws (MODEL.md §9): an over-estimate makes the model slower,
+  // e > 0, so every estimate moves by -gain * e.
+  if (phase_ == Phase::OffBottomTuning && !frozen_[kGroupSideFriction]) {
+    if (std::abs(omega_bit_) <= spec_.omega_c) mu_s_ -= gain_mu_ * dt * e_;
+    else mu_k_ -= gain_mu_ * dt * e_;
+    mu_k_ = std::clamp(mu_k_, 0.0, kMuMax);
+    mu_s_ = std::clamp(std::max(mu_s_, mu_k_), 0.0, kMuMax);
+  }
+  if (phase_ == Phase::OnBottomTuning && !frozen_[kGroupBit] && rop > p_.rop_on) {
+    if (a1_excited_) {
+      // Normalised gradient on tau_b = a2 + a1 phi in the scaled unknowns (a2, a1 phi_n).
+      const double s = rop / std::max(omega_bit_, spec_.bit.omega_c) / phi_n_;
+      const double g = gain_bit_ * dt * e_ / (1 + s * s);
+      a2_ -= g;
+      a1_ -= g * s / phi_n_;
+    } else {
+      a2_ -= gain_bit_ * dt * e_;  // one operating point: only the level, a1 held
+    }
+    a1_ = std::clamp(a1_, 0.0, kA1Max);
+    a2_ = std::clamp(a2_, 0.0, kA2Max);
+  }
+}
+
+}  // namespace drillcpp

@@ -1,0 +1,102 @@
+// Adaptive observer and self-tuning supervisor (paper §III, MODEL.md §9;
+// design in docs/OBSERVER.md). A copy of the distributed model (the same
+// WaveSolver as the simulator) driven by the measured top-drive speed and
+// torque, with a top boundary that lets the error waves leave, adaptive laws
+// for mu_s, mu_k (off bottom) and a1, a2 (on bottom), and a supervisor that
+// decides the estimation phase from the measured channels.
+#pragma once
+#include <array>
+#include <cmath>
+#include <vector>
+
+#include "bit.hpp"
+#include "case_spec.hpp"
+#include "simulator.hpp"
+#include "sliding_window.hpp"
+#include "wave_solver.hpp"
+
+namespace drillcpp {
+
+enum class ObsInput { MotorTorque = 0, SurfaceTorque = 1 };
+
+enum class Phase {
+  Idle = 0,           // not rotating: nothing adapts
+  OffBottomTuning,    // rotating off bottom, no axial motion: tune mu_s, mu_k
+  AxialMotion,        // block moving, bit off bottom: side friction frozen
+  OnBottomSettling,   // just tagged or not drilling ahead: all frozen
+  OnBottomTuning,     // quasi-steady drilling: tune a1, a2
+};
+
+struct ObserverParams {
+  double mu_static = 0.3, mu_kinetic = 0.2, a1 = 1e6, a2 = 2e3;  // initial estimates
+  ObsInput input = ObsInput::MotorTorque;
+  int cells = 0;                 // 0: the case's resolution
+  double top_reflection = 0.2;   // kappa: error reflection at the top (0 = non-reflecting)
+  double input_filter_s = 0.05;  // first-order filter on the measured speed and torque
+  double junction_gain = 0.0;    // P1
+  double adapt_time_mu_s = 5.0;  // time constant of the side-friction laws
+  double adapt_time_bit_s = 5.0; // time constant of the bit-rock laws
+  double rpm_on = 5.0;           // rotating above this top-drive speed, RPM
+  double rop_on = 0.5 / 3600.0;  // axial motion above this block speed, m/s
+  double settle_s = 5.0;         // on bottom this long before tuning a1, a2
+  double excitation_window_s = 20.0;
+  double excitation_threshold = 0.05;  // relative std of v/omega_b needed to separate a1 from a2
+  void validate() const;
+};
+
+// Measurement columns (NaN in an optional channel means "not provided"; NaN
+// in speed or torque is a dropout).
+enum MeasColumn { kMeasTime = 0, kMeasOmega, kMeasTorque, kMeasRop, kMeasBitDepth, kMeasHoleDepth, kMeasWob,
+                  kMeasOnBottom, kMeasColumns };
+enum EstColumn { kEstTime = 0, kEstOmegaTD, kEstOmegaBit, kEstTauBit, kEstBitAngle, kEstMuS, kEstMuK, kEstA1, kEstA2,
+                 kEstPhase, kEstError, kEstValid, kEstA1Excited, kEstOnBottom, kEstTauTop, kEstColumns };
+enum ParamGroup { kGroupSideFriction = 0, kGroupBit = 1 };
+
+struct PhaseChange {
+  double time;
+  Phase phase;
+};
+
+class Observer {
+ public:
+  Observer(const CaseSpec& spec, const ObserverParams& p);
+  void reset();
+  // One measurement sample. Throws InputError only for a time that is not
+  // finite or goes backwards (checked before any state changes).
+  void update(const double* meas, double* est);
+  void check_time(double t) const;
+  void freeze(int group, bool frozen) { frozen_[group] = frozen; }
+  bool frozen(int group) const { return frozen_[group]; }
+  const WaveSolver& solver() const { return solver_; }
+  WaveSolver& solver_mut() { return solver_; }
+  const Model& model() const { return model_; }
+  double time() const { return steps_ * model_.grid.dt; }
+  int phase_changes() const { return static_cast<int>(log_count_); }
+  const PhaseChange& phase_change(int i) const { return log_[i % kLogSize]; }
+  static constexpr int kLogSize = 256;  // most recent phase changes kept
+
+ private:
+  void set_phase(Phase p, double t);
+  Phase decide_phase(bool rotating, bool moving, bool on_bottom, double t);
+  void internal_step(bool valid, double omega_f, double tau0, double rop, bool on_bottom);
+  CaseSpec spec_;
+  ObserverParams p_;
+  Model model_;
+  WaveSolver solver_;
+  SlidingWindow regressor_;  // v / omega_b per sample while drilling
+  double gain_mu_ = 0, gain_bit_ = 0, phi_n_ = 0, zeta0_ = 0;
+  // state
+  long steps_ = 0;
+  bool started_ = false, frozen_[2] = {false, false};
+  double t_last_ = 0, omega_f_ = 0, torque_f_ = 0, omega_f_prev_ = 0, tau0_hold_ = 0;
+  double mu_s_ = 0, mu_k_ = 0, a1_ = 0, a2_ = 0;
+  double omega_bit_ = 0, tau_bit_ = 0, bit_angle_ = 0, e_ = 0, tau_top_ = 0;
+  Axial axial_;
+  Phase phase_ = Phase::Idle;
+  double on_bottom_since_ = 0, wob_applied_ = 0;
+  bool a1_excited_ = false;
+  std::array<PhaseChange, kLogSize> log_{};
+  long log_count_ = 0;
+};
+
+}  // namespace drillcpp

@@ -1,0 +1,99 @@
+"""The adaptive observer and self-tuning supervisor over the C library."""
+from __future__ import annotations
+
+import numpy as np
+
+from ._lib import DrillcppError, as_double_ptr, check, ffi, lib
+from .case import Case
+from .simulator import PROFILES
+
+MEAS_COLUMNS = ["t_s", "omega_td_rad_s", "torque_Nm", "rop_m_s", "bit_depth_m", "hole_depth_m", "wob_N", "on_bottom"]
+EST_COLUMNS = ["t_s", "omega_td_est_rad_s", "omega_bit_rad_s", "tau_bit_Nm", "bit_angle_rad", "mu_static",
+               "mu_kinetic", "a1_N", "a2_Nm", "phase", "error_rad_s", "valid", "a1_excited", "on_bottom",
+               "tau_top_est_Nm"]
+assert len(MEAS_COLUMNS) == lib.DRILLCPP_MEAS_COLUMNS and len(EST_COLUMNS) == lib.DRILLCPP_EST_COLUMNS
+PHASES = ["idle", "off-bottom tuning", "axial motion", "on-bottom settling", "on-bottom tuning"]
+GROUPS = {"side-friction": lib.DRILLCPP_GROUP_SIDE_FRICTION, "bit": lib.DRILLCPP_GROUP_BIT}
+
+
+class Observer:
+    """Estimates downhole speed and torque, side friction and bit-rock
+    parameters from surface measurements, one sample (update) or a whole
+    array (run) at a time. Use as a context manager or call close()."""
+
+    def __init__(self, case: Case):
+        self.case = case
+        self._case_h = case.build_handle()
+        p = ffi.new("drillcpp_obs **")
+        check(lib.drillcpp_obs_create(self._case_h, p), lib.drillcpp_case_errmsg, self._case_h)
+        self._h = ffi.gc(p[0], lib.drillcpp_obs_destroy)
+        n = ffi.new("size_t *")
+        self._check(lib.drillcpp_obs_nodes(self._h, n))
+        self.nodes = int(n[0])
+
+    def _check(self, status):
+        check(status, lib.drillcpp_obs_errmsg, self._h)
+
+    def _handle(self):
+        if self._h is None:
+            raise DrillcppError("observer is closed")
+        return self._h
+
+    def close(self):
+        if self._h is not None:
+            ffi.release(self._h)
+            self._h = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def reset(self):
+        self._check(lib.drillcpp_obs_reset(self._handle()))
+
+    def update(self, t, omega_td, torque, rop=np.nan, bit_depth=np.nan, hole_depth=np.nan, wob=np.nan,
+               on_bottom=np.nan) -> np.ndarray:
+        row = np.array([[t, omega_td, torque, rop, bit_depth, hole_depth, wob, on_bottom]], dtype=float)
+        return self.run(row)[0]
+
+    def run(self, meas: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """meas: (n, 8) float64 rows of MEAS_COLUMNS (NaN = not provided). Returns (n, 15) EST_COLUMNS."""
+        meas = np.ascontiguousarray(meas, dtype=np.float64)
+        if meas.ndim != 2 or meas.shape[1] != lib.DRILLCPP_MEAS_COLUMNS:
+            raise DrillcppError(f"observer: measurements must have shape (n, {lib.DRILLCPP_MEAS_COLUMNS})")
+        n = meas.shape[0]
+        if out is None:
+            out = np.empty((n, lib.DRILLCPP_EST_COLUMNS))
+        h = self._handle()
+        self._check(lib.drillcpp_obs_run(h, n, as_double_ptr(meas), as_double_ptr(out)))
+        return out
+
+    def freeze(self, group: str, frozen: bool = True) -> None:
+        if group not in GROUPS:
+            raise DrillcppError(f"freeze: group must be one of {', '.join(GROUPS)}")
+        self._check(lib.drillcpp_obs_freeze(self._handle(), GROUPS[group], int(bool(frozen))))
+
+    def profile(self, name: str) -> np.ndarray:
+        out = np.empty(self.nodes)
+        self._check(lib.drillcpp_obs_profile(self._handle(), PROFILES[name], as_double_ptr(out), out.size))
+        return out
+
+    def set_state(self, omega: np.ndarray, tau: np.ndarray) -> None:
+        om = np.ascontiguousarray(omega, dtype=np.float64)
+        ta = np.ascontiguousarray(tau, dtype=np.float64)
+        if om.shape != (self.nodes,) or ta.shape != (self.nodes,):
+            raise DrillcppError(f"set_state: omega and tau need {self.nodes} values")
+        self._check(lib.drillcpp_obs_set_state(self._handle(), as_double_ptr(om), as_double_ptr(ta), self.nodes))
+
+    def phase_log(self) -> list[tuple[float, str]]:
+        h = self._handle()
+        n = ffi.new("size_t *")
+        self._check(lib.drillcpp_obs_phase_count(h, n))
+        t, ph = ffi.new("double *"), ffi.new("int *")
+        out = []
+        for i in range(max(0, n[0] - 256), n[0]):
+            self._check(lib.drillcpp_obs_phase_change(h, i, t, ph))
+            out.append((t[0], PHASES[ph[0]]))
+        return out
