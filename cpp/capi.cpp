@@ -70,7 +70,7 @@ const char* kParamNames[DRILLCPP_P_COUNT] = {
     "observer.input", "observer.cells", "observer.top_reflection", "observer.input_filter_s",
     "observer.junction_gain", "observer.adapt_time_mu_s", "observer.adapt_time_bit_s", "observer.rpm_on_threshold",
     "observer.rop_threshold_m_s", "observer.settle_s", "observer.excitation_window_s",
-    "observer.excitation_threshold"};
+    "observer.excitation_threshold", "observer.inertia_filter_s"};
 
 double* param_ref(drillcpp_case& c, int p) {
   CaseSpec& s = c.spec;
@@ -90,6 +90,7 @@ double* param_ref(drillcpp_case& c, int p) {
     case DRILLCPP_P_OBS_SETTLE: return &o.settle_s;
     case DRILLCPP_P_OBS_EXCITATION_WINDOW: return &o.excitation_window_s;
     case DRILLCPP_P_OBS_EXCITATION_THRESHOLD: return &o.excitation_threshold;
+    case DRILLCPP_P_OBS_INERTIA_FILTER: return &o.inertia_filter_s;
     case DRILLCPP_P_MUD_DENSITY: return &s.mud_density;
     case DRILLCPP_P_MU_STATIC: return &s.mu_static;
     case DRILLCPP_P_MU_KINETIC: return &s.mu_kinetic;

@@ -24,6 +24,7 @@ void ObserverParams::validate() const {
   require_nonnegative("observer.top_reflection", top_reflection);
   if (top_reflection >= 1) throw InputError("observer.top_reflection must be in [0, 1), got " + fmt_num(top_reflection));
   require_nonnegative("observer.input_filter_s", input_filter_s);
+  require_nonnegative("observer.inertia_filter_s", inertia_filter_s);
   require_finite("observer.junction_gain", junction_gain);
   require_positive("observer.adapt_time_mu_s", adapt_time_mu_s);
   require_positive("observer.adapt_time_bit_s", adapt_time_bit_s);
@@ -70,7 +71,7 @@ void Observer::reset() {
   regressor_.reset();
   steps_ = 0;
   started_ = false;
-  t_last_ = omega_f_ = torque_f_ = omega_f_prev_ = tau0_hold_ = 0;
+  t_last_ = omega_f_ = torque_f_ = omega_d_ = tau0_hold_ = 0;
   mu_s_ = p_.mu_static;
   mu_k_ = std::min(p_.mu_kinetic, p_.mu_static);
   a1_ = p_.a1;
@@ -83,6 +84,7 @@ void Observer::reset() {
   on_bottom_since_ = 0;
   wob_applied_ = 0;
   a1_excited_ = false;
+  unstuck_steps_ = 1L << 40;
   log_count_ = 0;
 }
 
@@ -129,13 +131,22 @@ void Observer::update(const double* m, double* est) {
     // First-order filter on speed and torque; in motor-torque mode the string
     // torque at the top follows from the top-drive equation (11):
     // tau(0) = tau_m - J_TD d(omega)/dt.
-    const double a = (!started_ || p_.input_filter_s <= 0) ? 0.0 : std::exp(-dtm / p_.input_filter_s);
-    omega_f_prev_ = started_ ? omega_f_ : m[kMeasOmega];
+    // The reconstruction differentiates the speed, so it has its own, slower
+    // filter (applied to both terms, which keeps them in phase).
+    auto gain = [&](double tf) { return (!started_ || tf <= 0) ? 0.0 : std::exp(-dtm / tf); };
+    const double a = gain(p_.input_filter_s);
     omega_f_ = a * omega_f_ + (1 - a) * m[kMeasOmega];
-    torque_f_ = a * torque_f_ + (1 - a) * m[kMeasTorque];
-    double tau0 = torque_f_;
-    if (p_.input == ObsInput::MotorTorque && dtm > 0)
-      tau0 -= spec_.top_drive.inertia * (omega_f_ - omega_f_prev_) / dtm;
+    double tau0;
+    if (p_.input == ObsInput::MotorTorque) {
+      const double ad = gain(p_.inertia_filter_s);
+      const double prev = started_ ? omega_d_ : m[kMeasOmega];
+      omega_d_ = ad * omega_d_ + (1 - ad) * m[kMeasOmega];
+      torque_f_ = ad * torque_f_ + (1 - ad) * m[kMeasTorque];
+      tau0 = torque_f_ - (dtm > 0 ? spec_.top_drive.inertia * (omega_d_ - prev) / dtm : 0.0);
+    } else {
+      torque_f_ = a * torque_f_ + (1 - a) * m[kMeasTorque];
+      tau0 = torque_f_;
+    }
     tau0_hold_ = tau0;
     const bool rotating = omega_f_ > p_.rpm_on * kTwoPiOver60;
     set_phase(decide_phase(rotating, std::abs(rop) > p_.rop_on, on_bottom, t), t);
@@ -197,7 +208,12 @@ void Observer::internal_step(bool valid, double omega_m, double tau0, double rop
   // Adaptive laws (MODEL.md §9): an over-estimate makes the model slower,
   // e > 0, so every estimate moves by -gain * e.
   if (phase_ == Phase::OffBottomTuning && !frozen_[kGroupSideFriction]) {
-    if (std::abs(omega_bit_) <= spec_.omega_c) mu_s_ -= gain_mu_ * dt * e_;
+    // mu_s while the estimated BHA sticks and for two round trips after it
+    // breaks free (the static limit shows at the top only through the
+    // break-free wave), mu_k otherwise.
+    if (std::abs(omega_bit_) <= spec_.omega_c) unstuck_steps_ = 0;
+    else ++unstuck_steps_;
+    if (unstuck_steps_ * dt < 4.0 * model_.grid.travel_time) mu_s_ -= gain_mu_ * dt * e_;
     else mu_k_ -= gain_mu_ * dt * e_;
     mu_k_ = std::clamp(mu_k_, 0.0, kMuMax);
     mu_s_ = std::clamp(std::max(mu_s_, mu_k_), 0.0, kMuMax);

@@ -32,9 +32,10 @@ struct ObserverParams {
   ObsInput input = ObsInput::MotorTorque;
   int cells = 0;                 // 0: the case's resolution
   double top_reflection = 0.2;   // kappa: error reflection at the top (0 = non-reflecting)
-  double input_filter_s = 0.05;  // first-order filter on the measured speed and torque
+  double input_filter_s = 0.02;  // first-order filter on the measured speed and torque
+  double inertia_filter_s = 0.1; // motor-torque mode: filter of tau_m - J_TD d(omega)/dt
   double junction_gain = 0.0;    // P1
-  double adapt_time_mu_s = 5.0;  // time constant of the side-friction laws
+  double adapt_time_mu_s = 3.0;  // time constant of the side-friction laws
   double adapt_time_bit_s = 5.0; // time constant of the bit-rock laws
   double rpm_on = 5.0;           // rotating above this top-drive speed, RPM
   double rop_on = 0.5 / 3600.0;  // axial motion above this block speed, m/s
@@ -88,13 +89,14 @@ class Observer {
   // state
   long steps_ = 0;
   bool started_ = false, frozen_[2] = {false, false};
-  double t_last_ = 0, omega_f_ = 0, torque_f_ = 0, omega_f_prev_ = 0, tau0_hold_ = 0;
+  double t_last_ = 0, omega_f_ = 0, torque_f_ = 0, omega_d_ = 0, tau0_hold_ = 0;
   double mu_s_ = 0, mu_k_ = 0, a1_ = 0, a2_ = 0;
   double omega_bit_ = 0, tau_bit_ = 0, bit_angle_ = 0, e_ = 0, tau_top_ = 0;
   Axial axial_;
   Phase phase_ = Phase::Idle;
   double on_bottom_since_ = 0, wob_applied_ = 0;
   bool a1_excited_ = false;
+  long unstuck_steps_ = 1L << 40;  // internal steps since the estimated BHA last stuck
   std::array<PhaseChange, kLogSize> log_{};
   long log_count_ = 0;
 };

@@ -90,7 +90,8 @@ extern "C" {
 #define DRILLCPP_P_OBS_SETTLE 34         /* s on bottom before tuning a1, a2 */
 #define DRILLCPP_P_OBS_EXCITATION_WINDOW 35 /* s */
 #define DRILLCPP_P_OBS_EXCITATION_THRESHOLD 36 /* relative range of v/omega_b that separates a1 from a2 */
-#define DRILLCPP_P_COUNT 37
+#define DRILLCPP_P_OBS_INERTIA_FILTER 37 /* s, motor-torque mode: filter of tau_m - J_TD d(omega)/dt */
+#define DRILLCPP_P_COUNT 38
 
 /* Schedules: piecewise linear in time, held before the first and after the last point */
 #define DRILLCPP_S_SETPOINT 0 /* top-drive speed set point, rad/s (PI and speed modes) */

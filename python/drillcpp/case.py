@@ -170,9 +170,10 @@ class ObserverSettings:
     input: str = "motor-torque"      # or "surface-torque"
     cells: Optional[int] = None      # observer grid; default: the case's
     top_reflection: float = 0.2      # kappa: reflection of the error wave at the top
-    input_filter_s: float = 0.05     # first-order filter on measured speed and torque
+    input_filter_s: float = 0.02     # first-order filter on measured speed and torque
+    inertia_filter_s: float = 0.1    # motor-torque mode: filter of tau_m - J_TD d(omega)/dt
     junction_gain: float = 0.0       # P1
-    adapt_time_mu_s: float = 5.0     # time constant of the mu_s, mu_k laws
+    adapt_time_mu_s: float = 3.0     # time constant of the mu_s, mu_k laws
     adapt_time_bit_s: float = 5.0    # time constant of the a1, a2 laws
     rpm_on_threshold: float = 5.0    # rotating above this top-drive speed
     rop_threshold_m_h: float = 0.5   # axial motion above this block speed
@@ -364,6 +365,7 @@ class Case:
             (P.DRILLCPP_P_OBS_RPM_ON, ob.rpm_on_threshold), (P.DRILLCPP_P_OBS_ROP_ON, ob.rop_threshold_m_h * M_H),
             (P.DRILLCPP_P_OBS_SETTLE, ob.settle_s), (P.DRILLCPP_P_OBS_EXCITATION_WINDOW, ob.excitation_window_s),
             (P.DRILLCPP_P_OBS_EXCITATION_THRESHOLD, ob.excitation_threshold),
+            (P.DRILLCPP_P_OBS_INERTIA_FILTER, ob.inertia_filter_s),
         ]:
             ok(lib.drillcpp_case_set(h, pid, float(v)))
         for which, name, pairs, scale in [
