@@ -50,17 +50,17 @@ Observer::Observer(const CaseSpec& spec, const ObserverParams& p)
   solver_ = WaveSolver(model_.sections, model_.grid, spec_.viscous_damping, spec_.omega_c);
   zeta0_ = model_.sections.front().zeta;
   // Steady-state sensitivity of the output error to a torque mismatch dT
-  // somewhere in the string: e = (1 - kappa) dT / (zeta0 (1 + kappa))
-  // (docs/OBSERVER.md). The gains make each law a first-order convergence
-  // with the given time constant.
+  // somewhere in the string: the top boundary couples the model to the
+  // measured speed like a damper D = zeta0 (1 + kappa)/(1 - kappa), so
+  // e = dT / D (docs/OBSERVER.md). The side-friction gain makes that law first
+  // order with the given time constant.
   const double k = p_.top_reflection;
   const double e_per_Nm = (1.0 - k) / (zeta0_ * (1.0 + k));
   const double contact = contact_torque(model_.sections, model_.nf.force()).torque;
   gain_mu_ = 1.0 / (p_.adapt_time_mu_s * e_per_Nm * std::max(contact, 1.0));
   gain_bit_ = 1.0 / (p_.adapt_time_bit_s * e_per_Nm);
-  phi_n_ = p_.a2 / p_.a1;
-  const double sample = model_.grid.dt * model_.grid.steps_per_sample;
-  regressor_ = SlidingWindow(static_cast<int>(std::lround(p_.excitation_window_s / sample)));
+  phi_avg_ = model_.grid.dt / p_.excitation_window_s;
+  delayed_phi_.assign(static_cast<std::size_t>(model_.grid.nodes - static_cast<int>(model_.sections.size())), NAN);
   reset();
 }
 
@@ -68,7 +68,6 @@ void Observer::reset() {
   solver_.reset();
   model_.nf.update(0.0);
   solver_.set_normal_force(model_.nf.force());
-  regressor_.reset();
   steps_ = 0;
   started_ = false;
   t_last_ = omega_f_ = torque_f_ = omega_d_ = tau0_hold_ = 0;
@@ -85,6 +84,9 @@ void Observer::reset() {
   wob_applied_ = 0;
   a1_excited_ = false;
   unstuck_steps_ = 1L << 40;
+  std::fill(delayed_phi_.begin(), delayed_phi_.end(), NAN);
+  phi_mean_ = phi_var_ = 0;
+  phi_count_ = 0;
   log_count_ = 0;
 }
 
@@ -155,14 +157,7 @@ void Observer::update(const double* m, double* est) {
   t_last_ = t;
   const double dt = model_.grid.dt;
   while ((steps_ + 1) * dt <= t + 0.5 * dt) internal_step(valid, omega_f_, tau0_hold_, rop, on_bottom);
-  // Excitation of the bit-rock regression: does v / omega_b vary?
-  if (on_bottom && rop > p_.rop_on) {
-    regressor_.push(rop / std::max(omega_bit_, spec_.bit.omega_c));
-    a1_excited_ = regressor_.size() > 10 && regressor_.mean() > 0 &&
-                  (regressor_.max() - regressor_.min()) / regressor_.mean() > p_.excitation_threshold;
-  } else {
-    a1_excited_ = false;
-  }
+  if (!on_bottom) a1_excited_ = false;
   est[kEstTime] = t;
   est[kEstOmegaTD] = 0.5 * (solver_.alpha()[0] + solver_.beta_top());
   est[kEstOmegaBit] = omega_bit_;
@@ -218,16 +213,32 @@ void Observer::internal_step(bool valid, double omega_m, double tau0, double rop
     mu_k_ = std::clamp(mu_k_, 0.0, kMuMax);
     mu_s_ = std::clamp(std::max(mu_s_, mu_k_), 0.0, kMuMax);
   }
-  if (phase_ == Phase::OnBottomTuning && !frozen_[kGroupBit] && rop > p_.rop_on) {
-    if (a1_excited_) {
-      // Normalised gradient on tau_b = a2 + a1 phi in the scaled unknowns (a2, a1 phi_n).
-      const double s = rop / std::max(omega_bit_, spec_.bit.omega_c) / phi_n_;
-      const double g = gain_bit_ * dt * e_ / (1 + s * s);
-      a2_ -= g;
-      a1_ -= g * s / phi_n_;
-    } else {
-      a2_ -= gain_bit_ * dt * e_;  // one operating point: only the level, a1 held
-    }
+  // Bit-rock laws on tau_b = a2 + a1 phi, phi = v / omega_b, written as a
+  // level a2 + a1 phi_mean and a slope a1 on the centred regressor
+  // (phi - phi_mean) / phi_std, so that both directions converge at the same
+  // rate (a gradient on (a2, a1) directly is ill-conditioned: a1 phi is a
+  // small, slowly varying part of the torque). An over-estimate makes the
+  // model slower (e > 0), so the level moves with -e. A mismatch at the bit
+  // reaches the top one travel time later (the grid carries it one cell per
+  // step), so the error now is paired with the model's bit of that long ago,
+  // and only if the bit was cutting then (a stuck bit's torque is set by the
+  // string, not by the law).
+  const bool cutting = on_bottom && rop > 0 && omega_bit_ > spec_.bit.omega_c;
+  const long slot = steps_ % static_cast<long>(delayed_phi_.size());
+  const double phi = delayed_phi_[slot];  // written one travel time ago (NaN: not cutting)
+  delayed_phi_[slot] = cutting ? rop / omega_bit_ : NAN;
+  if (!std::isnan(phi)) {
+    if (phi_count_++ == 0) phi_mean_ = phi;
+    phi_mean_ += phi_avg_ * (phi - phi_mean_);
+    phi_var_ += phi_avg_ * ((phi - phi_mean_) * (phi - phi_mean_) - phi_var_);
+    // Excitation: phi varies enough over the window to separate a1 from a2.
+    a1_excited_ = phi_count_ * phi_avg_ > 1.0 && std::sqrt(phi_var_) > p_.excitation_threshold * phi_mean_;
+  }
+  if (phase_ == Phase::OnBottomTuning && !frozen_[kGroupBit] && rop > p_.rop_on && !std::isnan(phi)) {
+    const double dlevel = -gain_bit_ * dt * e_;
+    const double da1 = a1_excited_ ? dlevel * (phi - phi_mean_) / phi_var_ : 0.0;
+    a1_ += da1;
+    a2_ += dlevel - da1 * phi_mean_;
     a1_ = std::clamp(a1_, 0.0, kA1Max);
     a2_ = std::clamp(a2_, 0.0, kA2Max);
   }

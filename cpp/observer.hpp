@@ -36,7 +36,7 @@ struct ObserverParams {
   double inertia_filter_s = 0.1; // motor-torque mode: filter of tau_m - J_TD d(omega)/dt
   double junction_gain = 0.0;    // P1
   double adapt_time_mu_s = 3.0;  // time constant of the side-friction laws
-  double adapt_time_bit_s = 5.0; // time constant of the bit-rock laws
+  double adapt_time_bit_s = 15.0; // time constant of the bit-rock laws
   double rpm_on = 5.0;           // rotating above this top-drive speed, RPM
   double rop_on = 0.5 / 3600.0;  // axial motion above this block speed, m/s
   double settle_s = 5.0;         // on bottom this long before tuning a1, a2
@@ -84,8 +84,7 @@ class Observer {
   ObserverParams p_;
   Model model_;
   WaveSolver solver_;
-  SlidingWindow regressor_;  // v / omega_b per sample while drilling
-  double gain_mu_ = 0, gain_bit_ = 0, phi_n_ = 0, zeta0_ = 0;
+  double gain_mu_ = 0, gain_bit_ = 0, zeta0_ = 0;
   // state
   long steps_ = 0;
   bool started_ = false, frozen_[2] = {false, false};
@@ -97,6 +96,9 @@ class Observer {
   double on_bottom_since_ = 0, wob_applied_ = 0;
   bool a1_excited_ = false;
   long unstuck_steps_ = 1L << 40;  // internal steps since the estimated BHA last stuck
+  std::vector<double> delayed_phi_;  // bit regressor over the last travel time (ring, one per step)
+  double phi_mean_ = 0, phi_var_ = 0, phi_avg_ = 0;  // its running mean and variance
+  long phi_count_ = 0;
   std::array<PhaseChange, kLogSize> log_{};
   long log_count_ = 0;
 };

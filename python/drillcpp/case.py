@@ -174,7 +174,7 @@ class ObserverSettings:
     inertia_filter_s: float = 0.1    # motor-torque mode: filter of tau_m - J_TD d(omega)/dt
     junction_gain: float = 0.0       # P1
     adapt_time_mu_s: float = 3.0     # time constant of the mu_s, mu_k laws
-    adapt_time_bit_s: float = 5.0    # time constant of the a1, a2 laws
+    adapt_time_bit_s: float = 15.0   # time constant of the a1, a2 laws
     rpm_on_threshold: float = 5.0    # rotating above this top-drive speed
     rop_threshold_m_h: float = 0.5   # axial motion above this block speed
     settle_s: float = 5.0            # on bottom this long before tuning a1, a2
