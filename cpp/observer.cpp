@@ -84,6 +84,7 @@ void Observer::reset() {
   wob_applied_ = 0;
   a1_excited_ = false;
   unstuck_steps_ = 1L << 40;
+  recovering_steps_ = 0;
   std::fill(delayed_phi_.begin(), delayed_phi_.end(), NAN);
   phi_mean_ = phi_var_ = 0;
   phi_count_ = 0;
@@ -153,6 +154,7 @@ void Observer::update(const double* m, double* est) {
     const bool rotating = omega_f_ > p_.rpm_on * kTwoPiOver60;
     set_phase(decide_phase(rotating, std::abs(rop) > p_.rop_on, on_bottom, t), t);
   }
+  if (!started_) steps_ = std::lround(t / model_.grid.dt);  // the model's clock starts with the data
   started_ = true;
   t_last_ = t;
   const double dt = model_.grid.dt;
@@ -199,10 +201,14 @@ void Observer::internal_step(bool valid, double omega_m, double tau0, double rop
   omega_bit_ = bs.omega;
   tau_bit_ = bs.tau;
   bit_angle_ += bs.omega * dt;
-  if (!valid) return;
+  // After a dropout the state first reconverges (the error leaves within a
+  // few round trips) before the parameters adapt again.
+  if (!valid) recovering_steps_ = std::lround(3.0 * 2.0 * model_.grid.travel_time / dt);
+  else if (recovering_steps_ > 0) --recovering_steps_;
+  const bool adapt = valid && recovering_steps_ == 0;
   // Adaptive laws (MODEL.md §9): an over-estimate makes the model slower,
   // e > 0, so every estimate moves by -gain * e.
-  if (phase_ == Phase::OffBottomTuning && !frozen_[kGroupSideFriction]) {
+  if (adapt && phase_ == Phase::OffBottomTuning && !frozen_[kGroupSideFriction]) {
     // mu_s while the estimated BHA sticks and for two round trips after it
     // breaks free (the static limit shows at the top only through the
     // break-free wave), mu_k otherwise.
@@ -234,11 +240,12 @@ void Observer::internal_step(bool valid, double omega_m, double tau0, double rop
     // Excitation: phi varies enough over the window to separate a1 from a2.
     a1_excited_ = phi_count_ * phi_avg_ > 1.0 && std::sqrt(phi_var_) > p_.excitation_threshold * phi_mean_;
   }
-  if (phase_ == Phase::OnBottomTuning && !frozen_[kGroupBit] && rop > p_.rop_on && !std::isnan(phi)) {
+  if (adapt && phase_ == Phase::OnBottomTuning && !frozen_[kGroupBit] && rop > p_.rop_on && !std::isnan(phi)) {
     const double dlevel = -gain_bit_ * dt * e_;
-    const double da1 = a1_excited_ ? dlevel * (phi - phi_mean_) / phi_var_ : 0.0;
-    a1_ += da1;
-    a2_ += dlevel - da1 * phi_mean_;
+    const double a1_new =
+        a1_excited_ ? std::clamp(a1_ + dlevel * (phi - phi_mean_) / phi_var_, 0.0, kA1Max) : a1_;
+    a2_ += dlevel - (a1_new - a1_) * phi_mean_;  // the level a2 + a1 phi_mean moves by dlevel
+    a1_ = a1_new;
     a1_ = std::clamp(a1_, 0.0, kA1Max);
     a2_ = std::clamp(a2_, 0.0, kA2Max);
   }

@@ -96,6 +96,7 @@ class Observer {
   double on_bottom_since_ = 0, wob_applied_ = 0;
   bool a1_excited_ = false;
   long unstuck_steps_ = 1L << 40;  // internal steps since the estimated BHA last stuck
+  long recovering_steps_ = 0;      // after a dropout: steps before adaptation resumes
   std::vector<double> delayed_phi_;  // bit regressor over the last travel time (ring, one per step)
   double phi_mean_ = 0, phi_var_ = 0, phi_avg_ = 0;  // its running mean and variance
   long phi_count_ = 0;
