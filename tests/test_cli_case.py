@@ -80,3 +80,41 @@ def test_python_header_matches_library():
     assert dc.lib.drillcpp_version_number() == dc.lib.DRILLCPP_VERSION_NUMBER
     repo_header = (Path(__file__).parents[1] / "include" / "drillcpp.h").read_text()
     assert _lib.cdef_text(repo_header) == _lib.cdef_text(_lib.header_text())
+
+
+def test_cli_simulate_log_feeds_estimate(tmp_path):
+    """`drillcpp simulate` writes a log that `drillcpp estimate` reads directly."""
+    log, est, png = tmp_path / "log.csv", tmp_path / "est.csv", tmp_path / "est.png"
+    case = CASES / "well_b.toml"
+    r = subprocess.run([sys.executable, "-m", "drillcpp", "simulate", str(case), "-o", str(log), "--duration", "20"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    r = subprocess.run([sys.executable, "-m", "drillcpp", "estimate", str(case), "--data", str(log), "-o", str(est),
+                        "--plot", str(png)], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    with open(est) as f:
+        header = next(csv.reader(f))
+    assert header[:10] == ["t_s", "omega_td_est_rad_s", "omega_bit_rad_s", "tau_bit_Nm", "bit_angle_rad", "mu_static",
+                           "mu_kinetic", "a1_N", "a2_Nm", "phase"]
+    e = np.loadtxt(est, delimiter=",", skiprows=1)
+    truth = np.loadtxt(log, delimiter=",", skiprows=1)
+    assert e.shape[0] == truth.shape[0]
+    # the CLI gives the library's numbers for the same log
+    from drillcpp.estimate import read_log
+    direct = dc.estimate(dc.Case.load(str(case)), read_log(str(log)))
+    assert np.allclose(e, direct, rtol=1e-7, atol=1e-9)
+    assert np.all(e[:, 5] >= e[:, 6])  # mu_s >= mu_k throughout
+    assert png.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_cli_estimate_bad_log(tmp_path):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("t_s,omega_td_rad_s\n0.0,1.0\n0.01,1.0\n")
+    r = subprocess.run([sys.executable, "-m", "drillcpp", "estimate", str(CASES / "well_b.toml"), "--data", str(bad),
+                        "-o", str(tmp_path / "e.csv")], capture_output=True, text=True, timeout=60)
+    assert r.returncode != 0 and "torque column" in r.stderr and "Traceback" not in r.stderr
+    back = tmp_path / "back.csv"
+    back.write_text("t_s,omega_td_rad_s,tau_top_Nm\n0.0,1.0,10\n0.02,1.0,10\n0.01,1.0,10\n")
+    r = subprocess.run([sys.executable, "-m", "drillcpp", "estimate", str(CASES / "well_b.toml"), "--data", str(back),
+                        "-o", str(tmp_path / "e.csv")], capture_output=True, text=True, timeout=60)
+    assert r.returncode != 0 and "backwards" in r.stderr and len(r.stderr.strip().splitlines()) == 1

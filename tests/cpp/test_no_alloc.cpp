@@ -62,6 +62,45 @@ int main() {
   armed = false;
   std::printf("allocations during step/run/profile/info/reset: %ld\n", count.load());
   REQUIRE(count == 0);
+
+  // The observer's per-sample and batch calls, on and off bottom, with a dropout.
+  drillcpp_obs* o = nullptr;
+  REQUIRE(drillcpp_obs_create(c, &o) == DRILLCPP_OK);
+  REQUIRE(drillcpp_sim_reset(s) == DRILLCPP_OK);
+  REQUIRE(drillcpp_sim_run(s, 2000, nullptr, out.data()) == DRILLCPP_OK);
+  std::vector<double> meas(2000 * DRILLCPP_MEAS_COLUMNS), est(2000 * DRILLCPP_EST_COLUMNS);
+  for (int i = 0; i < 2000; ++i) {
+    const double* r = &out[i * DRILLCPP_SIM_COLUMNS];
+    double* m = &meas[i * DRILLCPP_MEAS_COLUMNS];
+    m[DRILLCPP_MEAS_TIME] = r[DRILLCPP_COL_TIME];
+    m[DRILLCPP_MEAS_OMEGA_TD] = (i > 900 && i < 950) ? NAN : r[DRILLCPP_COL_OMEGA_TD];
+    m[DRILLCPP_MEAS_TORQUE] = r[DRILLCPP_COL_TAU_MOTOR];
+    m[DRILLCPP_MEAS_ROP] = r[DRILLCPP_COL_ROP];
+    m[DRILLCPP_MEAS_BIT_DEPTH] = r[DRILLCPP_COL_BIT_DEPTH];
+    m[DRILLCPP_MEAS_HOLE_DEPTH] = r[DRILLCPP_COL_HOLE_DEPTH];
+    m[DRILLCPP_MEAS_WOB] = r[DRILLCPP_COL_WOB];
+    m[DRILLCPP_MEAS_ON_BOTTOM] = NAN;
+  }
+  size_t on = 0, phases = 0;
+  REQUIRE(drillcpp_obs_nodes(o, &on) == DRILLCPP_OK);
+  std::vector<double> oprof(on);
+  double pt;
+  int ph;
+  armed = true;
+  REQUIRE(drillcpp_obs_run(o, 1000, meas.data(), est.data()) == DRILLCPP_OK);
+  for (int i = 1000; i < 2000; ++i)
+    REQUIRE(drillcpp_obs_update(o, &meas[i * DRILLCPP_MEAS_COLUMNS], &est[i * DRILLCPP_EST_COLUMNS]) == DRILLCPP_OK);
+  REQUIRE(drillcpp_obs_profile(o, DRILLCPP_PROF_OMEGA, oprof.data(), on) == DRILLCPP_OK);
+  REQUIRE(drillcpp_obs_phase_count(o, &phases) == DRILLCPP_OK);
+  REQUIRE(drillcpp_obs_phase_change(o, phases - 1, &pt, &ph) == DRILLCPP_OK);
+  REQUIRE(drillcpp_obs_freeze(o, DRILLCPP_GROUP_BIT, 1) == DRILLCPP_OK);
+  REQUIRE(drillcpp_obs_reset(o) == DRILLCPP_OK);
+  armed = false;
+  std::printf("allocations during observer update/run/profile/reset: %ld\n", count.load());
+  REQUIRE(count == 0);
+  REQUIRE(est[1999 * DRILLCPP_EST_COLUMNS + DRILLCPP_EST_ON_BOTTOM] == 1.0);  // the on-bottom path ran
+  REQUIRE(phases >= 3);
+  drillcpp_obs_destroy(o);
   REQUIRE(out[99 * DRILLCPP_SIM_COLUMNS + DRILLCPP_COL_OMEGA_TD] > 0);
   drillcpp_sim_destroy(s);
   drillcpp_case_destroy(c);
