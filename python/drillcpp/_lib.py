@@ -59,3 +59,52 @@ def as_double_ptr(arr):
     if arr.dtype.char != "d" or not arr.flags.c_contiguous:
         raise DrillcppError("internal: array must be C-contiguous float64")
     return ffi.cast("double *", ffi.from_buffer(arr))
+
+
+class Handle:
+    """A C handle (`drillcpp_<kind>`) built from a case: created here, destroyed by
+    close(), by the context manager or by the garbage collector."""
+
+    _kind = ""
+    _name = ""
+
+    def __init__(self, case):
+        self.case = case
+        self._case_h = case.build_handle()  # kept alive: the handle was built from it
+        p = ffi.new(f"drillcpp_{self._kind} **")
+        check(getattr(lib, f"drillcpp_{self._kind}_create")(self._case_h, p), lib.drillcpp_case_errmsg, self._case_h)
+        self._h = ffi.gc(p[0], getattr(lib, f"drillcpp_{self._kind}_destroy"))
+        n = ffi.new("size_t *")
+        self._call("nodes", n)
+        self.nodes = int(n[0])
+
+    def _call(self, fn: str, *args) -> None:
+        """Calls drillcpp_<kind>_<fn>(handle, *args); a failure raises with the handle's message."""
+        if self._h is None:
+            raise DrillcppError(f"{self._name} is closed")
+        check(getattr(lib, f"drillcpp_{self._kind}_{fn}")(self._h, *args),
+              getattr(lib, f"drillcpp_{self._kind}_errmsg"), self._h)
+
+    def close(self) -> None:
+        if self._h is not None:
+            ffi.release(self._h)  # runs the destroy function now
+            self._h = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def profile(self, name: str, out=None):
+        """One profile over the nodes (x, omega, tau, normal_force, tension, inclination, md)."""
+        import numpy as np
+        if out is None:
+            out = np.empty(self.nodes)
+        self._call("profile", PROFILES[name], as_double_ptr(out), out.size)
+        return out
+
+
+PROFILES = {"x": lib.DRILLCPP_PROF_X, "omega": lib.DRILLCPP_PROF_OMEGA, "tau": lib.DRILLCPP_PROF_TAU,
+            "normal_force": lib.DRILLCPP_PROF_NORMAL_FORCE, "tension": lib.DRILLCPP_PROF_TENSION,
+            "inclination": lib.DRILLCPP_PROF_INCLINATION, "md": lib.DRILLCPP_PROF_MD}

@@ -3,9 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._lib import DrillcppError, as_double_ptr, check, ffi, lib
-from .case import Case
-from .simulator import PROFILES
+from ._lib import DrillcppError, Handle, as_double_ptr, ffi, lib
 
 MEAS_COLUMNS = ["t_s", "omega_td_rad_s", "torque_Nm", "rop_m_s", "bit_depth_m", "hole_depth_m", "wob_N", "on_bottom"]
 EST_COLUMNS = ["t_s", "omega_td_est_rad_s", "omega_bit_rad_s", "tau_bit_Nm", "bit_angle_rad", "mu_static",
@@ -16,42 +14,15 @@ PHASES = ["idle", "off-bottom tuning", "axial motion", "on-bottom settling", "on
 GROUPS = {"side-friction": lib.DRILLCPP_GROUP_SIDE_FRICTION, "bit": lib.DRILLCPP_GROUP_BIT}
 
 
-class Observer:
+class Observer(Handle):
     """Estimates downhole speed and torque, side friction and bit-rock
     parameters from surface measurements, one sample (update) or a whole
     array (run) at a time. Use as a context manager or call close()."""
 
-    def __init__(self, case: Case):
-        self.case = case
-        self._case_h = case.build_handle()
-        p = ffi.new("drillcpp_obs **")
-        check(lib.drillcpp_obs_create(self._case_h, p), lib.drillcpp_case_errmsg, self._case_h)
-        self._h = ffi.gc(p[0], lib.drillcpp_obs_destroy)
-        n = ffi.new("size_t *")
-        self._check(lib.drillcpp_obs_nodes(self._h, n))
-        self.nodes = int(n[0])
-
-    def _check(self, status):
-        check(status, lib.drillcpp_obs_errmsg, self._h)
-
-    def _handle(self):
-        if self._h is None:
-            raise DrillcppError("observer is closed")
-        return self._h
-
-    def close(self):
-        if self._h is not None:
-            ffi.release(self._h)
-            self._h = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
+    _kind, _name = "obs", "observer"
 
     def reset(self):
-        self._check(lib.drillcpp_obs_reset(self._handle()))
+        self._call("reset")
 
     def update(self, t, omega_td, torque, rop=np.nan, bit_depth=np.nan, hole_depth=np.nan, wob=np.nan,
                on_bottom=np.nan) -> np.ndarray:
@@ -66,34 +37,27 @@ class Observer:
         n = meas.shape[0]
         if out is None:
             out = np.empty((n, lib.DRILLCPP_EST_COLUMNS))
-        h = self._handle()
-        self._check(lib.drillcpp_obs_run(h, n, as_double_ptr(meas), as_double_ptr(out)))
+        self._call("run", n, as_double_ptr(meas), as_double_ptr(out))
         return out
 
     def freeze(self, group: str, frozen: bool = True) -> None:
         if group not in GROUPS:
             raise DrillcppError(f"freeze: group must be one of {', '.join(GROUPS)}")
-        self._check(lib.drillcpp_obs_freeze(self._handle(), GROUPS[group], int(bool(frozen))))
-
-    def profile(self, name: str) -> np.ndarray:
-        out = np.empty(self.nodes)
-        self._check(lib.drillcpp_obs_profile(self._handle(), PROFILES[name], as_double_ptr(out), out.size))
-        return out
+        self._call("freeze", GROUPS[group], int(bool(frozen)))
 
     def set_state(self, omega: np.ndarray, tau: np.ndarray) -> None:
         om = np.ascontiguousarray(omega, dtype=np.float64)
         ta = np.ascontiguousarray(tau, dtype=np.float64)
         if om.shape != (self.nodes,) or ta.shape != (self.nodes,):
             raise DrillcppError(f"set_state: omega and tau need {self.nodes} values")
-        self._check(lib.drillcpp_obs_set_state(self._handle(), as_double_ptr(om), as_double_ptr(ta), self.nodes))
+        self._call("set_state", as_double_ptr(om), as_double_ptr(ta), self.nodes)
 
     def phase_log(self) -> list[tuple[float, str]]:
-        h = self._handle()
         n = ffi.new("size_t *")
-        self._check(lib.drillcpp_obs_phase_count(h, n))
+        self._call("phase_count", n)
         t, ph = ffi.new("double *"), ffi.new("int *")
         out = []
         for i in range(max(0, n[0] - 256), n[0]):
-            self._check(lib.drillcpp_obs_phase_change(h, i, t, ph))
+            self._call("phase_change", i, t, ph)
             out.append((t[0], PHASES[ph[0]]))
         return out

@@ -3,16 +3,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._lib import DrillcppError, as_double_ptr, check, ffi, lib
+from ._lib import PROFILES, DrillcppError, Handle, as_double_ptr, ffi, lib
 from .case import Case
 
 COLUMNS = ["t_s", "omega_td_rad_s", "tau_motor_Nm", "tau_top_Nm", "omega_bit_rad_s", "tau_bit_Nm",
            "rop_m_s", "bit_depth_m", "on_bottom", "bit_angle_rad", "ssi", "hole_depth_m", "wob_N"]
 assert len(COLUMNS) == lib.DRILLCPP_SIM_COLUMNS
 INPUTS = ["command", "rop_m_s", "wob_N"]
-PROFILES = {"x": lib.DRILLCPP_PROF_X, "omega": lib.DRILLCPP_PROF_OMEGA, "tau": lib.DRILLCPP_PROF_TAU,
-            "normal_force": lib.DRILLCPP_PROF_NORMAL_FORCE, "tension": lib.DRILLCPP_PROF_TENSION,
-            "inclination": lib.DRILLCPP_PROF_INCLINATION, "md": lib.DRILLCPP_PROF_MD}
 INFO = {"dt": lib.DRILLCPP_INFO_DT, "steps_per_sample": lib.DRILLCPP_INFO_STEPS_PER_SAMPLE,
         "nodes": lib.DRILLCPP_INFO_NODES, "cells": lib.DRILLCPP_INFO_CELLS,
         "travel_time": lib.DRILLCPP_INFO_TRAVEL_TIME, "time": lib.DRILLCPP_INFO_TIME,
@@ -21,34 +18,10 @@ INFO = {"dt": lib.DRILLCPP_INFO_DT, "steps_per_sample": lib.DRILLCPP_INFO_STEPS_
         "sections": lib.DRILLCPP_INFO_SECTIONS}
 
 
-class Simulator:
+class Simulator(Handle):
     """A running simulation of one case. Use as a context manager or call close()."""
 
-    def __init__(self, case: Case):
-        self.case = case
-        self._case_h = case.build_handle()
-        p = ffi.new("drillcpp_sim **")
-        check(lib.drillcpp_sim_create(self._case_h, p), lib.drillcpp_case_errmsg, self._case_h)
-        self._h = ffi.gc(p[0], lib.drillcpp_sim_destroy)
-        n = ffi.new("size_t *")
-        self._check(lib.drillcpp_sim_nodes(self._h, n))
-        self.nodes = int(n[0])
-
-    def _check(self, status):
-        if self._h is None:
-            raise DrillcppError("simulator is closed")
-        check(status, lib.drillcpp_sim_errmsg, self._h)
-
-    def close(self):
-        if self._h is not None:
-            ffi.release(self._h)  # runs drillcpp_sim_destroy now
-            self._h = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
+    _kind, _name = "sim", "simulator"
 
     @property
     def sample_s(self) -> float:
@@ -56,17 +29,15 @@ class Simulator:
 
     def info(self, name: str) -> float:
         v = ffi.new("double *")
-        if self._h is None:
-            raise DrillcppError("simulator is closed")
-        self._check(lib.drillcpp_sim_info(self._h, INFO[name], v))
+        self._call("info", INFO[name], v)
         return float(v[0])
 
     def reset(self) -> None:
-        self._check(lib.drillcpp_sim_reset(self._h) if self._h is not None else 1)
+        self._call("reset")
 
     def step(self) -> np.ndarray:
         out = np.empty(lib.DRILLCPP_SIM_COLUMNS)
-        self._check(lib.drillcpp_sim_step(self._h, as_double_ptr(out)) if self._h is not None else 1)
+        self._call("step", as_double_ptr(out))
         return out
 
     def run(self, n: int, inputs: np.ndarray | None = None, out: np.ndarray | None = None) -> np.ndarray:
@@ -89,9 +60,7 @@ class Simulator:
                 raise DrillcppError(f"run: inputs must have shape ({n}, {lib.DRILLCPP_SIM_INPUTS}), got {inputs.shape}")
             inputs = np.ascontiguousarray(inputs, dtype=np.float64)
             in_ptr = as_double_ptr(inputs)
-        if self._h is None:
-            raise DrillcppError("simulator is closed")
-        self._check(lib.drillcpp_sim_run(self._h, n, in_ptr, as_double_ptr(out)))
+        self._call("run", n, in_ptr, as_double_ptr(out))
         return out
 
     def run_for(self, duration_s: float, progress=None) -> np.ndarray:
@@ -104,14 +73,6 @@ class Simulator:
             self.run(j - i, out=out[i:j])
             if progress:
                 progress(j, n)
-        return out
-
-    def profile(self, name: str, out: np.ndarray | None = None) -> np.ndarray:
-        if out is None:
-            out = np.empty(self.nodes)
-        if self._h is None:
-            raise DrillcppError("simulator is closed")
-        self._check(lib.drillcpp_sim_profile(self._h, PROFILES[name], as_double_ptr(out), out.size))
         return out
 
 

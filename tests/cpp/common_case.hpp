@@ -6,13 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 
-#define REQUIRE(cond)                                                        \
-  do {                                                                       \
-    if (!(cond)) {                                                           \
-      std::fprintf(stderr, "%s:%d: REQUIRE(%s) failed\n", __FILE__, __LINE__, #cond); \
-      std::exit(1);                                                          \
-    }                                                                        \
-  } while (0)
+#include "require.hpp"
 
 // Three sections in a 3-D well, soft-string, PI top drive, drilling on bottom
 // with a WOB ramp, so every branch of the step is exercised.

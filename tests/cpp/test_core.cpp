@@ -11,13 +11,7 @@
 #include "schedule.hpp"
 #include "sliding_window.hpp"
 
-#define REQUIRE(cond)                                                                 \
-  do {                                                                                \
-    if (!(cond)) {                                                                    \
-      std::fprintf(stderr, "%s:%d: REQUIRE(%s) failed\n", __FILE__, __LINE__, #cond); \
-      std::exit(1);                                                                   \
-    }                                                                                 \
-  } while (0)
+#include "require.hpp"
 
 using namespace drillcpp;
 
