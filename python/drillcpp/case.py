@@ -7,6 +7,7 @@ Units follow the key names (SI unless the key says otherwise: ``_rpm``,
 """
 from __future__ import annotations
 
+import copy
 import csv
 import dataclasses
 import math
@@ -280,11 +281,8 @@ class Case:
         def clean(obj):
             return {k: v for k, v in dataclasses.asdict(obj).items() if v is not None}
         d = {"section": [clean(s) for s in self.sections]}
-        if self.survey.file:
-            d["survey"] = {"file": self.survey.file}
-        else:
-            d["survey"] = {k: [float(x) for x in getattr(self.survey, k)]
-                           for k in ("md_m", "inclination_deg", "azimuth_deg")}
+        # stations inline, so a saved or copied case does not depend on where a survey file was
+        d["survey"] = {k: [float(x) for x in getattr(self.survey, k)] for k in ("md_m", "inclination_deg", "azimuth_deg")}
         for name in _TABLES:
             d[name] = clean(getattr(self, name))
         return d
@@ -295,7 +293,7 @@ class Case:
             tomli_w.dump(self.to_dict(), f)
 
     def copy(self) -> "Case":
-        return Case.from_dict(self.to_dict())
+        return copy.deepcopy(self)
 
     # ---- the C handle ----
     def build_handle(self):
