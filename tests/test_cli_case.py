@@ -31,11 +31,12 @@ def test_survey_from_csv_file(tmp_path):
     d["survey"] = {"file": "s.csv"}
     case2 = dc.Case.from_dict(d, base_dir=str(tmp_path))
     with dc.Simulator(case) as s1, dc.Simulator(case2) as s2, dc.Simulator(case2.copy()) as s3:
-        assert s1.info("breakoff_torque") == s2.info("breakoff_torque") == s3.info("breakoff_torque")
+        breakoff = s1.info("breakoff_torque")
+        assert breakoff == s2.info("breakoff_torque") == s3.info("breakoff_torque")
     (tmp_path / "saved").mkdir()
     case2.save(str(tmp_path / "saved" / "c.toml"))  # elsewhere: the stations go inline
     with dc.Simulator(dc.Case.load(str(tmp_path / "saved" / "c.toml"))) as s4:
-        assert s4.info("breakoff_torque") == s1.info("breakoff_torque")  # stations saved inline
+        assert s4.info("breakoff_torque") == breakoff  # stations saved inline
 
 
 def test_cli_simulate_writes_csv_and_plot(tmp_path):
