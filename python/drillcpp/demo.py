@@ -22,6 +22,7 @@ from .observer import EST_COLUMNS, PHASES, Observer
 from .simulator import COLUMNS, simulate
 
 NOISE = 0.01
+TRUTH_OMEGA_C = 0.05  # rad/s; the case (and the observer) use 0.1
 INITIAL = dict(mu_static=0.3, mu_kinetic=0.2, a1_fraction=0.5, a2_fraction=0.5)
 
 
@@ -34,6 +35,9 @@ def run(case_path: str | None = None, duration_s: float = 150.0, truth_cell_m: f
     case = Case.load(case_path or default_case_path())
     truth_case = case.copy()
     truth_case.numerics.cell_size_m, truth_case.numerics.cells = truth_cell_m, None
+    # The truth's own friction details: a sharper static/kinetic switch than the
+    # observer's model assumes.
+    truth_case.friction.omega_threshold_rad_s = TRUTH_OMEGA_C
     truth = simulate(truth_case, duration_s)
     a1, a2 = case.bit.coefficients()
     rng = np.random.default_rng(seed)
@@ -65,6 +69,7 @@ def run(case_path: str | None = None, duration_s: float = 150.0, truth_cell_m: f
         "realtime_factor": float(duration_s / wall),
         "phases": [{"t_s": t, "phase": p} for t, p in phases],
         "settings": {"noise": NOISE, "sample_rate_Hz": 100, "truth_cell_m": truth_cell_m,
+                     "truth_omega_c_rad_s": TRUTH_OMEGA_C,
                      "observer_cells": int(obs.nodes - len(case.sections)), "initial": INITIAL,
                      "input": "surface-torque"},
     }
