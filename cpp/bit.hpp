@@ -23,6 +23,11 @@ struct BitState {
 // alpha - 2 tau/zeta.
 BitState solve_bit(const BitParams& p, double alpha, double zeta, double v, bool on_bottom, double prev_omega);
 
+class WaveSolver;
+// Solves the bit boundary of a wave solver after its transport step: reads the
+// incoming alpha(L), writes the outgoing beta(L) = alpha - 2 tau / zeta.
+BitState apply_bit(WaveSolver& ws, const BitParams& p, double v, bool on_bottom, double prev_omega);
+
 // a1 and a2 from bit and rock data: radius a (m), intrinsic specific energy
 // eps (Pa), bit friction mu, blade/contact factor gamma, wear-flat length l (m)
 // and contact stress sigma (Pa).

@@ -194,10 +194,7 @@ void Observer::internal_step(bool valid, double omega_m, double tau0, double rop
   solver_.set_alpha_top(a0);
   e_ = valid ? omega_m - 0.5 * (a0 + b0) : 0.0;
   tau_top_ = 0.5 * zeta0_ * (a0 - b0);
-  const BitParams bp{a1_, a2_, spec_.bit.omega_c};
-  const double zb = solver_.zeta_bit(), ab = solver_.alpha_bit();
-  const BitState bs = solve_bit(bp, ab, zb, rop, on_bottom, omega_bit_);
-  solver_.set_beta_bit(ab - 2.0 * bs.tau / zb);
+  const BitState bs = apply_bit(solver_, {a1_, a2_, spec_.bit.omega_c}, rop, on_bottom, omega_bit_);
   omega_bit_ = bs.omega;
   tau_bit_ = bs.tau;
   bit_angle_ += bs.omega * dt;

@@ -80,10 +80,7 @@ void Simulator::step(const double* in, double* out) {
     const double b0 = solver_.beta_top();
     const double w_td = td_.step(cmd, solver_.zeta_top(), b0);
     solver_.set_alpha_top(2.0 * w_td - b0);
-    const double zb = solver_.zeta_bit();
-    const double a_bit = solver_.alpha_bit();
-    const BitState bs = solve_bit(spec_.bit, a_bit, zb, rop, axial_.on_bottom, omega_bit_);
-    solver_.set_beta_bit(a_bit - 2.0 * bs.tau / zb);
+    const BitState bs = apply_bit(solver_, spec_.bit, rop, axial_.on_bottom, omega_bit_);
     omega_bit_ = bs.omega;
     tau_bit_ = bs.tau;
     bit_angle_ += bs.omega * dt;
