@@ -1,7 +1,7 @@
 /* The hand-written C reference of the upwind update (same operations as
  * WaveSolver::source_and_transport): one fused loop the compiler vectorizes
  * (built with -O3 -fno-trapping-math, no -ffast-math). Two builds of the same
- * loop: baseline x86-64 flags, and with an AVX2 clone dispatched at run time,
+ * loop: baseline x86-64 flags, and with AVX-512 and AVX2 clones dispatched at run time,
  * as the library's kernel is. */
 #include <math.h>
 
@@ -31,7 +31,7 @@ void cref_step(long n, const double* restrict A, const double* restrict B, const
 }
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-__attribute__((target_clones("avx2", "default")))
+__attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
 void cref_step_dispatch(long n, const double* restrict A, const double* restrict B, const double* restrict C,
                         double* restrict A2, double* restrict B2, double ev, double wc, double mus, double muk) {

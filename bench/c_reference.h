@@ -6,7 +6,7 @@ extern "C" {
 /* Baseline ISA build. */
 void cref_step(long n, const double* A, const double* B, const double* C, double* A2, double* B2, double ev,
                double wc, double mus, double muk);
-/* Same loop with an AVX2 clone chosen at run time. */
+/* Same loop with AVX-512 and AVX2 clones chosen at run time. */
 void cref_step_dispatch(long n, const double* A, const double* B, const double* C, double* A2, double* B2,
                         double ev, double wc, double mus, double muk);
 #ifdef __cplusplus

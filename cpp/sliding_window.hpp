@@ -29,9 +29,9 @@ class SlidingWindow {
   long qcap() const { return cap_ + 1; }
   template <class Dominated>
   void push_q(std::vector<long>& q, long& head, long& tail, long i, long oldest, Dominated dominated) {
-    // Before the new value is stored the ring slot of index i - cap held the
-    // oldest sample; indices below `oldest` are out of the window.
-    while (tail > head && q[(tail - 1) % qcap()] != i && dominated(q[(tail - 1) % qcap()])) --tail;
+    // Drop the samples the new one dominates, then those out of the window
+    // (indices below `oldest`).
+    while (tail > head && dominated(q[(tail - 1) % qcap()])) --tail;
     q[tail++ % qcap()] = i;
     while (q[head % qcap()] < oldest) ++head;
   }

@@ -33,10 +33,10 @@ namespace {
 // Coulomb inclusion (MODEL.md §4) and transport, one fused loop the compiler
 // vectorizes: below omega_c friction holds the node at rest up to mu_s; above
 // it acts at mu_k but never reverses the motion. Node k feeds alpha at k+1 and
-// beta at k-1 (B2[k] holds node k-1). Built for AVX2 and baseline x86-64 with
+// beta at k-1 (B2[k] holds node k-1). Built for AVX-512, AVX2 and baseline x86-64 with
 // run-time dispatch; -fno-trapping-math (not -ffast-math) keeps NaN semantics.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-__attribute__((target_clones("avx2", "default")))
+__attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
 void transport_kernel(long n, const double* __restrict A, const double* __restrict B, const double* __restrict C,
                       double* __restrict A2, double* __restrict B2, double ev, double wc, double mu_s,
