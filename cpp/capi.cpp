@@ -60,6 +60,20 @@ int fail(std::string& err, int code, const char* msg) {
   return code;
 }
 
+// The first `n` values of an output row must be finite: a case that passed
+// validation but overflows is reported, never returned as numbers.
+bool finite_row(const double* row, int n) {
+  for (int k = 0; k < n; ++k)
+    if (!std::isfinite(row[k])) return false;
+  return true;
+}
+
+int nonfinite(std::string& err, double t) {
+  err = "the model produced non-finite values at t = " + fmt_num(t) +
+        " s; the case is outside what the model can represent (check magnitudes and units)";
+  return DRILLCPP_ERR_STATE;
+}
+
 const char* kParamNames[DRILLCPP_P_COUNT] = {
     "friction.normal_force", "friction.mud_density_kg_m3", "friction.mu_static", "friction.mu_kinetic",
     "friction.omega_threshold_rad_s", "friction.viscous_damping_1_s", "top_drive.mode",
@@ -197,8 +211,8 @@ int drillcpp_case_set(drillcpp_case* c, int p, double v) {
         s.top_drive.mode = static_cast<TopDriveMode>(static_cast<int>(v));
         return DRILLCPP_OK;
       case DRILLCPP_P_CELLS:
-        if (v < 1 || v > 2e7 || v != std::floor(v))
-          throw InputError(name + " must be a whole number in [1, 2e7], got " + fmt_num(v));
+        if (v < 1 || v > 2e6 || v != std::floor(v))
+          throw InputError(name + " must be a whole number in [1, 2e6], got " + fmt_num(v));
         s.grid.cells = static_cast<int>(v);
         s.grid.cell_size = 0;
         return DRILLCPP_OK;
@@ -212,8 +226,8 @@ int drillcpp_case_set(drillcpp_case* c, int p, double v) {
         c->obs.input = static_cast<ObsInput>(static_cast<int>(v));
         return DRILLCPP_OK;
       case DRILLCPP_P_OBS_CELLS:
-        if (v < 0 || v > 2e7 || v != std::floor(v))
-          throw InputError(name + " must be a whole number in [0, 2e7], got " + fmt_num(v));
+        if (v < 0 || v > 2e6 || v != std::floor(v))
+          throw InputError(name + " must be a whole number in [0, 2e6], got " + fmt_num(v));
         c->obs.cells = static_cast<int>(v);
         return DRILLCPP_OK;
       default:
@@ -312,8 +326,11 @@ int drillcpp_sim_run(drillcpp_sim* s, size_t n, const double* in, double* out) {
       }
     }
   }
-  for (size_t i = 0; i < n; ++i)
-    s->sim.step(in ? in + i * DRILLCPP_SIM_INPUTS : nullptr, out + i * DRILLCPP_SIM_COLUMNS);
+  for (size_t i = 0; i < n; ++i) {
+    double* row = out + i * DRILLCPP_SIM_COLUMNS;
+    s->sim.step(in ? in + i * DRILLCPP_SIM_INPUTS : nullptr, row);
+    if (!finite_row(row, DRILLCPP_COL_SSI)) return nonfinite(s->err, row[DRILLCPP_COL_TIME]);
+  }
   return DRILLCPP_OK;
 }
 
@@ -409,8 +426,11 @@ int drillcpp_obs_run(drillcpp_obs* o, size_t n, const double* meas, double* est)
                          (std::isfinite(t) ? " goes backwards" : " is not finite"));
       prev = t;
     }
-    for (size_t i = 0; i < n; ++i)
-      o->obs.update(meas + i * DRILLCPP_MEAS_COLUMNS, est + i * DRILLCPP_EST_COLUMNS);
+    for (size_t i = 0; i < n; ++i) {
+      double* row = est + i * DRILLCPP_EST_COLUMNS;
+      o->obs.update(meas + i * DRILLCPP_MEAS_COLUMNS, row);
+      if (!finite_row(row, DRILLCPP_EST_PHASE)) return nonfinite(o->err, row[DRILLCPP_EST_TIME]);
+    }
     return DRILLCPP_OK;
   });
 }

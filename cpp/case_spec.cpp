@@ -39,7 +39,10 @@ void CaseSpec::validate() const {
   if (!std::isnan(hole_depth) && hole_depth + 1e-9 < initial_bit_depth())
     throw InputError("drilling.hole_depth_m = " + fmt_num(hole_depth) + " is above the bit depth " +
                      fmt_num(initial_bit_depth()));
-  require_positive("output.ssi_window_s", ssi_window_s);
+  require_positive("drilling.ssi_window_s", ssi_window_s);
+  if (ssi_window_s > 3600) throw InputError("drilling.ssi_window_s = " + fmt_num(ssi_window_s) + " s is too long (max 3600 s)");
+  if (std::isfinite(grid.sample_s) && grid.sample_s > 0 && ssi_window_s / grid.sample_s > 1e7)
+    throw InputError("drilling.ssi_window_s spans more than 1e7 output samples; use a longer sample_s");
 }
 
 }  // namespace drillcpp

@@ -9,7 +9,7 @@ namespace drillcpp {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-constexpr int kMaxCells = 20000000;
+constexpr int kMaxCells = 2000000;  // 2e6 cells: 1 mm cells on a 2 km string
 }  // namespace
 
 void validate_section(std::size_t i, const SectionSpec& s) {
@@ -26,6 +26,9 @@ void validate_section(std::size_t i, const SectionSpec& s) {
   require_nonnegative(f + ".area_m2", s.area);
   if (s.length > 1e6) throw InputError(f + ".length_m = " + fmt_num(s.length) + " is not a drill string (> 1000 km)");
   if (s.od > 10) throw InputError(f + ".od_m = " + fmt_num(s.od) + " m is absurd (> 10 m); the case is in SI units");
+  if (s.density > 3e4) throw InputError(f + ".density_kg_m3 = " + fmt_num(s.density) + " is absurd (> 30000)");
+  if (s.shear_modulus > 1e12 || s.shear_modulus < 1e6)
+    throw InputError(f + ".shear_modulus_Pa = " + fmt_num(s.shear_modulus) + " is outside [1e6, 1e12] Pa");
 }
 
 std::vector<Section> make_sections(const std::vector<SectionSpec>& specs) {

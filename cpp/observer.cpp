@@ -32,6 +32,8 @@ void ObserverParams::validate() const {
   require_nonnegative("observer.rop_threshold_m_h", rop_on);
   require_nonnegative("observer.settle_s", settle_s);
   require_positive("observer.excitation_window_s", excitation_window_s);
+  if (excitation_window_s > 3600) throw InputError("observer.excitation_window_s must be <= 3600 s");
+  if (settle_s > 3600) throw InputError("observer.settle_s must be <= 3600 s");
   require_positive("observer.excitation_threshold", excitation_threshold);
 }
 

@@ -51,6 +51,7 @@ BAD = [
     ("tiny sample", lambda c: setattr(c.numerics, "sample_s", 1e-9), "sample_s"),
     ("negative cell size", lambda c: (setattr(c.numerics, "cells", None), setattr(c.numerics, "cell_size_m", -1.0)), "cell_size_m"),
     ("both resolutions", lambda c: setattr(c.numerics, "cell_size_m", 2.0), "either cells or cell_size_m"),
+    ("absurd SSI window", lambda c: setattr(c.drilling, "ssi_window_s", 1e12), "ssi_window_s"),
 ]
 
 
