@@ -22,7 +22,8 @@ core_sources = files(
 inc = include_directories('include')
 # -O3 and -fno-trapping-math let GCC vectorize the transport loop (no FP traps
 # are used); no -ffast-math: NaN and infinity checks on inputs must survive.
-core_args = ['-O3', '-fno-trapping-math']
+# -ffp-contract=off: the AVX-512, AVX2 and baseline clones give identical results.
+core_args = ['-O3', '-fno-trapping-math', '-ffp-contract=off']
 
 if python_build
   py = import('python').find_installation(pure: false)
