@@ -9,6 +9,7 @@ namespace drillcpp {
 namespace {
 // Physical bounds on every estimate.
 constexpr double kMuMax = 1.0, kA1Max = 5e7, kA2Max = 1e5;
+constexpr double kHeldFloor = 0.4;  // floor of the at-rest share in the mu_s gain
 constexpr double kTwoPiOver60 = 3.14159265358979323846 / 30.0;
 }  // namespace
 
@@ -59,7 +60,8 @@ Observer::Observer(const CaseSpec& spec, const ObserverParams& p)
   const double k = p_.top_reflection;
   const double e_per_Nm = (1.0 - k) / (zeta0_ * (1.0 + k));
   const double contact = contact_torque(model_.sections, model_.nf.force()).torque;
-  gain_mu_ = 1.0 / (p_.adapt_time_mu_s * e_per_Nm * std::max(contact, 1.0));
+  contact_ = std::max(contact, 1.0);
+  gain_mu_ = 1.0 / (p_.adapt_time_mu_s * e_per_Nm * contact_);
   gain_bit_ = 1.0 / (p_.adapt_time_bit_s * e_per_Nm);
   phi_avg_ = model_.grid.dt / p_.excitation_window_s;
   delayed_phi_.assign(static_cast<std::size_t>(model_.grid.nodes - static_cast<int>(model_.sections.size())), NAN);
@@ -213,7 +215,12 @@ void Observer::internal_step(bool valid, double omega_m, double tau0, double rop
     // break-free wave), mu_k otherwise.
     if (std::abs(omega_bit_) <= spec_.omega_c) unstuck_steps_ = 0;
     else ++unstuck_steps_;
-    if (unstuck_steps_ * dt < 4.0 * model_.grid.travel_time) mu_s_ -= gain_mu_ * dt * e_;
+    // The gain is normalised by the contact still at rest (the part whose
+    // friction mu_s sets), floored at 40% of the whole so it grows at most 2.5x.
+    if (unstuck_steps_ * dt < 4.0 * model_.grid.travel_time) {
+      const double held = std::max(solver_.contact_at_rest(spec_.omega_c), kHeldFloor * contact_);
+      mu_s_ -= gain_mu_ * contact_ / held * dt * e_;
+    }
     else mu_k_ -= gain_mu_ * dt * e_;
     mu_k_ = std::clamp(mu_k_, 0.0, kMuMax);
     mu_s_ = std::clamp(std::max(mu_s_, mu_k_), 0.0, kMuMax);

@@ -84,7 +84,7 @@ class Observer {
   ObserverParams p_;
   Model model_;
   WaveSolver solver_;
-  double gain_mu_ = 0, gain_bit_ = 0, zeta0_ = 0;
+  double gain_mu_ = 0, gain_bit_ = 0, zeta0_ = 0, contact_ = 1;
   // state
   long steps_ = 0;
   bool started_ = false, frozen_[2] = {false, false};

@@ -11,18 +11,28 @@ WaveSolver::WaveSolver(const std::vector<Section>& sections, const Grid& grid, d
                        double omega_c)
     : n_(grid.nodes), visc_factor_(std::exp(-viscous_damping * grid.dt)), omega_c_(omega_c) {
   a_.setZero(n_ + 1); b_.setZero(n_ + 1); a_next_.setZero(n_ + 1); b_next_.setZero(n_ + 1);
-  cap_.setZero(n_); zeta_.resize(n_); inv_inertia_dt_.resize(n_); r_o_.resize(n_);
+  cap_.setZero(n_); contact_.setZero(n_); weight_.resize(n_);
+  zeta_.resize(n_); inv_inertia_dt_.resize(n_); r_o_.resize(n_);
   for (std::size_t i = 0; i < sections.size(); ++i) {
     const Section& s = sections[i];
     zeta_.segment(s.first_node, s.cells + 1).setConstant(s.zeta);
     inv_inertia_dt_.segment(s.first_node, s.cells + 1).setConstant(grid.dt / s.inertia_per_length());
     r_o_.segment(s.first_node, s.cells + 1).setConstant(s.r_o);
+    weight_.segment(s.first_node, s.cells + 1).setConstant(s.dx);  // trapezoid: half at the ends
+    weight_[s.first_node] = weight_[s.last_node()] = 0.5 * s.dx;
     if (i + 1 < sections.size())
       joints_.push_back({s.last_node(), sections[i + 1].first_node, sections[i + 1].zeta / s.zeta});
   }
 }
 
-void WaveSolver::set_normal_force(const Eigen::ArrayXd& fn) { cap_ = r_o_ * fn * inv_inertia_dt_; }
+void WaveSolver::set_normal_force(const Eigen::ArrayXd& fn) {
+  cap_ = r_o_ * fn * inv_inertia_dt_;
+  contact_ = r_o_ * fn * weight_;
+}
+
+double WaveSolver::contact_at_rest(double omega_c) const {
+  return ((alpha() + beta()).abs() <= 2.0 * omega_c).select(contact_, 0.0).sum();
+}
 
 void WaveSolver::reset() {
   a_.setZero(); b_.setZero(); a_next_.setZero(); b_next_.setZero();

@@ -21,6 +21,8 @@ class WaveSolver {
   // the velocity change mu * cap_k that friction mu r_o F_N can cause in one step.
   void set_normal_force(const Eigen::ArrayXd& fn);
   void reset();  // rest: omega = tau = 0
+  // int r_o F_N dx over the nodes turning slower than omega_c (N m per unit mu).
+  double contact_at_rest(double omega_c) const;
 
   // Source step, exact transport, junction conditions. After it, alpha at the
   // top node and beta at the bit node are stale until the caller's boundary
@@ -57,7 +59,7 @@ class WaveSolver {
   // n+1 values each, so the transport loop has no boundary branches: node k
   // is a_[k] and b_[k + 1]; a_[n] and b_[0] are scratch.
   Eigen::ArrayXd a_, b_, a_next_, b_next_;
-  Eigen::ArrayXd cap_, zeta_, inv_inertia_dt_, r_o_;  // per node
+  Eigen::ArrayXd cap_, contact_, weight_, zeta_, inv_inertia_dt_, r_o_;  // per node
   struct Joint { int above, below; double Z; };
   std::vector<Joint> joints_;
 };

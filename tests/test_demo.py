@@ -29,12 +29,12 @@ def test_estimates_against_truth(demo):
     for key in ("mu_static", "mu_kinetic", "a1_N", "a2_Nm"):
         assert set(s[key]) == {"truth", "estimate"}
     rel = lambda k: abs(s[k]["estimate"] / s[k]["truth"] - 1)
-    # Tolerances: mu_k and the bit-rock parameters within 5%. mu_s is excited only
-    # by the one start-up (the string does not stick off bottom at 65 RPM), so it
-    # must only have moved from its guess (0.3) toward the truth.
+    # Tolerances: mu_k and the bit-rock parameters within 5%; mu_s within 10%,
+    # because only the one start-up excites it (the string does not stick off
+    # bottom at 65 RPM; over noise seeds it lands 0.5-5.5% from the truth).
     assert rel("mu_kinetic") < 0.05
     assert rel("a1_N") < 0.05 and rel("a2_Nm") < 0.05
-    assert abs(s["mu_static"]["estimate"] - 0.42) < abs(0.3 - 0.42)
+    assert rel("mu_static") < 0.10
     assert s["omega_bit_rms_error_rad_s"] < 0.1 * s["omega_bit_mean_rad_s"]
     assert s["realtime_factor"] > 10
     assert [p["phase"] for p in s["phases"]][:5] == ["idle", "off-bottom tuning", "axial motion",

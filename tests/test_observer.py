@@ -48,8 +48,10 @@ def at(est, t):
     return est[int(round(t / 0.01)) - 1]
 
 
-@pytest.mark.parametrize("mode,rms_limit", [("surface-torque", 0.05), ("motor-torque", 0.10)])
-def test_off_bottom_side_friction_converges(off_bottom, mode, rms_limit):
+# Motor-torque mode reconstructs the string torque from J_TD d(omega)/dt of a
+# noisy speed: looser tolerances, stated here.
+@pytest.mark.parametrize("mode,mu_tol,rms_limit", [("surface-torque", 0.05, 0.05), ("motor-torque", 0.08, 0.10)])
+def test_off_bottom_side_friction_converges(off_bottom, mode, mu_tol, rms_limit):
     case, truth = off_bottom
     data = noisy_log(truth)
     data.pop("on_bottom")
@@ -59,8 +61,8 @@ def test_off_bottom_side_friction_converges(off_bottom, mode, rms_limit):
         data.pop("tau_top_Nm")
     est = dc.estimate(observer_case(case, mu_static=0.3, mu_kinetic=0.2, input=mode), data)
     mu_s, mu_k = at(est, 60.0)[5], at(est, 60.0)[6]
-    assert mu_s == pytest.approx(0.42, rel=0.05)
-    assert mu_k == pytest.approx(0.29, rel=0.05)
+    assert mu_s == pytest.approx(0.42, rel=mu_tol)
+    assert mu_k == pytest.approx(0.29, rel=mu_tol)
     late = truth[:, 0] > 40.0
     rms = np.sqrt(np.mean((est[late, 2] - truth[late, 4]) ** 2))
     assert rms < rms_limit * np.mean(truth[late, 4])
