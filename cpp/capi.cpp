@@ -465,10 +465,9 @@ int drillcpp_obs_set_state(drillcpp_obs* o, const double* omega, const double* t
       return fail(o->err, DRILLCPP_ERR_INVALID, "set_state: omega and tau must be finite");
   Eigen::Map<const Eigen::ArrayXd> om(omega, n), ta(tau, n);
   WaveSolver& ws = o->obs.solver_mut();
-  // alpha = omega + tau/zeta, beta = omega - tau/zeta
-  const Eigen::ArrayXd inv_zeta = 1.0 / ws.zeta_profile();
-  ws.alpha_mut() = om + ta * inv_zeta;
-  ws.beta_mut() = om - ta * inv_zeta;
+  // alpha = omega + tau/zeta, beta = omega - tau/zeta (no temporaries)
+  ws.alpha_mut() = om + ta / ws.zeta_profile();
+  ws.beta_mut() = om - ta / ws.zeta_profile();
   return DRILLCPP_OK;
 }
 
