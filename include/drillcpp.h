@@ -9,7 +9,8 @@
  *   A failing *_create writes its message into the case handle it was given.
  * - No exception, abort or longjmp crosses this interface.
  * - Allocation happens only in drillcpp_case_* calls and in *_create. The
- *   step, run, profile and getter calls never allocate.
+ *   step, run, update, profile, set_state and getter calls never allocate
+ *   (a failing call may, to store its message).
  * - There is no global mutable state. A handle must be used by one thread at
  *   a time; independent handles may run in parallel threads.
  * - All quantities are SI: m, s, rad, rad/s, N, N m, kg, Pa.
