@@ -1,7 +1,5 @@
 """Shared case builders. Every test runs the real library through cffi."""
-import math
 
-import numpy as np
 import pytest
 
 import drillcpp as dc

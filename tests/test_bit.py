@@ -42,7 +42,6 @@ def test_steady_drilling_torque_balance():
         out = sim.run(int(150 / sim.sample_s))
         sliding = sim.info("sliding_torque")  # with the WOB in the soft-string tension
         w = sim.profile("omega")
-        x = sim.profile("x")
     tail = out[-500:]
     w_b, tau_b, v = tail[:, 4], tail[:, 5], tail[:, 6]
     assert np.all(tail[:, 8] == 1.0) and np.all(w_b > 1.0)
@@ -75,7 +74,7 @@ def test_bit_sticks_when_string_cannot_overcome_a2_then_breaks_free():
     with dc.Simulator(case) as sim:
         breakoff_side = sim.info("breakoff_torque")
         out = sim.run(int(100 / sim.sample_s))
-    t, w_td, tau_top, w_b, tau_b = out[:, 0], out[:, 1], out[:, 3], out[:, 4], out[:, 5]
+    w_td, tau_top, w_b, tau_b = out[:, 1], out[:, 3], out[:, 4], out[:, 5]
     free = np.argmax(w_b > 0.0)
     assert free > 0
     assert np.all(w_b[:free] == 0.0)                      # stuck, not creeping

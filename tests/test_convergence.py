@@ -1,7 +1,6 @@
 """Grid convergence of the Well B stick-slip start-up: period and peak torque
 settle as the cells are refined."""
 import numpy as np
-import pytest
 
 import drillcpp as dc
 

@@ -79,7 +79,7 @@ def test_slow_torque_ramp_breaks_off_at_static_torque():
     with dc.Simulator(case) as sim:
         breakoff, twist = sim.info("breakoff_torque"), sim.info("twist")
         out = sim.run(int(200 / sim.sample_s))
-    t, w_td, tau_top, w_bit = out[:, 0], out[:, 1], out[:, 3], out[:, 4]
+    w_td, tau_top, w_bit = out[:, 1], out[:, 3], out[:, 4]
     i = np.argmax(w_bit > 0.05)  # the bit starts to turn
     assert i > 0
     assert tau_top[i] == pytest.approx(19.53e3, rel=0.02)
@@ -95,7 +95,6 @@ def test_steady_rotation_torque_is_sliding_plus_viscous():
     with dc.Simulator(case) as sim:
         out = sim.run(int(150 / sim.sample_s))
         w = sim.profile("omega")
-        x = sim.profile("x")
     tail = out[-1000:]
     assert np.all(tail[:, 4] > 1.0)  # sliding everywhere, no stick-slip at 120 RPM
     # viscous torque: int k_t rho J omega dx with the whole string at the top-drive speed

@@ -18,7 +18,7 @@ import numpy as np
 
 from .case import RPM, Case, ObserverSettings
 from .estimate import measurement_matrix
-from .observer import EST_COLUMNS, PHASES, Observer
+from .observer import EST_COLUMNS, Observer
 from .simulator import COLUMNS, simulate
 
 NOISE = 0.01
@@ -139,6 +139,6 @@ def run_demo(out_dir: str = "out", duration_s: float = 150.0, case_path: str | N
     with open(os.path.join(out_dir, "summary.json"), "w") as f:
         json.dump(summary, f, indent=2)
     print(table(summary))
-    print(f"phases: " + ", ".join(f"{p['phase']} at {p['t_s']:.1f} s" for p in summary["phases"]))
+    print("phases: " + ", ".join(f"{p['phase']} at {p['t_s']:.1f} s" for p in summary["phases"]))
     print(f"wrote {out_dir}/demo.png, {out_dir}/demo_timeseries.csv, {out_dir}/summary.json")
     return summary

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._lib import PROFILES, DrillcppError, Handle, as_double_ptr, ffi, lib
+from ._lib import DrillcppError, Handle, as_double_ptr, ffi, lib
 from .case import Case
 
 COLUMNS = ["t_s", "omega_td_rad_s", "tau_motor_Nm", "tau_top_Nm", "omega_bit_rad_s", "tau_bit_Nm",
