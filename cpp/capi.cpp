@@ -74,6 +74,18 @@ int nonfinite(std::string& err, double t) {
   return DRILLCPP_ERR_STATE;
 }
 
+// Builds a handle from the case; a failure leaves *out NULL and the message in the case.
+template <class H, class... Args>
+int create(drillcpp_case* c, H** out, const Args*... args) {
+  if (!out) return DRILLCPP_ERR_NULL;
+  *out = nullptr;
+  if (!c) return DRILLCPP_ERR_NULL;
+  return guarded(&c->err, [&] {
+    *out = new H(*args...);
+    return DRILLCPP_OK;
+  });
+}
+
 const char* kParamNames[DRILLCPP_P_COUNT] = {
     "friction.normal_force", "friction.mud_density_kg_m3", "friction.mu_static", "friction.mu_kinetic",
     "friction.omega_threshold_rad_s", "friction.viscous_damping_1_s", "top_drive.mode",
@@ -287,15 +299,7 @@ int drillcpp_bit_params(double radius, double eps, double mu_gamma, double l, do
   });
 }
 
-int drillcpp_sim_create(drillcpp_case* c, drillcpp_sim** out) {
-  if (!out) return DRILLCPP_ERR_NULL;
-  *out = nullptr;
-  if (!c) return DRILLCPP_ERR_NULL;
-  return guarded(&c->err, [&] {
-    *out = new drillcpp_sim(c->spec);
-    return DRILLCPP_OK;
-  });
-}
+int drillcpp_sim_create(drillcpp_case* c, drillcpp_sim** out) { return create(c, out, c ? &c->spec : nullptr); }
 
 void drillcpp_sim_destroy(drillcpp_sim* s) { delete s; }
 
@@ -390,13 +394,7 @@ int drillcpp_sim_info(drillcpp_sim* s, int which, double* v) {
 }
 
 int drillcpp_obs_create(drillcpp_case* c, drillcpp_obs** out) {
-  if (!out) return DRILLCPP_ERR_NULL;
-  *out = nullptr;
-  if (!c) return DRILLCPP_ERR_NULL;
-  return guarded(&c->err, [&] {
-    *out = new drillcpp_obs(c->spec, c->obs);
-    return DRILLCPP_OK;
-  });
+  return create(c, out, c ? &c->spec : nullptr, c ? &c->obs : nullptr);
 }
 
 void drillcpp_obs_destroy(drillcpp_obs* o) { delete o; }

@@ -12,7 +12,6 @@
 #include "bit.hpp"
 #include "case_spec.hpp"
 #include "simulator.hpp"
-#include "sliding_window.hpp"
 #include "wave_solver.hpp"
 
 namespace drillcpp {
@@ -71,7 +70,6 @@ class Observer {
   const WaveSolver& solver() const { return solver_; }
   WaveSolver& solver_mut() { return solver_; }
   const Model& model() const { return model_; }
-  double time() const { return steps_ * model_.grid.dt; }
   int phase_changes() const { return static_cast<int>(log_count_); }
   const PhaseChange& phase_change(int i) const { return log_[i % kLogSize]; }
   static constexpr int kLogSize = 256;  // most recent phase changes kept

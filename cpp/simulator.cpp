@@ -35,9 +35,9 @@ void Axial::advance(double v, double dt) {
 }
 
 Simulator::Simulator(const CaseSpec& spec) : spec_(spec), model_(build_model(spec_)) {
-  solver_ = WaveSolver(sections_, grid_, spec_.viscous_damping, spec_.omega_c);
-  td_ = TopDrive(spec_.top_drive, grid_.dt);
-  const double sample = grid_.dt * grid_.steps_per_sample;
+  solver_ = WaveSolver(model_.sections, model_.grid, spec_.viscous_damping, spec_.omega_c);
+  td_ = TopDrive(spec_.top_drive, model_.grid.dt);
+  const double sample = model_.grid.dt * model_.grid.steps_per_sample;
   ssi_ = SlidingWindow(static_cast<int>(std::lround(spec_.ssi_window_s / sample)));
   reset();
 }
@@ -58,19 +58,19 @@ void Simulator::reset() {
 
 void Simulator::apply_wob(double wob) {
   if (wob == wob_applied_) return;
-  if (spec_.normal_force == NormalForceModel::SoftString || wob_applied_ < 0) nf_.update(wob);
-  solver_.set_normal_force(nf_.force());
+  if (spec_.normal_force == NormalForceModel::SoftString || wob_applied_ < 0) model_.nf.update(wob);
+  solver_.set_normal_force(model_.nf.force());
   wob_applied_ = wob;
 }
 
 void Simulator::step(const double* in, double* out) {
-  const double dt = grid_.dt;
+  const double dt = model_.grid.dt;
   const Schedule& cmd_sched = spec_.top_drive.mode == TopDriveMode::Torque ? spec_.torque : spec_.setpoint;
   const double t_start = time();
   double wob = in ? in[kInWob] : spec_.wob.at(t_start, cur_wob_);
   apply_wob(axial_.on_bottom ? wob : 0.0);
   double rop = 0;
-  for (int s = 0; s < grid_.steps_per_sample; ++s) {
+  for (int s = 0; s < model_.grid.steps_per_sample; ++s) {
     ++step_count_;
     const double t = time();
     const double cmd = in ? in[kInCommand] : cmd_sched.at(t, cur_cmd_);
@@ -118,7 +118,7 @@ ContactTorque contact_torque(const std::vector<Section>& sections, const Eigen::
 }
 
 StaticAnalysis Simulator::static_analysis() const {
-  const ContactTorque c = contact_torque(sections_, nf_.force());
+  const ContactTorque c = contact_torque(model_.sections, model_.nf.force());
   return {spec_.mu_static * c.torque, spec_.mu_kinetic * c.torque, spec_.mu_static * c.twist};
 }
 

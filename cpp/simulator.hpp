@@ -44,29 +44,24 @@ struct Model {
 class Simulator {
  public:
   explicit Simulator(const CaseSpec& spec);
-  Simulator(const Simulator&) = delete;  // holds references into its own model
-  Simulator& operator=(const Simulator&) = delete;
   void reset();
   // One output sample. `inputs` (kSimInputs values) overrides the schedules for
   // this sample when not null. Writes kSimColumns values to `out`.
   void step(const double* inputs, double* out);
 
   const CaseSpec& spec() const { return spec_; }
-  const std::vector<Section>& sections() const { return sections_; }
-  const Grid& grid() const { return grid_; }
+  const std::vector<Section>& sections() const { return model_.sections; }
+  const Grid& grid() const { return model_.grid; }
   const WaveSolver& solver() const { return solver_; }
   const Model& model() const { return model_; }
   const NormalForce& normal_force() const { return model_.nf; }
-  double time() const { return step_count_ * grid_.dt; }
+  double time() const { return step_count_ * model_.grid.dt; }
   StaticAnalysis static_analysis() const;
 
  private:
   void apply_wob(double wob);
   CaseSpec spec_;
   Model model_;
-  const std::vector<Section>& sections_ = model_.sections;
-  const Grid& grid_ = model_.grid;
-  NormalForce& nf_ = model_.nf;
   WaveSolver solver_;
   TopDrive td_;
   Axial axial_;

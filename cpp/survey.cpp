@@ -66,17 +66,6 @@ void Survey::tangent(double md, Vec3& t, Vec3& dt) const {
   }
 }
 
-std::vector<Vec3> Survey::station_positions() const {
-  std::vector<Vec3> p(md_.size(), Vec3{0, 0, 0});
-  for (std::size_t i = 0; i + 1 < md_.size(); ++i) {
-    const double b = dogleg_[i];
-    const double rf = b < 1e-9 ? 1.0 : 2.0 / b * std::tan(b / 2);
-    const double h = (md_[i + 1] - md_[i]) / 2 * rf;
-    for (int k = 0; k < 3; ++k) p[i + 1][k] = p[i][k] + h * (t_[i][k] + t_[i + 1][k]);
-  }
-  return p;
-}
-
 NormalForce::NormalForce(const std::vector<Section>& sections, const Survey& survey, double md_top,
                          NormalForceModel model, double mud_density, double gravity)
     : model_(model) {

@@ -24,8 +24,6 @@ class Survey {
   // Unit tangent t and its derivative dt/dMD on the minimum-curvature arc
   // through `md`. Beyond the last station the hole is extended straight.
   void tangent(double md, Vec3& t, Vec3& dt_dmd) const;
-  // Position of every station by the minimum-curvature formula.
-  std::vector<Vec3> station_positions() const;
 
  private:
   std::vector<double> md_, inc_, azi_;

@@ -31,7 +31,6 @@ class TopDrive {
   double motor_torque() const { return tau_m_; }
   double string_torque() const { return tau_0_; }
   const TopDriveParams& params() const { return p_; }
-  void set_state(double omega, double integral) { omega_ = omega; integral_ = integral; filtered_ = omega; }
 
  private:
   TopDriveParams p_;

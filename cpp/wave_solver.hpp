@@ -39,8 +39,6 @@ class WaveSolver {
   double zeta_top() const { return zeta_[0]; }
   double zeta_bit() const { return zeta_[n_ - 1]; }
   const Eigen::ArrayXd& zeta_profile() const { return zeta_; }
-  double omega(int k) const { return 0.5 * (a_[k] + b_[k + 1]); }
-  double tau(int k) const { return 0.5 * zeta_[k] * (a_[k] - b_[k + 1]); }
   using ConstView = Eigen::Map<const Eigen::ArrayXd>;
   using View = Eigen::Map<Eigen::ArrayXd>;
   ConstView alpha() const { return ConstView(a_.data(), n_); }
