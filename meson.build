@@ -1,5 +1,5 @@
 project('drillcpp', ['c', 'cpp'],
-  version: '0.1.0',
+  version: '1.1.0',  # the one version source: header macros, drillcpp_version_*(), wheel, soname
   license: 'MIT',
   meson_version: '>=1.1',
   default_options: ['cpp_std=c++17', 'c_std=c99', 'buildtype=release', 'warning_level=2', 'b_ndebug=if-release'])
@@ -19,7 +19,9 @@ core_sources = files(
   'cpp/simulator.cpp',
   'cpp/observer.cpp',
 )
+subdir('include')  # drillcpp_version.h
 inc = include_directories('include')
+abi_major = meson.project_version().split('.')[0]
 # -O3 and -fno-trapping-math let GCC vectorize the transport loop (no FP traps
 # are used); no -ffast-math: NaN and infinity checks on inputs must survive.
 # -ffp-contract=off: the AVX-512, AVX2 and baseline clones give identical results.
@@ -34,23 +36,27 @@ endif
 
 # The core as a static archive (C++ tests and the benchmark link it directly)
 # and the shared library that exports only the C ABI.
-core = static_library('drillcpp_core', core_sources,
-  dependencies: [eigen], cpp_args: core_args, pic: true,
+core = static_library('drillcpp_core', core_sources, version_h,
+  dependencies: [eigen], cpp_args: core_args, pic: true, include_directories: inc,
   gnu_symbol_visibility: 'hidden')
-core_dep = declare_dependency(link_with: core, include_directories: include_directories('cpp'),
-  dependencies: [eigen])
+core_dep = declare_dependency(link_with: core, include_directories: [include_directories('cpp'), inc],
+  dependencies: [eigen], sources: version_h)
 
-libdrillcpp = shared_library('drillcpp', 'cpp/capi.cpp',
+# Only drillcpp_* is exported (version script); the soname carries the ABI major.
+version_script = meson.current_source_dir() / 'cpp/drillcpp.map'
+libdrillcpp = shared_library('drillcpp', 'cpp/capi.cpp', version_h,
   include_directories: inc,
   dependencies: [eigen],
   link_whole: core,
-  cpp_args: core_args,
+  cpp_args: core_args + ['-DDRILLCPP_BUILDING'],
+  link_args: ['-Wl,--version-script=' + version_script],
+  link_depends: 'cpp/drillcpp.map',
   gnu_symbol_visibility: 'hidden',
-  kwargs: python_build ? {} : {'version': meson.project_version()},
+  kwargs: python_build ? {} : {'version': meson.project_version(), 'soversion': abi_major},
   install: true,
   install_dir: lib_dir)
 
-drillcpp_dep = declare_dependency(link_with: libdrillcpp, include_directories: inc)
+drillcpp_dep = declare_dependency(link_with: libdrillcpp, include_directories: inc, sources: version_h)
 
 if python_build
   py.install_sources(
@@ -60,9 +66,10 @@ if python_build
           'python/drillcpp/__main__.py'),
     subdir: 'drillcpp')
   install_data('include/drillcpp.h', install_dir: lib_dir)
+  install_data(version_h, install_dir: lib_dir)
   install_subdir('cases', install_dir: lib_dir)
 else
-  install_headers('include/drillcpp.h')
+  install_headers('include/drillcpp.h', version_h)
   pkg = import('pkgconfig')
   pkg.generate(libdrillcpp,
     name: 'drillcpp',
@@ -70,9 +77,10 @@ else
     subdirs: [])
   # C++ tests over the core (meson test).
   # The C ABI from plain C99: the shipped example, built and run as a test.
-  example = executable('example_c', 'examples/simulate.c',
-    dependencies: drillcpp_dep, c_args: ['-Wall', '-Wextra', '-pedantic'])
-  test('c_example', example, suite: 'c')
+  foreach ex : ['simulate', 'observe']
+    test('c_example_' + ex, executable('example_' + ex, 'examples/' + ex + '.c',
+      dependencies: drillcpp_dep, link_args: ['-lm'], c_args: ['-Wall', '-Wextra', '-pedantic']), suite: 'c')
+  endforeach
   test_env = environment()
   t_noalloc = executable('test_no_alloc', 'tests/cpp/test_no_alloc.cpp',
     dependencies: [drillcpp_dep, eigen], cpp_args: ['-O2'])

@@ -10,10 +10,15 @@ namespace drillcpp {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kMaxCells = 2000000;  // 2e6 cells: 1 mm cells on a 2 km string
+constexpr double kMaxStepsPerSample = 1e7;  // bounds the work of one step call
 }  // namespace
 
+std::string section_field(std::size_t i, const SectionSpec& s) {
+  return "section[" + std::to_string(i) + "]" + (s.name.empty() ? "" : " (" + s.name + ")");
+}
+
 void validate_section(std::size_t i, const SectionSpec& s) {
-  const std::string f = "section[" + std::to_string(i) + "]" + (s.name.empty() ? "" : " (" + s.name + ")");
+  const std::string f = section_field(i, s);
   require_positive(f + ".length_m", s.length);
   require_positive(f + ".od_m", s.od);
   require_nonnegative(f + ".id_m", s.id);
@@ -79,15 +84,19 @@ Grid make_grid(std::vector<Section>& sections, const GridRequest& req) {
     throw InputError("numerics: sample_s = " + fmt_num(req.sample_s) + " s with this resolution needs " +
                      fmt_num(m * g.travel_time / req.sample_s) + " cells (max " + std::to_string(kMaxCells) +
                      "); use fewer cells or a longer sample_s");
-  g.steps_per_sample = static_cast<int>(m);
+  if (m > kMaxStepsPerSample)
+    throw InputError("numerics: sample_s = " + fmt_num(req.sample_s) + " s needs " + fmt_num(m) +
+                     " internal steps per output sample (max " + fmt_num(kMaxStepsPerSample) +
+                     "); use a shorter sample_s or fewer cells");
+  g.steps_per_sample = static_cast<std::int64_t>(m);
   g.dt = req.sample_s / m;
   double cum = 0;
-  long prev = 0;
+  std::int64_t prev = 0;
   int node = 0;
   for (Section& s : sections) {
     cum += s.travel_time();
-    const long upto = std::lround(cum / g.dt);
-    s.cells = static_cast<int>(std::max(1L, upto - prev));
+    const std::int64_t upto = std::llround(cum / g.dt);
+    s.cells = static_cast<int>(std::max<std::int64_t>(1, upto - prev));
     prev += s.cells;
     s.dx = s.spec.length / s.cells;
     s.c_eff = s.dx / g.dt;

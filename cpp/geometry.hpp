@@ -1,6 +1,7 @@
 // String geometry: the sections top to bottom, their torsional properties, and
 // the characteristic grid the wave solver runs on.
 #pragma once
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,8 @@ struct Section {
   double inertia_per_length() const { return zeta / c_eff; }
 };
 
+// "section[i] (name)": how messages name the i-th section.
+std::string section_field(std::size_t i, const SectionSpec& s);
 // Validates one section given as the i-th (field names in messages).
 void validate_section(std::size_t i, const SectionSpec& s);
 // Validates the section list and derives the torsional properties.
@@ -46,10 +49,11 @@ struct GridRequest {
 
 struct Grid {
   double dt = 0;             // internal step
-  int steps_per_sample = 1;  // sample_s = steps_per_sample * dt exactly
+  std::int64_t steps_per_sample = 1;  // sample_s = steps_per_sample * dt exactly
   int nodes = 0;             // sum over sections of cells + 1
   double length = 0;
   double travel_time = 0;    // sum L_i / c_i
+  std::string warnings;      // about the grid, one per line ("" if none)
 };
 
 // Picks dt and the cells of each section (cumulative rounding, so the grid's

@@ -10,7 +10,6 @@ namespace {
 // Physical bounds on every estimate.
 constexpr double kMuMax = 1.0, kA1Max = 5e7, kA2Max = 1e5;
 constexpr double kHeldFloor = 0.4;  // floor of the at-rest share in the mu_s gain
-constexpr double kTwoPiOver60 = 3.14159265358979323846 / 30.0;
 }  // namespace
 
 void ObserverParams::validate() const {
@@ -29,7 +28,14 @@ void ObserverParams::validate() const {
   require_finite("observer.junction_gain", junction_gain);
   require_positive("observer.adapt_time_mu_s", adapt_time_mu_s);
   require_positive("observer.adapt_time_bit_s", adapt_time_bit_s);
-  require_nonnegative("observer.rpm_on_threshold", rpm_on);
+  require_nonnegative("observer.omega_on_rad_s", omega_on);
+  if (omega_on > 100)
+    throw InputError("observer.omega_on_rad_s = " + fmt_num(omega_on) + " rad/s is absurd (> 100 rad/s): given in RPM?");
+  require_positive("observer.max_gap_s", max_gap_s);
+  require_positive("observer.dropout_gap_s", dropout_gap_s);
+  if (dropout_gap_s > max_gap_s)
+    throw InputError("observer.dropout_gap_s (" + fmt_num(dropout_gap_s) + ") must not exceed observer.max_gap_s (" +
+                     fmt_num(max_gap_s) + ")");
   require_nonnegative("observer.rop_threshold_m_h", rop_on);
   require_nonnegative("observer.settle_s", settle_s);
   require_positive("observer.excitation_window_s", excitation_window_s);
@@ -63,8 +69,14 @@ Observer::Observer(const CaseSpec& spec, const ObserverParams& p)
   contact_ = std::max(contact, 1.0);
   gain_mu_ = 1.0 / (p_.adapt_time_mu_s * e_per_Nm * contact_);
   gain_bit_ = 1.0 / (p_.adapt_time_bit_s * e_per_Nm);
-  phi_avg_ = model_.grid.dt / p_.excitation_window_s;
-  delayed_phi_.assign(static_cast<std::size_t>(model_.grid.nodes - static_cast<int>(model_.sections.size())), NAN);
+  const double dt = model_.grid.dt;
+  phi_avg_ = dt / p_.excitation_window_s;
+  delayed_phi_.assign(static_cast<std::size_t>(std::max(1, model_.grid.nodes - static_cast<int>(model_.sections.size()))),
+                      NAN);
+  // Two round trips: the open-loop model settles to the held speed; the
+  // recovery hold is three round trips.
+  open_loop_cap_ = static_cast<std::int64_t>(std::ceil(4.0 * model_.grid.travel_time / dt));
+  recovery_steps_ = static_cast<std::int64_t>(std::ceil(6.0 * model_.grid.travel_time / dt));
   reset();
 }
 
@@ -72,9 +84,10 @@ void Observer::reset() {
   solver_.reset();
   model_.nf.update(0.0);
   solver_.set_normal_force(model_.nf.force());
-  steps_ = 0;
-  started_ = false;
-  t_last_ = omega_f_ = torque_f_ = omega_d_ = tau0_hold_ = 0;
+  anchor_t_ = 0;
+  k_ = 0;
+  started_ = lost_ = false;
+  t_last_ = omega_f_ = torque_f_ = omega_d_ = tau0_hold_ = omega_hold_ = 0;
   mu_s_ = p_.mu_static;
   mu_k_ = std::min(p_.mu_kinetic, p_.mu_static);
   a1_ = p_.a1;
@@ -87,19 +100,23 @@ void Observer::reset() {
   on_bottom_since_ = 0;
   wob_applied_ = 0;
   a1_excited_ = false;
-  unstuck_steps_ = 1L << 40;
+  unstuck_steps_ = kNever;
   recovering_steps_ = 0;
   std::fill(delayed_phi_.begin(), delayed_phi_.end(), NAN);
+  ring_pos_ = 0;
   phi_mean_ = phi_var_ = 0;
   phi_count_ = 0;
   log_count_ = 0;
 }
 
-void Observer::check_time(double t) const {
-  if (!std::isfinite(t)) throw InputError("measurement time t_s must be finite, got " + fmt_num(t));
-  if (started_ && t < t_last_)
-    throw InputError("measurement time t_s = " + fmt_num(t) + " goes backwards (previous " + fmt_num(t_last_) + ")");
-  if (t > 1e9) throw InputError("measurement time t_s = " + fmt_num(t) + " is absurd");
+void Observer::check_time(double t, bool has_prev, double prev, std::size_t row) const {
+  const auto field = [&] { return "measurements[" + std::to_string(row) + "].t_s = " + fmt_num(t); };
+  if (!std::isfinite(t)) throw InputError(field() + " is not finite");
+  if (has_prev && t < prev) throw InputError(field() + " goes backwards (previous " + fmt_num(prev) + ")");
+  if (has_prev && t - prev > p_.max_gap_s)
+    throw InputError(field() + " jumps " + fmt_num(t - prev) + " s ahead of the previous sample, more than " +
+                     "observer.max_gap_s = " + fmt_num(p_.max_gap_s) +
+                     " s: a bad timestamp? (the sample is refused; for a new run, reset the observer)");
 }
 
 void Observer::set_phase(Phase p, double t) {
@@ -117,10 +134,13 @@ Phase Observer::decide_phase(bool rotating, bool moving, bool on_bottom, double 
 
 void Observer::update(const double* m, double* est) {
   const double t = m[kMeasTime];
-  check_time(t);
+  check_time(t, started_, t_last_, 0);
   const bool valid = std::isfinite(m[kMeasOmega]) && std::isfinite(m[kMeasTorque]);
   const double rop = std::isfinite(m[kMeasRop]) ? m[kMeasRop] : 0.0;
   const double dtm = started_ ? t - t_last_ : 0.0;
+  // A long interval is a dropout: the filters restart from this sample.
+  const bool gap = started_ && dtm > p_.dropout_gap_s;
+  const bool fresh = !started_ || gap;
   // Axial state: explicit flag, else measured depths, else our own tracking.
   axial_.advance(rop, dtm);
   bool on_bottom = axial_.on_bottom;
@@ -140,30 +160,50 @@ void Observer::update(const double* m, double* est) {
     // tau(0) = tau_m - J_TD d(omega)/dt.
     // The reconstruction differentiates the speed, so it has its own, slower
     // filter (applied to both terms, which keeps them in phase).
-    auto gain = [&](double tf) { return (!started_ || tf <= 0) ? 0.0 : std::exp(-dtm / tf); };
+    auto gain = [&](double tf) { return (fresh || tf <= 0) ? 0.0 : std::exp(-dtm / tf); };
     const double a = gain(p_.input_filter_s);
     omega_f_ = a * omega_f_ + (1 - a) * m[kMeasOmega];
     double tau0;
     if (p_.input == ObsInput::MotorTorque) {
       const double ad = gain(p_.inertia_filter_s);
-      const double prev = started_ ? omega_d_ : m[kMeasOmega];
+      const double prev = fresh ? m[kMeasOmega] : omega_d_;
       omega_d_ = ad * omega_d_ + (1 - ad) * m[kMeasOmega];
       torque_f_ = ad * torque_f_ + (1 - ad) * m[kMeasTorque];
-      tau0 = torque_f_ - (dtm > 0 ? spec_.top_drive.inertia * (omega_d_ - prev) / dtm : 0.0);
+      tau0 = torque_f_ - (dtm > 0 && !fresh ? spec_.top_drive.inertia * (omega_d_ - prev) / dtm : 0.0);
     } else {
       torque_f_ = a * torque_f_ + (1 - a) * m[kMeasTorque];
       tau0 = torque_f_;
     }
     tau0_hold_ = tau0;
-    const bool rotating = omega_f_ > p_.rpm_on * kTwoPiOver60;
+    const bool rotating = omega_f_ > p_.omega_on;
     set_phase(decide_phase(rotating, std::abs(rop) > p_.rop_on, on_bottom, t), t);
   }
-  if (!started_) steps_ = std::lround(t / model_.grid.dt);  // the model's clock starts with the data
+  const double dt = model_.grid.dt;
+  if (!started_) {  // the model's clock starts with the data, whatever it reads
+    anchor_t_ = t;
+    k_ = 0;
+  }
   started_ = true;
   t_last_ = t;
-  const double dt = model_.grid.dt;
-  while ((steps_ + 1) * dt <= t + 0.5 * dt) internal_step(valid, omega_f_, tau0_hold_, rop, on_bottom);
+  bool lost = false;
+  if (gap) {
+    // The interval was not observed: the model runs open loop at the last
+    // speed for at most two round trips (bounded work), then its clock
+    // jumps to this sample; adaptation then waits for the recovery hold.
+    const double need = (t - anchor_t_) / dt + 0.5 - static_cast<double>(k_);
+    const std::int64_t run = need < static_cast<double>(open_loop_cap_) ? static_cast<std::int64_t>(need) : open_loop_cap_;
+    for (std::int64_t i = 0; i < run; ++i) internal_step(false, omega_hold_, tau0_hold_, rop, on_bottom);
+    if (run == open_loop_cap_) {
+      anchor_t_ = t;
+      k_ = 0;
+      lost = true;
+    }
+  }
+  while (static_cast<double>(k_ + 1) * dt <= t - anchor_t_ + 0.5 * dt)
+    internal_step(valid, valid ? omega_f_ : omega_hold_, tau0_hold_, rop, on_bottom);
+  if (valid) omega_hold_ = omega_f_;
   if (!on_bottom) a1_excited_ = false;
+  const Health health = lost ? Health::Lost : (!valid || recovering_steps_ > 0) ? Health::Degraded : Health::Ok;
   est[kEstTime] = t;
   est[kEstOmegaTD] = 0.5 * (solver_.alpha()[0] + solver_.beta_top());
   est[kEstOmegaBit] = omega_bit_;
@@ -179,10 +219,11 @@ void Observer::update(const double* m, double* est) {
   est[kEstA1Excited] = a1_excited_ ? 1.0 : 0.0;
   est[kEstOnBottom] = on_bottom ? 1.0 : 0.0;
   est[kEstTauTop] = tau_top_;
+  est[kEstHealth] = static_cast<double>(health);
 }
 
 void Observer::internal_step(bool valid, double omega_m, double tau0, double rop, bool on_bottom) {
-  ++steps_;
+  ++k_;
   const double dt = model_.grid.dt;
   solver_.source_and_transport(mu_s_, mu_k_, valid ? p_.junction_gain * e_ : 0.0);
   const double b0 = solver_.beta_top();
@@ -193,7 +234,9 @@ void Observer::internal_step(bool valid, double omega_m, double tau0, double rop
     const double k = p_.top_reflection;
     a0 = (1 - k) * (omega_m + tau0 / zeta0_) + k * (2 * omega_m - b0);
   } else {
-    a0 = b0 + 2 * tau0 / zeta0_;  // open loop: the last torque, no speed correction
+    // Open loop (dropout): the top drive is held at the last measured speed,
+    // which keeps the model bounded (a held torque could spin it up without limit).
+    a0 = 2 * omega_m - b0;
   }
   solver_.set_alpha_top(a0);
   e_ = valid ? omega_m - 0.5 * (a0 + b0) : 0.0;
@@ -204,7 +247,7 @@ void Observer::internal_step(bool valid, double omega_m, double tau0, double rop
   bit_angle_ += bs.omega * dt;
   // After a dropout the state first reconverges (the error leaves within a
   // few round trips) before the parameters adapt again.
-  if (!valid) recovering_steps_ = std::lround(3.0 * 2.0 * model_.grid.travel_time / dt);
+  if (!valid) recovering_steps_ = recovery_steps_;
   else if (recovering_steps_ > 0) --recovering_steps_;
   const bool adapt = valid && recovering_steps_ == 0;
   // Adaptive laws (MODEL.md §9): an over-estimate makes the model slower,
@@ -236,9 +279,9 @@ void Observer::internal_step(bool valid, double omega_m, double tau0, double rop
   // and only if the bit was cutting then (a stuck bit's torque is set by the
   // string, not by the law).
   const bool cutting = on_bottom && rop > 0 && omega_bit_ > spec_.bit.omega_c;
-  const long slot = steps_ % static_cast<long>(delayed_phi_.size());
-  const double phi = delayed_phi_[slot];  // written one travel time ago (NaN: not cutting)
-  delayed_phi_[slot] = cutting ? rop / omega_bit_ : NAN;
+  const double phi = delayed_phi_[ring_pos_];  // written one travel time ago (NaN: not cutting)
+  delayed_phi_[ring_pos_] = cutting ? rop / omega_bit_ : NAN;
+  if (++ring_pos_ == delayed_phi_.size()) ring_pos_ = 0;
   if (!std::isnan(phi)) {
     if (phi_count_++ == 0) phi_mean_ = phi;
     phi_mean_ += phi_avg_ * (phi - phi_mean_);

@@ -7,6 +7,8 @@
 #pragma once
 #include <array>
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "bit.hpp"
@@ -36,11 +38,13 @@ struct ObserverParams {
   double junction_gain = 0.0;    // P1
   double adapt_time_mu_s = 3.0;  // time constant of the side-friction laws
   double adapt_time_bit_s = 15.0; // time constant of the bit-rock laws
-  double rpm_on = 5.0;           // rotating above this top-drive speed, RPM
+  double omega_on = 5.0 * 3.14159265358979323846 / 30.0;  // rotating above this top-drive speed, rad/s (5 RPM)
   double rop_on = 0.5 / 3600.0;  // axial motion above this block speed, m/s
   double settle_s = 5.0;         // on bottom this long before tuning a1, a2
   double excitation_window_s = 20.0;
   double excitation_threshold = 0.05;  // relative std of v/omega_b needed to separate a1 from a2
+  double max_gap_s = 3600.0;     // a forward time jump beyond this is refused (a bad timestamp)
+  double dropout_gap_s = 0.5;    // an interval beyond this between samples is a dropout
   void validate() const;
 };
 
@@ -49,7 +53,8 @@ struct ObserverParams {
 enum MeasColumn { kMeasTime = 0, kMeasOmega, kMeasTorque, kMeasRop, kMeasBitDepth, kMeasHoleDepth, kMeasWob,
                   kMeasOnBottom, kMeasColumns };
 enum EstColumn { kEstTime = 0, kEstOmegaTD, kEstOmegaBit, kEstTauBit, kEstBitAngle, kEstMuS, kEstMuK, kEstA1, kEstA2,
-                 kEstPhase, kEstError, kEstValid, kEstA1Excited, kEstOnBottom, kEstTauTop, kEstColumns };
+                 kEstPhase, kEstError, kEstValid, kEstA1Excited, kEstOnBottom, kEstTauTop, kEstHealth, kEstColumns };
+enum class Health { Ok = 0, Degraded = 1, Lost = 2 };
 enum ParamGroup { kGroupSideFriction = 0, kGroupBit = 1 };
 
 struct PhaseChange {
@@ -61,45 +66,57 @@ class Observer {
  public:
   Observer(const CaseSpec& spec, const ObserverParams& p);
   void reset();
-  // One measurement sample. Throws InputError only for a time that is not
-  // finite or goes backwards (checked before any state changes).
+  // One measurement sample (kMeasColumns values) in, kEstColumns out. Throws
+  // InputError only for a refused time (check_time), before any state changes.
+  // Work per call is bounded: a gap longer than dropout_gap_s runs at most
+  // two round trips open loop, then the model's clock jumps to the sample.
   void update(const double* meas, double* est);
-  void check_time(double t) const;
+  // Refuses a time that is not finite, goes backwards from `prev` or jumps
+  // beyond max_gap_s after it; `row` names the row in the message.
+  void check_time(double t, bool has_prev, double prev, std::size_t row) const;
+  bool started() const { return started_; }
+  double last_time() const { return t_last_; }
   void freeze(int group, bool frozen) { frozen_[group] = frozen; }
   bool frozen(int group) const { return frozen_[group]; }
   const WaveSolver& solver() const { return solver_; }
   WaveSolver& solver_mut() { return solver_; }
   const Model& model() const { return model_; }
-  int phase_changes() const { return static_cast<int>(log_count_); }
-  const PhaseChange& phase_change(int i) const { return log_[i % kLogSize]; }
+  std::int64_t phase_changes() const { return log_count_; }
+  const PhaseChange& phase_change(std::int64_t i) const { return log_[static_cast<std::size_t>(i % kLogSize)]; }
   static constexpr int kLogSize = 256;  // most recent phase changes kept
 
  private:
   void set_phase(Phase p, double t);
   Phase decide_phase(bool rotating, bool moving, bool on_bottom, double t);
   void internal_step(bool valid, double omega_f, double tau0, double rop, bool on_bottom);
+  static constexpr std::int64_t kNever = std::int64_t(1) << 40;
   CaseSpec spec_;
   ObserverParams p_;
   Model model_;
   WaveSolver solver_;
   double gain_mu_ = 0, gain_bit_ = 0, zeta0_ = 0, contact_ = 1;
-  // state
-  long steps_ = 0;
-  bool started_ = false, frozen_[2] = {false, false};
-  double t_last_ = 0, omega_f_ = 0, torque_f_ = 0, omega_d_ = 0, tau0_hold_ = 0;
+  std::int64_t open_loop_cap_ = 0, recovery_steps_ = 0;  // internal steps
+  // state. The model's clock is anchor_t_ + k_ dt: anchored at the first
+  // sample and re-anchored after a long gap, so k_ never goes negative and
+  // stays far from overflow whatever the measured clock reads.
+  double anchor_t_ = 0;
+  std::int64_t k_ = 0;
+  bool started_ = false, frozen_[2] = {false, false}, lost_ = false;
+  double t_last_ = 0, omega_f_ = 0, torque_f_ = 0, omega_d_ = 0, tau0_hold_ = 0, omega_hold_ = 0;
   double mu_s_ = 0, mu_k_ = 0, a1_ = 0, a2_ = 0;
   double omega_bit_ = 0, tau_bit_ = 0, bit_angle_ = 0, e_ = 0, tau_top_ = 0;
   Axial axial_;
   Phase phase_ = Phase::Idle;
   double on_bottom_since_ = 0, wob_applied_ = 0;
   bool a1_excited_ = false;
-  long unstuck_steps_ = 1L << 40;  // internal steps since the estimated BHA last stuck
-  long recovering_steps_ = 0;      // after a dropout: steps before adaptation resumes
-  std::vector<double> delayed_phi_;  // bit regressor over the last travel time (ring, one per step)
+  std::int64_t unstuck_steps_ = kNever;  // internal steps since the estimated BHA last stuck
+  std::int64_t recovering_steps_ = 0;    // after a dropout: steps before adaptation resumes
+  std::vector<double> delayed_phi_;      // bit regressor over the last travel time (ring, one per step)
+  std::size_t ring_pos_ = 0;             // next slot of the ring, in [0, size)
   double phi_mean_ = 0, phi_var_ = 0, phi_avg_ = 0;  // its running mean and variance
-  long phi_count_ = 0;
+  std::int64_t phi_count_ = 0;
   std::array<PhaseChange, kLogSize> log_{};
-  long log_count_ = 0;
+  std::int64_t log_count_ = 0;
 };
 
 }  // namespace drillcpp

@@ -37,7 +37,7 @@ void Axial::advance(double v, double dt) {
 Simulator::Simulator(const CaseSpec& spec) : spec_(spec), model_(build_model(spec_)) {
   solver_ = WaveSolver(model_.sections, model_.grid, spec_.viscous_damping, spec_.omega_c);
   td_ = TopDrive(spec_.top_drive, model_.grid.dt);
-  const double sample = model_.grid.dt * model_.grid.steps_per_sample;
+  const double sample = model_.grid.dt * static_cast<double>(model_.grid.steps_per_sample);
   ssi_ = SlidingWindow(static_cast<int>(std::lround(spec_.ssi_window_s / sample)));
   reset();
 }
@@ -67,14 +67,16 @@ void Simulator::step(const double* in, double* out) {
   const double dt = model_.grid.dt;
   const Schedule& cmd_sched = spec_.top_drive.mode == TopDriveMode::Torque ? spec_.torque : spec_.setpoint;
   const double t_start = time();
-  double wob = in ? in[kInWob] : spec_.wob.at(t_start, cur_wob_);
+  // An input the caller did not provide (NaN here) takes the schedule's value.
+  const auto given = [&](int k) { return in && !std::isnan(in[k]); };
+  double wob = given(kInWob) ? in[kInWob] : spec_.wob.at(t_start, cur_wob_);
   apply_wob(axial_.on_bottom ? wob : 0.0);
   double rop = 0;
-  for (int s = 0; s < model_.grid.steps_per_sample; ++s) {
+  for (std::int64_t s = 0; s < model_.grid.steps_per_sample; ++s) {
     ++step_count_;
     const double t = time();
-    const double cmd = in ? in[kInCommand] : cmd_sched.at(t, cur_cmd_);
-    rop = in ? in[kInRop] : spec_.rop.at(t, cur_rop_);
+    const double cmd = given(kInCommand) ? in[kInCommand] : cmd_sched.at(t, cur_cmd_);
+    rop = given(kInRop) ? in[kInRop] : spec_.rop.at(t, cur_rop_);
     axial_.advance(rop, dt);
     solver_.source_and_transport(spec_.mu_static, spec_.mu_kinetic);
     const double b0 = solver_.beta_top();

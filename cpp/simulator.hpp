@@ -3,6 +3,7 @@
 // the constructor; reset() and the step functions allocate nothing.
 #pragma once
 #include <Eigen/Core>
+#include <cstdint>
 #include <vector>
 
 #include "case_spec.hpp"
@@ -55,7 +56,7 @@ class Simulator {
   const WaveSolver& solver() const { return solver_; }
   const Model& model() const { return model_; }
   const NormalForce& normal_force() const { return model_.nf; }
-  double time() const { return step_count_ * model_.grid.dt; }
+  double time() const { return static_cast<double>(step_count_) * model_.grid.dt; }
   StaticAnalysis static_analysis() const;
 
  private:
@@ -66,7 +67,7 @@ class Simulator {
   TopDrive td_;
   Axial axial_;
   SlidingWindow ssi_;
-  long step_count_ = 0;
+  std::int64_t step_count_ = 0;
   std::size_t cur_cmd_ = 0, cur_rop_ = 0, cur_wob_ = 0;
   double wob_applied_ = 0, bit_angle_ = 0, omega_bit_ = 0, tau_bit_ = 0;
 };

@@ -15,6 +15,24 @@
     }                                                                        \
   } while (0)
 
+/* Appends a section, its values set one id at a time (0: the default). */
+static int add_section(drillcpp_case* c, const char* name, double length, double od, double id, double shear_modulus,
+                       double density, double contact_radius, double polar_moment, double area) {
+  size_t idx = 0;
+  int p, st = drillcpp_case_add_section(c, name, &idx);
+  double vals[DRILLCPP_SEC_COUNT];
+  vals[DRILLCPP_SEC_LENGTH] = length;
+  vals[DRILLCPP_SEC_OD] = od;
+  vals[DRILLCPP_SEC_ID] = id;
+  vals[DRILLCPP_SEC_SHEAR_MODULUS] = shear_modulus;
+  vals[DRILLCPP_SEC_DENSITY] = density;
+  vals[DRILLCPP_SEC_CONTACT_RADIUS] = contact_radius;
+  vals[DRILLCPP_SEC_POLAR_MOMENT] = polar_moment;
+  vals[DRILLCPP_SEC_AREA] = area;
+  for (p = 0; p < DRILLCPP_SEC_COUNT && st == DRILLCPP_OK; ++p) st = drillcpp_case_set_section(c, idx, p, vals[p]);
+  return st;
+}
+
 int main(void) {
   const double deg = 3.14159265358979323846 / 180.0;
   drillcpp_case* c = NULL;
@@ -29,14 +47,16 @@ int main(void) {
   size_t nodes = 0;
   int i;
 
-  if (drillcpp_version_number() != DRILLCPP_VERSION_NUMBER) {
-    fprintf(stderr, "header %d and library %d disagree\n", DRILLCPP_VERSION_NUMBER, drillcpp_version_number());
+  /* The library must serve this header's ABI (same major, minor at least ours). */
+  if (!drillcpp_abi_compatible(DRILLCPP_ABI_MAJOR, DRILLCPP_ABI_MINOR)) {
+    fprintf(stderr, "library %s cannot serve ABI %d.%d\n", drillcpp_version_string(), DRILLCPP_ABI_MAJOR,
+            DRILLCPP_ABI_MINOR);
     return 1;
   }
   if (drillcpp_case_create(&c) != DRILLCPP_OK) return 1;
-  CHECK(drillcpp_case_add_section(c, "drill pipe", 2270.0, 0.146529, 0.123024, 61e9, 7850.0, 0.0732645, 0.0, 4.9762e-3),
+  CHECK(add_section(c, "drill pipe", 2270.0, 0.146529, 0.123024, 61e9, 7850.0, 0.0732645, 0.0, 4.9762e-3),
         drillcpp_case_errmsg(c));
-  CHECK(drillcpp_case_add_section(c, "collars", 230.0, 0.2, 0.07, 61e9, 7850.0, 0.0971289, 4.7067e-4, 0.0228662),
+  CHECK(add_section(c, "collars", 230.0, 0.2, 0.07, 61e9, 7850.0, 0.0971289, 4.7067e-4, 0.0228662),
         drillcpp_case_errmsg(c));
   CHECK(drillcpp_case_set_survey(c, 4, md, inc, azi), drillcpp_case_errmsg(c));
   CHECK(drillcpp_case_set(c, DRILLCPP_P_MU_STATIC, 0.3), drillcpp_case_errmsg(c));
@@ -57,7 +77,7 @@ int main(void) {
   CHECK(drillcpp_sim_nodes(sim, &nodes), drillcpp_sim_errmsg(sim));
   printf("nodes %zu, static break-off torque %.2f kN m\n", nodes, breakoff / 1e3);
   for (i = 0; i < 3000; ++i) {
-    CHECK(drillcpp_sim_step(sim, row), drillcpp_sim_errmsg(sim));
+    CHECK(drillcpp_sim_step(sim, row, DRILLCPP_SIM_COLUMNS), drillcpp_sim_errmsg(sim));
     if (i % 500 == 499)
       printf("t = %5.1f s  top drive %6.1f RPM  bit %6.1f RPM  surface torque %6.2f kN m\n", row[DRILLCPP_COL_TIME],
              row[DRILLCPP_COL_OMEGA_TD] * 60.0 / (2.0 * 3.14159265358979323846),

@@ -13,9 +13,26 @@
  *   (a failing call may, to store its message).
  * - There is no global mutable state. A handle must be used by one thread at
  *   a time; independent handles may run in parallel threads.
- * - All quantities are SI: m, s, rad, rad/s, N, N m, kg, Pa.
+ * - All quantities are SI: m, s, rad, rad/s, N, N m, kg, Pa. No exception.
  * - Array arguments are caller-owned; the library reads or writes exactly the
  *   documented number of elements and keeps no pointer after the call returns.
+ *   Strings returned by the library (messages, version, warnings) are owned
+ *   by the library (static) or by the handle (until the next call on it or
+ *   its destruction); the caller never frees them.
+ * - Rows are caller-sized: every call that reads or writes rows takes the
+ *   caller's column count (its row stride). The library reads only the
+ *   columns the caller has (missing inputs count as "not provided") and
+ *   writes only min(caller, library) columns, setting any further caller
+ *   columns to NaN. A caller built against an older minor ABI therefore never
+ *   sees its buffers overrun by a library that has grown columns.
+ * - Compatibility: a library serves callers built against the same ABI major
+ *   and an equal or lower minor; check with drillcpp_abi_compatible(
+ *   DRILLCPP_ABI_MAJOR, DRILLCPP_ABI_MINOR) at start-up.
+ * - Batch calls (drillcpp_sim_run, drillcpp_obs_run) check every row before
+ *   processing any: on DRILLCPP_ERR_INVALID nothing has changed. On
+ *   DRILLCPP_ERR_NUMERIC (the model produced a non-finite value) the rows
+ *   before the failing one are valid, the failing and later rows are NaN, and
+ *   the handle refuses further steps with DRILLCPP_ERR_STATE until reset.
  *
  * The text between the CDEF markers is read verbatim by the Python package
  * (cffi ABI mode), so it contains declarations and integer #defines only.
@@ -25,9 +42,16 @@
 
 #include <stddef.h>
 
-#if defined(_WIN32)
+#include "drillcpp_version.h" /* DRILLCPP_VERSION_*, DRILLCPP_ABI_*: generated from meson.build */
+
+/* DRILLCPP_BUILDING is defined only while the library itself is compiled. */
+#if defined(_WIN32) || defined(__CYGWIN__)
+#if defined(DRILLCPP_BUILDING)
 #define DRILLCPP_API __declspec(dllexport)
-#elif defined(__GNUC__)
+#else
+#define DRILLCPP_API __declspec(dllimport)
+#endif
+#elif defined(__GNUC__) && __GNUC__ >= 4
 #define DRILLCPP_API __attribute__((visibility("default")))
 #else
 #define DRILLCPP_API
@@ -38,12 +62,6 @@ extern "C" {
 #endif
 
 /* CDEF BEGIN */
-#define DRILLCPP_VERSION_MAJOR 0
-#define DRILLCPP_VERSION_MINOR 1
-#define DRILLCPP_VERSION_PATCH 0
-/* DRILLCPP_VERSION_NUMBER = major * 10000 + minor * 100 + patch */
-#define DRILLCPP_VERSION_NUMBER 100
-
 /* Status codes */
 #define DRILLCPP_OK 0
 #define DRILLCPP_ERR_INVALID 1  /* an input value or argument is invalid */
@@ -51,6 +69,7 @@ extern "C" {
 #define DRILLCPP_ERR_STATE 3    /* call not valid in the handle's state */
 #define DRILLCPP_ERR_NOMEM 4    /* allocation failed */
 #define DRILLCPP_ERR_INTERNAL 5 /* unexpected internal error (a bug) */
+#define DRILLCPP_ERR_NUMERIC 6  /* the model produced a non-finite value (see the batch rule above) */
 
 /* Case parameters (drillcpp_case_set / drillcpp_case_get) */
 #define DRILLCPP_P_NORMAL_FORCE 0    /* 0 weight-only, 1 soft-string */
@@ -86,13 +105,26 @@ extern "C" {
 #define DRILLCPP_P_OBS_JUNCTION_GAIN 29  /* P1 */
 #define DRILLCPP_P_OBS_ADAPT_TIME_MU 30  /* s, time constant of the mu laws */
 #define DRILLCPP_P_OBS_ADAPT_TIME_BIT 31 /* s, time constant of the a1, a2 laws */
-#define DRILLCPP_P_OBS_RPM_ON 32         /* RPM: rotating above this */
+#define DRILLCPP_P_OBS_OMEGA_ON 32       /* rad/s: rotating above this top-drive speed */
 #define DRILLCPP_P_OBS_ROP_ON 33         /* m/s: axial motion above this */
 #define DRILLCPP_P_OBS_SETTLE 34         /* s on bottom before tuning a1, a2 */
 #define DRILLCPP_P_OBS_EXCITATION_WINDOW 35 /* s */
 #define DRILLCPP_P_OBS_EXCITATION_THRESHOLD 36 /* relative range of v/omega_b that separates a1 from a2 */
 #define DRILLCPP_P_OBS_INERTIA_FILTER 37 /* s, motor-torque mode: filter of tau_m - J_TD d(omega)/dt */
-#define DRILLCPP_P_COUNT 38
+#define DRILLCPP_P_OBS_MAX_GAP 38        /* s: a larger forward jump in time is refused (default 3600) */
+#define DRILLCPP_P_OBS_DROPOUT_GAP 39    /* s: a larger interval between samples is a dropout (default 0.5) */
+#define DRILLCPP_P_COUNT 40
+
+/* Section parameters (drillcpp_case_set_section / drillcpp_case_get_section) */
+#define DRILLCPP_SEC_LENGTH 0         /* m */
+#define DRILLCPP_SEC_OD 1             /* outer diameter, m */
+#define DRILLCPP_SEC_ID 2             /* inner diameter, m */
+#define DRILLCPP_SEC_SHEAR_MODULUS 3  /* Pa */
+#define DRILLCPP_SEC_DENSITY 4        /* kg/m^3 */
+#define DRILLCPP_SEC_CONTACT_RADIUS 5 /* m; 0 (default): od/2 */
+#define DRILLCPP_SEC_POLAR_MOMENT 6   /* m^4; 0 (default): from od and id */
+#define DRILLCPP_SEC_AREA 7           /* m^2; 0 (default): from od and id */
+#define DRILLCPP_SEC_COUNT 8
 
 /* Schedules: piecewise linear in time, held before the first and after the last point */
 #define DRILLCPP_S_SETPOINT 0 /* top-drive speed set point, rad/s (PI and speed modes) */
@@ -121,6 +153,8 @@ extern "C" {
 #define DRILLCPP_IN_ROP 1     /* m/s */
 #define DRILLCPP_IN_WOB 2     /* N */
 #define DRILLCPP_SIM_INPUTS 3
+/* A column the caller does not provide (in_cols < DRILLCPP_SIM_INPUTS) takes
+ * the schedule's value; a provided value must be finite. */
 
 /* Node profiles (drillcpp_sim_profile) */
 #define DRILLCPP_PROF_X 0            /* m from the top drive; junction nodes appear twice */
@@ -173,7 +207,13 @@ extern "C" {
 #define DRILLCPP_EST_A1_EXCITED 12 /* 1 while v/omega_b varies enough to separate a1 from a2 */
 #define DRILLCPP_EST_ON_BOTTOM 13
 #define DRILLCPP_EST_TAU_TOP 14    /* estimated torque at the top of the string, N m */
-#define DRILLCPP_EST_COLUMNS 15
+#define DRILLCPP_EST_HEALTH 15     /* DRILLCPP_HEALTH_* (ABI 1.1) */
+#define DRILLCPP_EST_COLUMNS 16
+
+/* Health of an estimate row (ABI 1.1) */
+#define DRILLCPP_HEALTH_OK 0       /* closed loop, adapting or settled */
+#define DRILLCPP_HEALTH_DEGRADED 1 /* open loop (dropout, gap) or re-converging after one: do not trust yet */
+#define DRILLCPP_HEALTH_LOST 2     /* the state was re-initialised (after a long gap): estimates restart */
 
 /* Estimation phases (paper §III.B) */
 #define DRILLCPP_PHASE_IDLE 0
@@ -190,10 +230,13 @@ typedef struct drillcpp_case drillcpp_case;
 typedef struct drillcpp_sim drillcpp_sim;
 typedef struct drillcpp_obs drillcpp_obs;
 
-/* Version of the loaded library (compare with DRILLCPP_VERSION_NUMBER). */
+/* Version of the loaded library: major * 10000 + minor * 100 + patch. */
 DRILLCPP_API int drillcpp_version_number(void);
-/* Static string owned by the library. */
+/* "major.minor.patch"; static string owned by the library. */
 DRILLCPP_API const char* drillcpp_version_string(void);
+/* 1 if this library serves a caller built against ABI major.minor (same
+ * major, library minor >= minor), else 0. */
+DRILLCPP_API int drillcpp_abi_compatible(int major, int minor);
 /* Static string naming a status code. */
 DRILLCPP_API const char* drillcpp_status_string(int status);
 
@@ -203,11 +246,15 @@ DRILLCPP_API int drillcpp_case_create(drillcpp_case** out);
 DRILLCPP_API void drillcpp_case_destroy(drillcpp_case* c);
 /* Message of the last failure on c (or of a failed drillcpp_sim_create). */
 DRILLCPP_API const char* drillcpp_case_errmsg(const drillcpp_case* c);
-/* Appends a section below the last one. name may be NULL (copied).
- * contact_radius, polar_moment, area: 0 selects the default (od/2, from od and id). */
-DRILLCPP_API int drillcpp_case_add_section(drillcpp_case* c, const char* name, double length, double od,
-                                           double id, double shear_modulus, double density,
-                                           double contact_radius, double polar_moment, double area);
+/* Appends a section below the last one, with no values set (name may be
+ * NULL; copied). *index (may be NULL) receives its index. Set its values
+ * with drillcpp_case_set_section; length, od, id, shear modulus and density
+ * are required (checked at *_create). */
+DRILLCPP_API int drillcpp_case_add_section(drillcpp_case* c, const char* name, size_t* index);
+/* One section value (DRILLCPP_SEC_*), SI; checked now for range. */
+DRILLCPP_API int drillcpp_case_set_section(drillcpp_case* c, size_t index, int param, double value);
+DRILLCPP_API int drillcpp_case_get_section(const drillcpp_case* c, size_t index, int param, double* value);
+DRILLCPP_API int drillcpp_case_section_count(const drillcpp_case* c, size_t* n);
 DRILLCPP_API int drillcpp_case_clear_sections(drillcpp_case* c);
 /* Survey stations: n values each of MD (m), inclination (rad), azimuth (rad); copied. */
 DRILLCPP_API int drillcpp_case_set_survey(drillcpp_case* c, size_t n, const double* md, const double* inclination,
@@ -230,19 +277,23 @@ DRILLCPP_API void drillcpp_sim_destroy(drillcpp_sim* s);
 DRILLCPP_API const char* drillcpp_sim_errmsg(const drillcpp_sim* s);
 /* Back to rest at t = 0, schedules restarted. */
 DRILLCPP_API int drillcpp_sim_reset(drillcpp_sim* s);
-/* Advances one output sample using the case's schedules; writes
- * DRILLCPP_SIM_COLUMNS doubles to out. */
-DRILLCPP_API int drillcpp_sim_step(drillcpp_sim* s, double* out);
-/* Advances n samples. inputs: NULL (use the schedules) or n * DRILLCPP_SIM_INPUTS
- * doubles, row-major, held over each sample; all are checked before any step.
- * out: n * DRILLCPP_SIM_COLUMNS doubles, row-major. */
-DRILLCPP_API int drillcpp_sim_run(drillcpp_sim* s, size_t n, const double* inputs, double* out);
+/* Advances one output sample using the case's schedules; out holds out_cols
+ * doubles (pass DRILLCPP_SIM_COLUMNS). */
+DRILLCPP_API int drillcpp_sim_step(drillcpp_sim* s, double* out, size_t out_cols);
+/* Advances n samples. inputs: NULL (use the schedules) or n rows of in_cols
+ * doubles (DRILLCPP_IN_*), row-major, held over each sample; all rows are
+ * checked before any step. out: n rows of out_cols doubles, row-major. */
+DRILLCPP_API int drillcpp_sim_run(drillcpp_sim* s, size_t n, const double* inputs, size_t in_cols, double* out,
+                                  size_t out_cols);
 /* Number of profile nodes. */
 DRILLCPP_API int drillcpp_sim_nodes(const drillcpp_sim* s, size_t* n);
 /* Writes one profile (DRILLCPP_PROF_*) into out, which holds n doubles; n must
  * equal drillcpp_sim_nodes. */
-DRILLCPP_API int drillcpp_sim_profile(drillcpp_sim* s, int which, double* out, size_t n);
-DRILLCPP_API int drillcpp_sim_info(drillcpp_sim* s, int which, double* value);
+DRILLCPP_API int drillcpp_sim_profile(const drillcpp_sim* s, int which, double* out, size_t n);
+DRILLCPP_API int drillcpp_sim_info(const drillcpp_sim* s, int which, double* value);
+/* Warnings about the case found at creation (one per line; "" if none), for
+ * example a grid much finer than requested. Owned by the handle. (ABI 1.1) */
+DRILLCPP_API const char* drillcpp_sim_warnings(const drillcpp_sim* s);
 
 /* ---- Observer ---- */
 /* Builds an observer from the case (its string, survey, friction model, top
@@ -253,22 +304,29 @@ DRILLCPP_API void drillcpp_obs_destroy(drillcpp_obs* o);
 DRILLCPP_API const char* drillcpp_obs_errmsg(const drillcpp_obs* o);
 /* Back to rest with the initial estimates; freezes are kept. */
 DRILLCPP_API int drillcpp_obs_reset(drillcpp_obs* o);
-/* One measurement (DRILLCPP_MEAS_COLUMNS doubles) in, one estimate row
- * (DRILLCPP_EST_COLUMNS doubles) out. */
-DRILLCPP_API int drillcpp_obs_update(drillcpp_obs* o, const double* meas, double* est);
-/* n rows of measurements in, n estimate rows out; times are checked for all
- * rows before any is processed. */
-DRILLCPP_API int drillcpp_obs_run(drillcpp_obs* o, size_t n, const double* meas, double* est);
+/* One measurement row (meas_cols >= 3 doubles, DRILLCPP_MEAS_*; missing
+ * optional columns are "not provided") in, one estimate row (est_cols
+ * doubles, DRILLCPP_EST_*) out. A time that is not finite, goes backwards or
+ * jumps forward by more than DRILLCPP_P_OBS_MAX_GAP is refused
+ * (DRILLCPP_ERR_INVALID) and leaves the observer as it was. */
+DRILLCPP_API int drillcpp_obs_update(drillcpp_obs* o, const double* meas, size_t meas_cols, double* est,
+                                     size_t est_cols);
+/* n rows in, n rows out; the times of all rows are checked before any row is
+ * processed. */
+DRILLCPP_API int drillcpp_obs_run(drillcpp_obs* o, size_t n, const double* meas, size_t meas_cols, double* est,
+                                  size_t est_cols);
 /* Freezes (1) or releases (0) a parameter group (DRILLCPP_GROUP_*). */
 DRILLCPP_API int drillcpp_obs_freeze(drillcpp_obs* o, int group, int frozen);
 DRILLCPP_API int drillcpp_obs_nodes(const drillcpp_obs* o, size_t* n);
 /* DRILLCPP_PROF_X, _OMEGA, _TAU, _NORMAL_FORCE, _TENSION, _INCLINATION, _MD of the observer's model. */
-DRILLCPP_API int drillcpp_obs_profile(drillcpp_obs* o, int which, double* out, size_t n);
+DRILLCPP_API int drillcpp_obs_profile(const drillcpp_obs* o, int which, double* out, size_t n);
 /* Sets the estimated state: omega and tau at every node (n = drillcpp_obs_nodes). */
 DRILLCPP_API int drillcpp_obs_set_state(drillcpp_obs* o, const double* omega, const double* tau, size_t n);
 /* Number of phase changes so far (the last 256 are kept) and one of them. */
 DRILLCPP_API int drillcpp_obs_phase_count(const drillcpp_obs* o, size_t* n);
-DRILLCPP_API int drillcpp_obs_phase_change(drillcpp_obs* o, size_t i, double* time, int* phase);
+DRILLCPP_API int drillcpp_obs_phase_change(const drillcpp_obs* o, size_t i, double* time, int* phase);
+/* Warnings about the observer's model (as drillcpp_sim_warnings). (ABI 1.1) */
+DRILLCPP_API const char* drillcpp_obs_warnings(const drillcpp_obs* o);
 /* CDEF END */
 
 #ifdef __cplusplus

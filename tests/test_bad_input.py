@@ -76,7 +76,7 @@ def test_c_status_and_per_handle_message():
     assert lib.drillcpp_sim_create(h, s) == lib.DRILLCPP_ERR_INVALID  # no sections
     assert s[0] == ffi.NULL
     assert "section" in ffi.string(lib.drillcpp_case_errmsg(h)).decode()
-    assert lib.drillcpp_sim_step(ffi.NULL, ffi.NULL) == lib.DRILLCPP_ERR_NULL
+    assert lib.drillcpp_sim_step(ffi.NULL, ffi.NULL, 0) == lib.DRILLCPP_ERR_NULL
     lib.drillcpp_sim_destroy(ffi.NULL)  # accepted
     lib.drillcpp_case_destroy(ffi.NULL)
 

@@ -305,10 +305,16 @@ class Case:
         def ok(status):
             check(status, lib.drillcpp_case_errmsg, h)
 
+        idx = ffi.new("size_t *")
         for s in self.sections:
-            ok(lib.drillcpp_case_add_section(
-                h, s.name.encode(), s.length_m, s.od_m, s.id_m, s.shear_modulus_Pa, s.density_kg_m3,
-                s.contact_radius_m or 0.0, s.polar_moment_m4 or 0.0, s.area_m2 or 0.0))
+            ok(lib.drillcpp_case_add_section(h, str(s.name).encode(), idx))
+            for pid, v in [(lib.DRILLCPP_SEC_LENGTH, s.length_m), (lib.DRILLCPP_SEC_OD, s.od_m),
+                           (lib.DRILLCPP_SEC_ID, s.id_m), (lib.DRILLCPP_SEC_SHEAR_MODULUS, s.shear_modulus_Pa),
+                           (lib.DRILLCPP_SEC_DENSITY, s.density_kg_m3),
+                           (lib.DRILLCPP_SEC_CONTACT_RADIUS, s.contact_radius_m or 0.0),
+                           (lib.DRILLCPP_SEC_POLAR_MOMENT, s.polar_moment_m4 or 0.0),
+                           (lib.DRILLCPP_SEC_AREA, s.area_m2 or 0.0)]:
+                ok(lib.drillcpp_case_set_section(h, idx[0], pid, _num(f"[section {idx[0]}]", v)))
         md = np.ascontiguousarray(self.survey.md_m, dtype=float)
         inc = np.ascontiguousarray(self.survey.inclination_deg, dtype=float) * DEG
         azi = np.ascontiguousarray(self.survey.azimuth_deg, dtype=float) * DEG
@@ -360,7 +366,7 @@ class Case:
             (P.DRILLCPP_P_OBS_CELLS, ob.cells or 0), (P.DRILLCPP_P_OBS_TOP_REFLECTION, ob.top_reflection),
             (P.DRILLCPP_P_OBS_INPUT_FILTER, ob.input_filter_s), (P.DRILLCPP_P_OBS_JUNCTION_GAIN, ob.junction_gain),
             (P.DRILLCPP_P_OBS_ADAPT_TIME_MU, ob.adapt_time_mu_s), (P.DRILLCPP_P_OBS_ADAPT_TIME_BIT, ob.adapt_time_bit_s),
-            (P.DRILLCPP_P_OBS_RPM_ON, ob.rpm_on_threshold), (P.DRILLCPP_P_OBS_ROP_ON, ob.rop_threshold_m_h * M_H),
+            (P.DRILLCPP_P_OBS_OMEGA_ON, ob.rpm_on_threshold * RPM), (P.DRILLCPP_P_OBS_ROP_ON, ob.rop_threshold_m_h * M_H),
             (P.DRILLCPP_P_OBS_SETTLE, ob.settle_s), (P.DRILLCPP_P_OBS_EXCITATION_WINDOW, ob.excitation_window_s),
             (P.DRILLCPP_P_OBS_EXCITATION_THRESHOLD, ob.excitation_threshold),
             (P.DRILLCPP_P_OBS_INERTIA_FILTER, ob.inertia_filter_s),
@@ -377,6 +383,13 @@ class Case:
             v = np.ascontiguousarray(arr[:, 1] * scale)
             ok(lib.drillcpp_case_set_schedule(h, which, len(t), _ptr(t), _ptr(v)))
         return h
+
+
+def _num(where: str, v) -> float:
+    """A value for the C library, or a CaseError naming where it belongs."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise CaseError(f"{where} values must be numbers, got {v!r}")
+    return float(v)
 
 
 def _ptr(a: np.ndarray):

@@ -3,13 +3,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._lib import DrillcppError, Handle, as_double_ptr, ffi, lib
+from ._lib import DrillcppError, Handle, as_double_ptr, ffi, lib, out_array
 
 MEAS_COLUMNS = ["t_s", "omega_td_rad_s", "torque_Nm", "rop_m_s", "bit_depth_m", "hole_depth_m", "wob_N", "on_bottom"]
 EST_COLUMNS = ["t_s", "omega_td_est_rad_s", "omega_bit_rad_s", "tau_bit_Nm", "bit_angle_rad", "mu_static",
                "mu_kinetic", "a1_N", "a2_Nm", "phase", "error_rad_s", "valid", "a1_excited", "on_bottom",
-               "tau_top_est_Nm"]
+               "tau_top_est_Nm", "health"]
 assert len(MEAS_COLUMNS) == lib.DRILLCPP_MEAS_COLUMNS and len(EST_COLUMNS) == lib.DRILLCPP_EST_COLUMNS
+HEALTH = ["ok", "degraded", "lost"]
 PHASES = ["idle", "off-bottom tuning", "axial motion", "on-bottom settling", "on-bottom tuning"]
 GROUPS = {"side-friction": lib.DRILLCPP_GROUP_SIDE_FRICTION, "bit": lib.DRILLCPP_GROUP_BIT}
 
@@ -30,15 +31,25 @@ class Observer(Handle):
         return self.run(row)[0]
 
     def run(self, meas: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-        """meas: (n, 8) float64 rows of MEAS_COLUMNS (NaN = not provided). Returns (n, 15) EST_COLUMNS."""
-        meas = np.ascontiguousarray(meas, dtype=np.float64)
-        if meas.ndim != 2 or meas.shape[1] != lib.DRILLCPP_MEAS_COLUMNS:
-            raise DrillcppError(f"observer: measurements must have shape (n, {lib.DRILLCPP_MEAS_COLUMNS})")
+        """meas: (n, k) float64 rows of the first k MEAS_COLUMNS, 3 <= k <= 8 (NaN or a
+        missing column = not provided). Returns (n, len(EST_COLUMNS)) rows of EST_COLUMNS."""
+        try:
+            meas = np.ascontiguousarray(meas, dtype=np.float64)
+        except (TypeError, ValueError) as e:
+            raise DrillcppError(f"observer: measurements must be numbers: {e}") from None
+        if meas.ndim != 2 or not 3 <= meas.shape[1] <= lib.DRILLCPP_MEAS_COLUMNS:
+            raise DrillcppError(f"observer: measurements must have shape (n, k), 3 <= k <= "
+                                f"{lib.DRILLCPP_MEAS_COLUMNS} ({', '.join(MEAS_COLUMNS)}), got {meas.shape}")
         n = meas.shape[0]
-        if out is None:
-            out = np.empty((n, lib.DRILLCPP_EST_COLUMNS))
-        self._call("run", n, as_double_ptr(meas), as_double_ptr(out))
+        out = out_array(out, n, lib.DRILLCPP_EST_COLUMNS, "observer run")
+        if n:
+            self._call("run", n, as_double_ptr(meas), meas.shape[1], as_double_ptr(out), lib.DRILLCPP_EST_COLUMNS)
         return out
+
+    @property
+    def warnings(self) -> str:
+        """Warnings about the observer's model ("" if none)."""
+        return ffi.string(lib.drillcpp_obs_warnings(self._h)).decode()
 
     def freeze(self, group: str, frozen: bool = True) -> None:
         if group not in GROUPS:

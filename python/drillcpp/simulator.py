@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._lib import DrillcppError, Handle, as_double_ptr, ffi, lib
+from ._lib import DrillcppError, Handle, as_double_ptr, ffi, lib, out_array
 from .case import Case
 
 COLUMNS = ["t_s", "omega_td_rad_s", "tau_motor_Nm", "tau_top_Nm", "omega_bit_rad_s", "tau_bit_Nm",
@@ -37,8 +37,13 @@ class Simulator(Handle):
 
     def step(self) -> np.ndarray:
         out = np.empty(lib.DRILLCPP_SIM_COLUMNS)
-        self._call("step", as_double_ptr(out))
+        self._call("step", as_double_ptr(out), out.size)
         return out
+
+    @property
+    def warnings(self) -> str:
+        """Warnings about the case found when the simulator was built ("" if none)."""
+        return ffi.string(lib.drillcpp_sim_warnings(self._h)).decode()
 
     def run(self, n: int, inputs: np.ndarray | None = None, out: np.ndarray | None = None) -> np.ndarray:
         """Advances n samples; returns an (n, len(COLUMNS)) array (written in place into `out` if given).
@@ -49,18 +54,17 @@ class Simulator(Handle):
         n = int(n)
         if n < 0:
             raise DrillcppError("run: n must be >= 0")
-        if out is None:
-            out = np.empty((n, lib.DRILLCPP_SIM_COLUMNS))
-        elif out.shape != (n, lib.DRILLCPP_SIM_COLUMNS) or out.dtype != np.float64 or not out.flags.c_contiguous:
-            raise DrillcppError(f"run: out must be a C-contiguous float64 array of shape ({n}, {len(COLUMNS)})")
-        in_ptr = ffi.NULL
+        out = out_array(out, n, lib.DRILLCPP_SIM_COLUMNS, "run")
+        in_ptr, in_cols = ffi.NULL, 0
         if inputs is not None:
             inputs = np.asarray(inputs)
-            if inputs.shape != (n, lib.DRILLCPP_SIM_INPUTS):
-                raise DrillcppError(f"run: inputs must have shape ({n}, {lib.DRILLCPP_SIM_INPUTS}), got {inputs.shape}")
+            if inputs.ndim != 2 or inputs.shape[0] != n or not 1 <= inputs.shape[1] <= lib.DRILLCPP_SIM_INPUTS:
+                raise DrillcppError(f"run: inputs must have shape ({n}, k), k <= {lib.DRILLCPP_SIM_INPUTS} "
+                                    f"(command, rop_m_s, wob_N), got {inputs.shape}")
             inputs = np.ascontiguousarray(inputs, dtype=np.float64)
-            in_ptr = as_double_ptr(inputs)
-        self._call("run", n, in_ptr, as_double_ptr(out))
+            in_ptr, in_cols = as_double_ptr(inputs), inputs.shape[1]
+        if n:
+            self._call("run", n, in_ptr, in_cols, as_double_ptr(out), lib.DRILLCPP_SIM_COLUMNS)
         return out
 
     def run_for(self, duration_s: float, progress=None) -> np.ndarray:

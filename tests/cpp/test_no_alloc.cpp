@@ -52,13 +52,13 @@ int main() {
   std::vector<double> in(500 * DRILLCPP_SIM_INPUTS, 1.0);
   double v;
   armed = true;
-  REQUIRE(drillcpp_sim_run(s, 2000, nullptr, out.data()) == DRILLCPP_OK);  // off bottom, tag, WOB ramp
-  for (int i = 0; i < 10; ++i) REQUIRE(drillcpp_sim_step(s, row.data()) == DRILLCPP_OK);
-  REQUIRE(drillcpp_sim_run(s, 500, in.data(), out.data()) == DRILLCPP_OK);
+  REQUIRE(drillcpp_sim_run(s, 2000, nullptr, 0, out.data(), DRILLCPP_SIM_COLUMNS) == DRILLCPP_OK);  // off bottom, tag, WOB ramp
+  for (int i = 0; i < 10; ++i) REQUIRE(drillcpp_sim_step(s, row.data(), DRILLCPP_SIM_COLUMNS) == DRILLCPP_OK);
+  REQUIRE(drillcpp_sim_run(s, 500, in.data(), DRILLCPP_SIM_INPUTS, out.data(), DRILLCPP_SIM_COLUMNS) == DRILLCPP_OK);
   for (int p = DRILLCPP_PROF_X; p <= DRILLCPP_PROF_MD; ++p) REQUIRE(drillcpp_sim_profile(s, p, prof.data(), n) == DRILLCPP_OK);
   REQUIRE(drillcpp_sim_info(s, DRILLCPP_INFO_BREAKOFF_TORQUE, &v) == DRILLCPP_OK);
   REQUIRE(drillcpp_sim_reset(s) == DRILLCPP_OK);
-  REQUIRE(drillcpp_sim_run(s, 100, nullptr, out.data()) == DRILLCPP_OK);
+  REQUIRE(drillcpp_sim_run(s, 100, nullptr, 0, out.data(), DRILLCPP_SIM_COLUMNS) == DRILLCPP_OK);
   armed = false;
   std::printf("allocations during step/run/profile/info/reset: %ld\n", count.load());
   REQUIRE(count == 0);
@@ -67,7 +67,7 @@ int main() {
   drillcpp_obs* o = nullptr;
   REQUIRE(drillcpp_obs_create(c, &o) == DRILLCPP_OK);
   REQUIRE(drillcpp_sim_reset(s) == DRILLCPP_OK);
-  REQUIRE(drillcpp_sim_run(s, 2000, nullptr, out.data()) == DRILLCPP_OK);
+  REQUIRE(drillcpp_sim_run(s, 2000, nullptr, 0, out.data(), DRILLCPP_SIM_COLUMNS) == DRILLCPP_OK);
   std::vector<double> meas(2000 * DRILLCPP_MEAS_COLUMNS), est(2000 * DRILLCPP_EST_COLUMNS);
   for (int i = 0; i < 2000; ++i) {
     const double* r = &out[i * DRILLCPP_SIM_COLUMNS];
@@ -87,9 +87,9 @@ int main() {
   double pt;
   int ph;
   armed = true;
-  REQUIRE(drillcpp_obs_run(o, 1000, meas.data(), est.data()) == DRILLCPP_OK);
+  REQUIRE(drillcpp_obs_run(o, 1000, meas.data(), DRILLCPP_MEAS_COLUMNS, est.data(), DRILLCPP_EST_COLUMNS) == DRILLCPP_OK);
   for (int i = 1000; i < 2000; ++i)
-    REQUIRE(drillcpp_obs_update(o, &meas[i * DRILLCPP_MEAS_COLUMNS], &est[i * DRILLCPP_EST_COLUMNS]) == DRILLCPP_OK);
+    REQUIRE(drillcpp_obs_update(o, &meas[i * DRILLCPP_MEAS_COLUMNS], DRILLCPP_MEAS_COLUMNS, &est[i * DRILLCPP_EST_COLUMNS], DRILLCPP_EST_COLUMNS) == DRILLCPP_OK);
   REQUIRE(drillcpp_obs_profile(o, DRILLCPP_PROF_OMEGA, oprof.data(), on) == DRILLCPP_OK);
   REQUIRE(drillcpp_obs_phase_count(o, &phases) == DRILLCPP_OK);
   REQUIRE(drillcpp_obs_phase_change(o, phases - 1, &pt, &ph) == DRILLCPP_OK);

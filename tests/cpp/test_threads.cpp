@@ -12,7 +12,7 @@ static std::vector<double> run_case(double rpm) {
   drillcpp_sim* s = nullptr;
   REQUIRE(drillcpp_sim_create(c, &s) == DRILLCPP_OK);
   std::vector<double> out(1500 * DRILLCPP_SIM_COLUMNS);
-  REQUIRE(drillcpp_sim_run(s, 1500, nullptr, out.data()) == DRILLCPP_OK);
+  REQUIRE(drillcpp_sim_run(s, 1500, nullptr, 0, out.data(), DRILLCPP_SIM_COLUMNS) == DRILLCPP_OK);
   drillcpp_sim_destroy(s);
   drillcpp_case_destroy(c);
   return out;
@@ -28,12 +28,12 @@ static std::vector<double> run_observer(double rpm) {
   REQUIRE(drillcpp_sim_create(c, &s) == DRILLCPP_OK);
   REQUIRE(drillcpp_obs_create(c, &o) == DRILLCPP_OK);
   std::vector<double> out(1500 * DRILLCPP_SIM_COLUMNS), est(DRILLCPP_EST_COLUMNS * 1500);
-  REQUIRE(drillcpp_sim_run(s, 1500, nullptr, out.data()) == DRILLCPP_OK);
+  REQUIRE(drillcpp_sim_run(s, 1500, nullptr, 0, out.data(), DRILLCPP_SIM_COLUMNS) == DRILLCPP_OK);
   for (int i = 0; i < 1500; ++i) {
     const double* r = &out[i * DRILLCPP_SIM_COLUMNS];
     const double m[DRILLCPP_MEAS_COLUMNS] = {r[DRILLCPP_COL_TIME], r[DRILLCPP_COL_OMEGA_TD], r[DRILLCPP_COL_TAU_MOTOR],
                                              r[DRILLCPP_COL_ROP], NAN, NAN, r[DRILLCPP_COL_WOB], r[DRILLCPP_COL_ON_BOTTOM]};
-    REQUIRE(drillcpp_obs_update(o, m, &est[i * DRILLCPP_EST_COLUMNS]) == DRILLCPP_OK);
+    REQUIRE(drillcpp_obs_update(o, m, DRILLCPP_MEAS_COLUMNS, &est[i * DRILLCPP_EST_COLUMNS], DRILLCPP_EST_COLUMNS) == DRILLCPP_OK);
   }
   drillcpp_obs_destroy(o);
   drillcpp_sim_destroy(s);
