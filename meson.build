@@ -81,7 +81,16 @@ else
     test('c_example_' + ex, executable('example_' + ex, 'examples/' + ex + '.c',
       dependencies: drillcpp_dep, link_args: ['-lm'], c_args: ['-Wall', '-Wextra', '-pedantic']), suite: 'c')
   endforeach
-  test_env = environment()
+  # ABI growth: the examples built against the header of the previous ABI
+  # minor (tests/abi/1.0, never edited) run on this library.
+  abi10_inc = include_directories('tests/abi/1.0')
+  foreach ex : ['simulate', 'observe']
+    test('abi_1_0_' + ex, executable('abi_1_0_' + ex, 'examples/' + ex + '.c',
+      include_directories: abi10_inc, link_with: libdrillcpp, link_args: ['-lm']), suite: 'c')
+  endforeach
+  test('symbols', find_program('tests/cpp/test_symbols.sh'),
+    args: [libdrillcpp.full_path(), meson.project_source_root() / 'include/drillcpp.h', abi_major],
+    depends: libdrillcpp, suite: 'c')
   t_noalloc = executable('test_no_alloc', 'tests/cpp/test_no_alloc.cpp',
     dependencies: [drillcpp_dep, eigen], cpp_args: ['-O2'])
   test('no_alloc', t_noalloc, suite: 'cpp')

@@ -32,7 +32,9 @@ int main(void) {
   const double pi = 3.14159265358979323846, deg = pi / 180.0;
   double md[] = {0.0, 400.0, 1000.0, 2500.0}, inc[] = {0.0, 0.0, 40.0 * deg, 40.0 * deg};
   double azi[] = {0.0, 0.0, 0.0, 0.0}, sp_t[] = {0.0, 5.0}, sp_v[] = {0.0, 65.0 * pi / 30.0};
-  double row[DRILLCPP_SIM_COLUMNS], meas[DRILLCPP_MEAS_COLUMNS], est[DRILLCPP_EST_COLUMNS];
+  /* One guard value past each row: a library that wrote more than the column
+   * count it was given would overwrite it. */
+  double row[DRILLCPP_SIM_COLUMNS + 1], meas[DRILLCPP_MEAS_COLUMNS], est[DRILLCPP_EST_COLUMNS + 1];
   drillcpp_case* c = NULL;
   drillcpp_sim* sim = NULL;
   drillcpp_obs* obs = NULL;
@@ -60,6 +62,7 @@ int main(void) {
   CHECK(drillcpp_sim_create(c, &sim), drillcpp_case_errmsg(c));
   CHECK(drillcpp_obs_create(c, &obs), drillcpp_case_errmsg(c));
 
+  row[DRILLCPP_SIM_COLUMNS] = est[DRILLCPP_EST_COLUMNS] = -12345.0;
   for (i = 0; i < 4000; ++i) { /* 40 s at 100 Hz */
     CHECK(drillcpp_sim_step(sim, row, DRILLCPP_SIM_COLUMNS), drillcpp_sim_errmsg(sim));
     for (k = 0; k < DRILLCPP_MEAS_COLUMNS; ++k) meas[k] = NAN; /* NaN: not provided */
@@ -72,6 +75,12 @@ int main(void) {
              row[DRILLCPP_COL_OMEGA_BIT] * 30.0 / pi, est[DRILLCPP_EST_OMEGA_BIT] * 30.0 / pi,
              est[DRILLCPP_EST_MU_STATIC], est[DRILLCPP_EST_MU_KINETIC]);
   }
+  if (row[DRILLCPP_SIM_COLUMNS] != -12345.0 || est[DRILLCPP_EST_COLUMNS] != -12345.0) {
+    fprintf(stderr, "the library wrote past the caller's row\n");
+    return 1;
+  }
+  printf("ABI %d.%d caller on library %s: %d estimate columns used\n", DRILLCPP_ABI_MAJOR, DRILLCPP_ABI_MINOR,
+         drillcpp_version_string(), DRILLCPP_EST_COLUMNS);
   /* Off bottom with the truth 0.42 / 0.29: the kinetic estimate converges. */
   if (!(fabs(est[DRILLCPP_EST_MU_KINETIC] - 0.29) < 0.03)) {
     fprintf(stderr, "mu_k estimate %.3f did not converge to 0.29\n", est[DRILLCPP_EST_MU_KINETIC]);

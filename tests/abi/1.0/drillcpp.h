@@ -1,0 +1,329 @@
+/* drillcpp: real-time torsional drill-string model, C ABI.
+ *
+ * THIS IS THE HEADER OF ABI 1.0, kept unchanged as a test fixture: tests build
+ * the examples against it and run them on the current library (meson test
+ * abi_1_0_*). Never edit it; a new minor adds a new fixture.
+ *
+ * Rules of this interface
+ * - Every public name starts with drillcpp_ / DRILLCPP_.
+ * - Handles are opaque. Each *_create has a *_destroy; destroy accepts NULL.
+ * - Every function that can fail returns a status (DRILLCPP_OK = 0). The
+ *   message of the last failure on a handle is returned by *_errmsg(handle);
+ *   the pointer is owned by the handle and valid until the next call on it.
+ *   A failing *_create writes its message into the case handle it was given.
+ * - No exception, abort or longjmp crosses this interface.
+ * - Allocation happens only in drillcpp_case_* calls and in *_create. The
+ *   step, run, update, profile, set_state and getter calls never allocate
+ *   (a failing call may, to store its message).
+ * - There is no global mutable state. A handle must be used by one thread at
+ *   a time; independent handles may run in parallel threads.
+ * - All quantities are SI: m, s, rad, rad/s, N, N m, kg, Pa. No exception.
+ * - Array arguments are caller-owned; the library reads or writes exactly the
+ *   documented number of elements and keeps no pointer after the call returns.
+ *   Strings returned by the library (messages, version, warnings) are owned
+ *   by the library (static) or by the handle (until the next call on it or
+ *   its destruction); the caller never frees them.
+ * - Rows are caller-sized: every call that reads or writes rows takes the
+ *   caller's column count (its row stride). The library reads only the
+ *   columns the caller has (missing inputs count as "not provided") and
+ *   writes only min(caller, library) columns, setting any further caller
+ *   columns to NaN. A caller built against an older minor ABI therefore never
+ *   sees its buffers overrun by a library that has grown columns.
+ * - Compatibility: a library serves callers built against the same ABI major
+ *   and an equal or lower minor; check with drillcpp_abi_compatible(
+ *   DRILLCPP_ABI_MAJOR, DRILLCPP_ABI_MINOR) at start-up.
+ * - Batch calls (drillcpp_sim_run, drillcpp_obs_run) check every row before
+ *   processing any: on DRILLCPP_ERR_INVALID nothing has changed. On
+ *   DRILLCPP_ERR_NUMERIC (the model produced a non-finite value) the rows
+ *   before the failing one are valid, the failing and later rows are NaN, and
+ *   the handle refuses further steps with DRILLCPP_ERR_STATE until reset.
+ *
+ * The text between the CDEF markers is read verbatim by the Python package
+ * (cffi ABI mode), so it contains declarations and integer #defines only.
+ */
+#ifndef DRILLCPP_H
+#define DRILLCPP_H
+
+#include <stddef.h>
+
+#include "drillcpp_version.h" /* DRILLCPP_VERSION_*, DRILLCPP_ABI_*: generated from meson.build */
+
+/* DRILLCPP_BUILDING is defined only while the library itself is compiled. */
+#if defined(_WIN32) || defined(__CYGWIN__)
+#if defined(DRILLCPP_BUILDING)
+#define DRILLCPP_API __declspec(dllexport)
+#else
+#define DRILLCPP_API __declspec(dllimport)
+#endif
+#elif defined(__GNUC__) && __GNUC__ >= 4
+#define DRILLCPP_API __attribute__((visibility("default")))
+#else
+#define DRILLCPP_API
+#endif
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* CDEF BEGIN */
+/* Status codes */
+#define DRILLCPP_OK 0
+#define DRILLCPP_ERR_INVALID 1  /* an input value or argument is invalid */
+#define DRILLCPP_ERR_NULL 2     /* a required pointer is NULL */
+#define DRILLCPP_ERR_STATE 3    /* call not valid in the handle's state */
+#define DRILLCPP_ERR_NOMEM 4    /* allocation failed */
+#define DRILLCPP_ERR_INTERNAL 5 /* unexpected internal error (a bug) */
+#define DRILLCPP_ERR_NUMERIC 6  /* the model produced a non-finite value (see the batch rule above) */
+
+/* Case parameters (drillcpp_case_set / drillcpp_case_get) */
+#define DRILLCPP_P_NORMAL_FORCE 0    /* 0 weight-only, 1 soft-string */
+#define DRILLCPP_P_MUD_DENSITY 1     /* kg/m^3 */
+#define DRILLCPP_P_MU_STATIC 2
+#define DRILLCPP_P_MU_KINETIC 3
+#define DRILLCPP_P_OMEGA_C 4         /* side-friction stick threshold, rad/s */
+#define DRILLCPP_P_VISCOUS_DAMPING 5 /* k_t, 1/s */
+#define DRILLCPP_P_TD_MODE 6         /* 0 PI, 1 prescribed speed, 2 prescribed motor torque */
+#define DRILLCPP_P_TD_INERTIA 7      /* kg m^2 */
+#define DRILLCPP_P_TD_KP 8           /* N m s/rad */
+#define DRILLCPP_P_TD_KI 9           /* N m/rad */
+#define DRILLCPP_P_TD_FILTER 10      /* set-point filter time constant, s; 0 = none */
+#define DRILLCPP_P_CELLS 11          /* total cells; setting it clears CELL_SIZE */
+#define DRILLCPP_P_CELL_SIZE 12      /* m; setting it clears CELLS */
+#define DRILLCPP_P_SAMPLE 13         /* output sample interval, s */
+#define DRILLCPP_P_BIT_A1 14         /* N */
+#define DRILLCPP_P_BIT_A2 15         /* N m */
+#define DRILLCPP_P_BIT_OMEGA_C 16    /* bit-rock regularisation threshold, rad/s */
+#define DRILLCPP_P_BIT_DEPTH 17      /* MD of the bit at t = 0, m (default: string length) */
+#define DRILLCPP_P_HOLE_DEPTH 18     /* MD of the hole bottom, m (default: never reached) */
+#define DRILLCPP_P_GRAVITY 19        /* m/s^2 */
+#define DRILLCPP_P_SSI_WINDOW 20     /* stick-slip index window, s */
+/* Observer settings (docs/OBSERVER.md) */
+#define DRILLCPP_P_OBS_MU_STATIC 21  /* initial estimate */
+#define DRILLCPP_P_OBS_MU_KINETIC 22 /* initial estimate */
+#define DRILLCPP_P_OBS_A1 23         /* initial estimate, N (> 0) */
+#define DRILLCPP_P_OBS_A2 24         /* initial estimate, N m (> 0) */
+#define DRILLCPP_P_OBS_INPUT 25      /* 0: motor torque (with J_TD), 1: measured surface torque */
+#define DRILLCPP_P_OBS_CELLS 26      /* observer grid cells; 0 = the case's resolution */
+#define DRILLCPP_P_OBS_TOP_REFLECTION 27 /* kappa in [0, 1): error reflection at the top */
+#define DRILLCPP_P_OBS_INPUT_FILTER 28   /* s, first-order filter on measured speed and torque */
+#define DRILLCPP_P_OBS_JUNCTION_GAIN 29  /* P1 */
+#define DRILLCPP_P_OBS_ADAPT_TIME_MU 30  /* s, time constant of the mu laws */
+#define DRILLCPP_P_OBS_ADAPT_TIME_BIT 31 /* s, time constant of the a1, a2 laws */
+#define DRILLCPP_P_OBS_OMEGA_ON 32       /* rad/s: rotating above this top-drive speed */
+#define DRILLCPP_P_OBS_ROP_ON 33         /* m/s: axial motion above this */
+#define DRILLCPP_P_OBS_SETTLE 34         /* s on bottom before tuning a1, a2 */
+#define DRILLCPP_P_OBS_EXCITATION_WINDOW 35 /* s */
+#define DRILLCPP_P_OBS_EXCITATION_THRESHOLD 36 /* relative range of v/omega_b that separates a1 from a2 */
+#define DRILLCPP_P_OBS_INERTIA_FILTER 37 /* s, motor-torque mode: filter of tau_m - J_TD d(omega)/dt */
+#define DRILLCPP_P_OBS_MAX_GAP 38        /* s: a larger forward jump in time is refused (default 3600) */
+#define DRILLCPP_P_OBS_DROPOUT_GAP 39    /* s: a larger interval between samples is a dropout (default 0.5) */
+#define DRILLCPP_P_COUNT 40
+
+/* Section parameters (drillcpp_case_set_section / drillcpp_case_get_section) */
+#define DRILLCPP_SEC_LENGTH 0         /* m */
+#define DRILLCPP_SEC_OD 1             /* outer diameter, m */
+#define DRILLCPP_SEC_ID 2             /* inner diameter, m */
+#define DRILLCPP_SEC_SHEAR_MODULUS 3  /* Pa */
+#define DRILLCPP_SEC_DENSITY 4        /* kg/m^3 */
+#define DRILLCPP_SEC_CONTACT_RADIUS 5 /* m; 0 (default): od/2 */
+#define DRILLCPP_SEC_POLAR_MOMENT 6   /* m^4; 0 (default): from od and id */
+#define DRILLCPP_SEC_AREA 7           /* m^2; 0 (default): from od and id */
+#define DRILLCPP_SEC_COUNT 8
+
+/* Schedules: piecewise linear in time, held before the first and after the last point */
+#define DRILLCPP_S_SETPOINT 0 /* top-drive speed set point, rad/s (PI and speed modes) */
+#define DRILLCPP_S_TORQUE 1   /* motor torque, N m (torque mode) */
+#define DRILLCPP_S_ROP 2      /* block velocity, m/s, positive down */
+#define DRILLCPP_S_WOB 3      /* weight on bit, N (acts on bottom) */
+
+/* Output columns of one simulator sample */
+#define DRILLCPP_COL_TIME 0
+#define DRILLCPP_COL_OMEGA_TD 1
+#define DRILLCPP_COL_TAU_MOTOR 2
+#define DRILLCPP_COL_TAU_TOP 3
+#define DRILLCPP_COL_OMEGA_BIT 4
+#define DRILLCPP_COL_TAU_BIT 5
+#define DRILLCPP_COL_ROP 6
+#define DRILLCPP_COL_BIT_DEPTH 7
+#define DRILLCPP_COL_ON_BOTTOM 8
+#define DRILLCPP_COL_BIT_ANGLE 9
+#define DRILLCPP_COL_SSI 10 /* NaN while the window's mean bit speed is below 0.01 rad/s */
+#define DRILLCPP_COL_HOLE_DEPTH 11 /* NaN while no hole depth is set */
+#define DRILLCPP_COL_WOB 12
+#define DRILLCPP_SIM_COLUMNS 13
+
+/* Input columns of drillcpp_sim_run (one row per sample) */
+#define DRILLCPP_IN_COMMAND 0 /* set point (rad/s) or motor torque (N m), by top-drive mode */
+#define DRILLCPP_IN_ROP 1     /* m/s */
+#define DRILLCPP_IN_WOB 2     /* N */
+#define DRILLCPP_SIM_INPUTS 3
+/* A column the caller does not provide (in_cols < DRILLCPP_SIM_INPUTS) takes
+ * the schedule's value; a provided value must be finite. */
+
+/* Node profiles (drillcpp_sim_profile) */
+#define DRILLCPP_PROF_X 0            /* m from the top drive; junction nodes appear twice */
+#define DRILLCPP_PROF_OMEGA 1        /* rad/s */
+#define DRILLCPP_PROF_TAU 2          /* N m */
+#define DRILLCPP_PROF_NORMAL_FORCE 3 /* N/m */
+#define DRILLCPP_PROF_TENSION 4      /* N */
+#define DRILLCPP_PROF_INCLINATION 5  /* rad */
+#define DRILLCPP_PROF_MD 6           /* m */
+
+/* Scalar information (drillcpp_sim_info) */
+#define DRILLCPP_INFO_DT 0              /* internal step, s */
+#define DRILLCPP_INFO_STEPS_PER_SAMPLE 1
+#define DRILLCPP_INFO_NODES 2
+#define DRILLCPP_INFO_CELLS 3
+#define DRILLCPP_INFO_TRAVEL_TIME 4     /* sum L_i / c_i, s */
+#define DRILLCPP_INFO_TIME 5            /* simulated time, s */
+#define DRILLCPP_INFO_LENGTH 6          /* m */
+#define DRILLCPP_INFO_BREAKOFF_TORQUE 7 /* static analysis: int mu_s r_o F_N dx, N m */
+#define DRILLCPP_INFO_SLIDING_TORQUE 8  /* int mu_k r_o F_N dx, N m */
+#define DRILLCPP_INFO_TWIST 9           /* twist at break-off, rad */
+#define DRILLCPP_INFO_SECTIONS 10
+
+/* Observer measurement columns (one row per sample). NaN in an optional
+ * channel (ROP and after) means "not provided"; NaN in speed or torque is a
+ * dropout: the observer runs open loop for that sample and flags it. */
+#define DRILLCPP_MEAS_TIME 0       /* s, non-decreasing; intervals may be irregular */
+#define DRILLCPP_MEAS_OMEGA_TD 1   /* rad/s */
+#define DRILLCPP_MEAS_TORQUE 2     /* N m: motor torque or surface torque (DRILLCPP_P_OBS_INPUT) */
+#define DRILLCPP_MEAS_ROP 3        /* m/s (NaN: 0) */
+#define DRILLCPP_MEAS_BIT_DEPTH 4  /* m (optional) */
+#define DRILLCPP_MEAS_HOLE_DEPTH 5 /* m (optional) */
+#define DRILLCPP_MEAS_WOB 6        /* N (optional) */
+#define DRILLCPP_MEAS_ON_BOTTOM 7  /* 0/1 (optional; overrides the depths) */
+#define DRILLCPP_MEAS_COLUMNS 8
+
+/* Observer estimate columns */
+#define DRILLCPP_EST_TIME 0
+#define DRILLCPP_EST_OMEGA_TD 1
+#define DRILLCPP_EST_OMEGA_BIT 2
+#define DRILLCPP_EST_TAU_BIT 3
+#define DRILLCPP_EST_BIT_ANGLE 4
+#define DRILLCPP_EST_MU_STATIC 5
+#define DRILLCPP_EST_MU_KINETIC 6
+#define DRILLCPP_EST_A1 7
+#define DRILLCPP_EST_A2 8
+#define DRILLCPP_EST_PHASE 9       /* DRILLCPP_PHASE_* */
+#define DRILLCPP_EST_ERROR 10      /* output error e = measured - estimated top speed, rad/s */
+#define DRILLCPP_EST_VALID 11      /* 0 for a dropout sample */
+#define DRILLCPP_EST_A1_EXCITED 12 /* 1 while v/omega_b varies enough to separate a1 from a2 */
+#define DRILLCPP_EST_ON_BOTTOM 13
+#define DRILLCPP_EST_TAU_TOP 14    /* estimated torque at the top of the string, N m */
+#define DRILLCPP_EST_COLUMNS 15
+
+/* Estimation phases (paper §III.B) */
+#define DRILLCPP_PHASE_IDLE 0
+#define DRILLCPP_PHASE_OFF_BOTTOM_TUNING 1 /* tune mu_s, mu_k */
+#define DRILLCPP_PHASE_AXIAL_MOTION 2      /* side friction frozen */
+#define DRILLCPP_PHASE_ON_BOTTOM_SETTLING 3
+#define DRILLCPP_PHASE_ON_BOTTOM_TUNING 4  /* tune a1, a2 */
+
+/* Parameter groups for drillcpp_obs_freeze */
+#define DRILLCPP_GROUP_SIDE_FRICTION 0
+#define DRILLCPP_GROUP_BIT 1
+
+typedef struct drillcpp_case drillcpp_case;
+typedef struct drillcpp_sim drillcpp_sim;
+typedef struct drillcpp_obs drillcpp_obs;
+
+/* Version of the loaded library: major * 10000 + minor * 100 + patch. */
+DRILLCPP_API int drillcpp_version_number(void);
+/* "major.minor.patch"; static string owned by the library. */
+DRILLCPP_API const char* drillcpp_version_string(void);
+/* 1 if this library serves a caller built against ABI major.minor (same
+ * major, library minor >= minor), else 0. */
+DRILLCPP_API int drillcpp_abi_compatible(int major, int minor);
+/* Static string naming a status code. */
+DRILLCPP_API const char* drillcpp_status_string(int status);
+
+/* ---- Case description: plain values, no file parsing ---- */
+/* Creates an empty case with defaults (allocates). *out receives the handle. */
+DRILLCPP_API int drillcpp_case_create(drillcpp_case** out);
+DRILLCPP_API void drillcpp_case_destroy(drillcpp_case* c);
+/* Message of the last failure on c (or of a failed drillcpp_sim_create). */
+DRILLCPP_API const char* drillcpp_case_errmsg(const drillcpp_case* c);
+/* Appends a section below the last one, with no values set (name may be
+ * NULL; copied). *index (may be NULL) receives its index. Set its values
+ * with drillcpp_case_set_section; length, od, id, shear modulus and density
+ * are required (checked at *_create). */
+DRILLCPP_API int drillcpp_case_add_section(drillcpp_case* c, const char* name, size_t* index);
+/* One section value (DRILLCPP_SEC_*), SI; checked now for range. */
+DRILLCPP_API int drillcpp_case_set_section(drillcpp_case* c, size_t index, int param, double value);
+DRILLCPP_API int drillcpp_case_get_section(const drillcpp_case* c, size_t index, int param, double* value);
+DRILLCPP_API int drillcpp_case_section_count(const drillcpp_case* c, size_t* n);
+DRILLCPP_API int drillcpp_case_clear_sections(drillcpp_case* c);
+/* Survey stations: n values each of MD (m), inclination (rad), azimuth (rad); copied. */
+DRILLCPP_API int drillcpp_case_set_survey(drillcpp_case* c, size_t n, const double* md, const double* inclination,
+                                          const double* azimuth);
+DRILLCPP_API int drillcpp_case_set(drillcpp_case* c, int param, double value);
+DRILLCPP_API int drillcpp_case_get(const drillcpp_case* c, int param, double* value);
+/* n (time s, value) points, copied; times strictly increasing. */
+DRILLCPP_API int drillcpp_case_set_schedule(drillcpp_case* c, int which, size_t n, const double* t,
+                                            const double* value);
+/* Bit-rock parameters from bit and rock data, MODEL.md §8:
+ * a1 = pi a^2 eps [N], a2 = mu gamma a^2 l sigma [N m]. */
+DRILLCPP_API int drillcpp_bit_params(double radius, double specific_energy, double mu_gamma, double wear_flat,
+                                     double contact_stress, double* a1, double* a2);
+
+/* ---- Simulator ---- */
+/* Validates the case and builds a simulator at rest (allocates). On failure
+ * *out is NULL and drillcpp_case_errmsg(c) names the field and the problem. */
+DRILLCPP_API int drillcpp_sim_create(drillcpp_case* c, drillcpp_sim** out);
+DRILLCPP_API void drillcpp_sim_destroy(drillcpp_sim* s);
+DRILLCPP_API const char* drillcpp_sim_errmsg(const drillcpp_sim* s);
+/* Back to rest at t = 0, schedules restarted. */
+DRILLCPP_API int drillcpp_sim_reset(drillcpp_sim* s);
+/* Advances one output sample using the case's schedules; out holds out_cols
+ * doubles (pass DRILLCPP_SIM_COLUMNS). */
+DRILLCPP_API int drillcpp_sim_step(drillcpp_sim* s, double* out, size_t out_cols);
+/* Advances n samples. inputs: NULL (use the schedules) or n rows of in_cols
+ * doubles (DRILLCPP_IN_*), row-major, held over each sample; all rows are
+ * checked before any step. out: n rows of out_cols doubles, row-major. */
+DRILLCPP_API int drillcpp_sim_run(drillcpp_sim* s, size_t n, const double* inputs, size_t in_cols, double* out,
+                                  size_t out_cols);
+/* Number of profile nodes. */
+DRILLCPP_API int drillcpp_sim_nodes(const drillcpp_sim* s, size_t* n);
+/* Writes one profile (DRILLCPP_PROF_*) into out, which holds n doubles; n must
+ * equal drillcpp_sim_nodes. */
+DRILLCPP_API int drillcpp_sim_profile(const drillcpp_sim* s, int which, double* out, size_t n);
+DRILLCPP_API int drillcpp_sim_info(const drillcpp_sim* s, int which, double* value);
+
+/* ---- Observer ---- */
+/* Builds an observer from the case (its string, survey, friction model, top
+ * drive inertia, bit threshold and the DRILLCPP_P_OBS_* settings); allocates.
+ * On failure *out is NULL and drillcpp_case_errmsg(c) says why. */
+DRILLCPP_API int drillcpp_obs_create(drillcpp_case* c, drillcpp_obs** out);
+DRILLCPP_API void drillcpp_obs_destroy(drillcpp_obs* o);
+DRILLCPP_API const char* drillcpp_obs_errmsg(const drillcpp_obs* o);
+/* Back to rest with the initial estimates; freezes are kept. */
+DRILLCPP_API int drillcpp_obs_reset(drillcpp_obs* o);
+/* One measurement row (meas_cols >= 3 doubles, DRILLCPP_MEAS_*; missing
+ * optional columns are "not provided") in, one estimate row (est_cols
+ * doubles, DRILLCPP_EST_*) out. A time that is not finite, goes backwards or
+ * jumps forward by more than DRILLCPP_P_OBS_MAX_GAP is refused
+ * (DRILLCPP_ERR_INVALID) and leaves the observer as it was. */
+DRILLCPP_API int drillcpp_obs_update(drillcpp_obs* o, const double* meas, size_t meas_cols, double* est,
+                                     size_t est_cols);
+/* n rows in, n rows out; the times of all rows are checked before any row is
+ * processed. */
+DRILLCPP_API int drillcpp_obs_run(drillcpp_obs* o, size_t n, const double* meas, size_t meas_cols, double* est,
+                                  size_t est_cols);
+/* Freezes (1) or releases (0) a parameter group (DRILLCPP_GROUP_*). */
+DRILLCPP_API int drillcpp_obs_freeze(drillcpp_obs* o, int group, int frozen);
+DRILLCPP_API int drillcpp_obs_nodes(const drillcpp_obs* o, size_t* n);
+/* DRILLCPP_PROF_X, _OMEGA, _TAU, _NORMAL_FORCE, _TENSION, _INCLINATION, _MD of the observer's model. */
+DRILLCPP_API int drillcpp_obs_profile(const drillcpp_obs* o, int which, double* out, size_t n);
+/* Sets the estimated state: omega and tau at every node (n = drillcpp_obs_nodes). */
+DRILLCPP_API int drillcpp_obs_set_state(drillcpp_obs* o, const double* omega, const double* tau, size_t n);
+/* Number of phase changes so far (the last 256 are kept) and one of them. */
+DRILLCPP_API int drillcpp_obs_phase_count(const drillcpp_obs* o, size_t* n);
+DRILLCPP_API int drillcpp_obs_phase_change(const drillcpp_obs* o, size_t i, double* time, int* phase);
+/* CDEF END */
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* DRILLCPP_H */
