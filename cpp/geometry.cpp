@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "errors.hpp"
 
@@ -52,42 +53,129 @@ std::vector<Section> make_sections(const std::vector<SectionSpec>& specs) {
   return out;
 }
 
+namespace {
+
+std::string section_label(std::size_t i, const SectionSpec& s) {
+  return "section[" + std::to_string(i) + "]" + (s.name.empty() ? "" : " (" + s.name + ")");
+}
+
+// v to `digits` significant digits, rounded down (dir < 0) or up (dir > 0).
+std::string fmt_sig(double v, int digits = 3, int dir = 0) {
+  if (v > 0 && std::isfinite(v) && dir != 0) {
+    const double scale = std::pow(10.0, digits - 1 - std::floor(std::log10(v)));
+    v = (dir < 0 ? std::floor(v * scale * (1 + 1e-12)) : std::ceil(v * scale * (1 - 1e-12))) / scale;
+  }
+  std::ostringstream os;
+  os.precision(digits);
+  os << v;
+  return os.str();
+}
+
+std::string requested(const GridRequest& req, double n_target) {
+  return req.cell_size != 0 ? req.field + ".cell_size_m = " + fmt_num(req.cell_size) + " (" + fmt_num(n_target) + " cells)"
+                            : req.field + ".cells = " + fmt_num(n_target);
+}
+
+// The resolution at which a section of travel time t gets at least `steps`
+// steps: cells >= N = ceil(steps T / t) gives dt <= T / N <= t / steps (the
+// sample_s adjustment only shrinks dt); cell_size_m <= L / N gives round(L / cs) >= N.
+// Returns ", or request ..." or, past the cell limit, a note why none helps.
+std::string resolution_fix(const GridRequest& req, const Grid& g, double t, double steps) {
+  const double n = std::ceil(steps * g.travel_time / t * (1 - 1e-12));
+  if (n > kMaxCells)
+    return " (a finer grid cannot fix it: it would need " + fmt_sig(n, 3, 1) + " cells, max " +
+           std::to_string(kMaxCells) + ")";
+  const std::string cells = req.field + ".cells >= " + fmt_num(n);
+  if (req.field != "numerics") return ", or request " + cells;  // the observer takes only cells
+  const std::string size = req.field + ".cell_size_m <= " + fmt_sig(g.length / n, 3, -1);
+  return ", or request " + (req.cell_size != 0 ? size + " (or " + cells + ")" : cells + " (or " + size + ")");
+}
+
+}  // namespace
+
 Grid make_grid(std::vector<Section>& sections, const GridRequest& req) {
   Grid g;
   require_positive("numerics.sample_s", req.sample_s);
   if (req.sample_s > 3600) throw InputError("numerics.sample_s = " + fmt_num(req.sample_s) + " s is too long (max 3600 s)");
   if (req.cells != 0 && req.cell_size != 0)
-    throw InputError("numerics: give either cells or cell_size_m, not both");
+    throw InputError(req.field + ": give either cells or cell_size_m, not both");
   for (const Section& s : sections) {
     g.length += s.spec.length;
     g.travel_time += s.travel_time();
   }
   double n_target;
   if (req.cell_size != 0) {
-    require_positive("numerics.cell_size_m", req.cell_size);
+    require_positive(req.field + ".cell_size_m", req.cell_size);
     n_target = std::max(1.0, std::round(g.length / req.cell_size));
   } else {
-    if (req.cells < 1) throw InputError("numerics.cells must be >= 1 (or give cell_size_m), got " + std::to_string(req.cells));
+    if (req.cells < 1)
+      throw InputError(req.field + ".cells must be >= 1 (or give cell_size_m), got " + std::to_string(req.cells));
     n_target = req.cells;
   }
   if (n_target > kMaxCells)
-    throw InputError("numerics: " + fmt_num(n_target) + " cells is absurd (max " + std::to_string(kMaxCells) + ")");
-  double dt0 = g.travel_time / n_target;
-  for (const Section& s : sections) dt0 = std::min(dt0, s.travel_time());  // every section >= 1 cell
-  const double m = std::ceil(req.sample_s / dt0 * (1 - 1e-12));
+    throw InputError(req.field + ": " + fmt_num(n_target) + " cells is absurd (max " + std::to_string(kMaxCells) + ")");
+  // dt from the requested resolution, then shrunk so that sample_s is a whole
+  // number of steps (dt_requested / 2 < dt <= dt_requested unless sample_s < dt_requested).
+  g.dt_requested = g.travel_time / n_target;
+  const double m = std::ceil(req.sample_s / g.dt_requested * (1 - 1e-12));
   if (m * g.travel_time / req.sample_s > kMaxCells)
     throw InputError("numerics: sample_s = " + fmt_num(req.sample_s) + " s with this resolution needs " +
                      fmt_num(m * g.travel_time / req.sample_s) + " cells (max " + std::to_string(kMaxCells) +
                      "); use fewer cells or a longer sample_s");
   g.steps_per_sample = static_cast<int>(m);
   g.dt = req.sample_s / m;
+
+  // A section the wave crosses in less than one step cannot get a cell without
+  // shrinking dt for the whole string (the old behaviour: a 1 cm sub turned 700
+  // cells into 250 000). Refuse it and say how to fix the case.
+  std::vector<std::size_t> short_ones;
+  double t_min = INFINITY;
+  for (std::size_t i = 0; i < sections.size(); ++i) {
+    const double t = sections[i].travel_time();
+    t_min = std::min(t_min, t);
+    if (t < g.dt * (1 - 1e-9)) short_ones.push_back(i);
+  }
+  if (!short_ones.empty()) {
+    const std::size_t i = short_ones.front();
+    const Section& s = sections[i];
+    std::string msg = section_label(i, s.spec) + " is shorter than one cell: its length is " + fmt_sig(s.spec.length, 4) +
+                      " m but a cell there is " + fmt_sig(s.c * g.dt, 3) + " m at the requested resolution (" +
+                      requested(req, n_target) + ", dt = " + fmt_sig(g.dt, 3) +
+                      " s); every section needs at least one cell and giving it one would shrink the step for the "
+                      "whole string (to " + fmt_num(std::ceil(g.travel_time / s.travel_time())) + " cells or more)";
+    if (short_ones.size() > 1) {
+      msg += "; also shorter than a cell:";
+      for (std::size_t k = 1; k < short_ones.size(); ++k)
+        msg += std::string(k > 1 ? "," : "") + " " + section_label(short_ones[k], sections[short_ones[k]].spec);
+    }
+    msg += ". Fix: ";
+    if (sections.size() > 1) {
+      // Merge into the neighbour of closest impedance: the merged section keeps
+      // the neighbour's cross-section and G, the total length, and the
+      // rotational inertia (rho J L summed), through its density.
+      std::size_t nb = i == 0 ? 1 : i - 1;
+      if (i > 0 && i + 1 < sections.size() &&
+          std::abs(std::log(sections[i + 1].zeta / s.zeta)) < std::abs(std::log(sections[i - 1].zeta / s.zeta)))
+        nb = i + 1;
+      const Section& n = sections[nb];
+      const double L = n.spec.length + s.spec.length;
+      const double rho = (n.spec.density * n.J * n.spec.length + s.spec.density * s.J * s.spec.length) / (n.J * L);
+      msg += "merge it into " + section_label(nb, n.spec) + " with length_m = " + fmt_num(L) + " and density_kg_m3 = " +
+             fmt_sig(rho, 6) + " (a merged section keeps the total length and, through its density, rho*J*L: the "
+             "rotational inertia; the wave speed and impedance change with rho)";
+    }
+    const std::string fix = resolution_fix(req, g, t_min, 1.0);
+    msg += (sections.size() > 1 || fix[0] != ',' ? fix : fix.substr(5)) + ".";  // one section is never short
+    throw InputError(msg);
+  }
+
   double cum = 0;
   long prev = 0;
   int node = 0;
   for (Section& s : sections) {
     cum += s.travel_time();
     const long upto = std::lround(cum / g.dt);
-    s.cells = static_cast<int>(std::max(1L, upto - prev));
+    s.cells = static_cast<int>(std::max(1L, upto - prev));  // >= 1 already since t_i >= dt (docs/NUMERICS.md)
     prev += s.cells;
     s.dx = s.spec.length / s.cells;
     s.c_eff = s.dx / g.dt;
@@ -95,6 +183,25 @@ Grid make_grid(std::vector<Section>& sections, const GridRequest& req) {
     node += s.cells + 1;
   }
   g.nodes = node;
+
+  const double cells = static_cast<double>(prev);
+  if (g.dt < 0.5 * g.dt_requested)
+    g.warnings += req.field + ": the grid has " + fmt_num(cells) + " cells, " + fmt_sig(g.dt_requested / g.dt, 3) +
+                  " times finer than requested (" + requested(req, n_target) + ") and as many times slower, because "
+                  "sample_s = " + fmt_num(req.sample_s) + " s must be a whole number of steps and is shorter than the "
+                  "requested step " + fmt_sig(g.dt_requested, 3) + " s; use sample_s >= " + fmt_sig(g.dt_requested, 3, 1) +
+                  " s, or request " + req.field + ".cells >= " + fmt_num(std::ceil(g.travel_time / req.sample_s)) +
+                  " to make the resolution deliberate\n";
+  for (std::size_t i = 0; i < sections.size(); ++i) {
+    const Section& s = sections[i];
+    const double ratio = s.c_eff / s.c;
+    if (std::abs(ratio - 1) > kMaxSpeedDistortion)
+      g.warnings += section_label(i, s.spec) + ": its " + std::to_string(s.cells) + " cell" + (s.cells > 1 ? "s" : "") +
+                    " carry the waves at " + fmt_sig(ratio, 3) + " c (|c_eff/c - 1| > " + fmt_num(kMaxSpeedDistortion) +
+                    "; the wave crosses it in " + fmt_sig(s.travel_time() / g.dt, 3) +
+                    " steps); merge it into a neighbour section" + resolution_fix(req, g, s.travel_time(), 5.0) +
+                    " (5 steps per section keep |c_eff/c - 1| <= 0.25)\n";
+  }
   return g;
 }
 

@@ -42,6 +42,9 @@ struct GridRequest {
   int cells = 0;          // total cells requested (0: use cell_size)
   double cell_size = 0;   // metres (0: use cells)
   double sample_s = 0.01; // output interval; the internal step divides it
+  // Names the resolution in messages ("numerics" for the simulator, "observer"
+  // when the observer's own cells are used): "<prefix>.cells", "<prefix>.cell_size_m".
+  std::string field = "numerics";
 };
 
 struct Grid {
@@ -50,10 +53,22 @@ struct Grid {
   int nodes = 0;             // sum over sections of cells + 1
   double length = 0;
   double travel_time = 0;    // sum L_i / c_i
+  double dt_requested = 0;   // travel_time / requested cells (before the sample_s adjustment)
+  // Warnings about the grid, one per line, each ending in '\n'; empty: none.
+  // Grid more than 2x finer than requested (dt < dt_requested / 2), and any
+  // section with |c_eff/c - 1| > kMaxSpeedDistortion (docs/NUMERICS.md).
+  std::string warnings;
 };
 
-// Picks dt and the cells of each section (cumulative rounding, so the grid's
-// total travel time is within half a step of sum L_i / c_i at every junction).
+// |c_eff/c - 1| above this is reported in Grid::warnings. Guaranteed not to be
+// exceeded by a section whose travel time is at least 5 steps.
+constexpr double kMaxSpeedDistortion = 0.25;
+
+// Picks dt from the requested resolution and sample_s, refuses a section
+// shorter than one step (InputError naming it and the fixes), and assigns the
+// cells of each section by cumulative rounding, so the grid's travel time to
+// every junction is within half a step of sum L_i / c_i; per section
+// |cells - L_i/(c_i dt)| < 1 (docs/NUMERICS.md).
 Grid make_grid(std::vector<Section>& sections, const GridRequest& req);
 
 }  // namespace drillcpp

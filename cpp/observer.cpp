@@ -43,6 +43,7 @@ static CaseSpec observer_spec(const CaseSpec& spec, const ObserverParams& p) {
   if (p.cells > 0) {
     s.grid.cells = p.cells;
     s.grid.cell_size = 0;
+    s.grid.field = "observer";  // messages name observer.cells
   }
   return s;
 }

@@ -207,7 +207,9 @@ def _fill(cls, table: str, d: Any):
                 raise CaseError(f"[{table}] {k} must be a number, got {v!r}")
             v = float(v)
         elif f.type in ("int", "Optional[int]"):
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or float(v) != int(v):
+            # inf and nan are floats too: int() of them would raise OverflowError / ValueError
+            if (isinstance(v, bool) or not isinstance(v, (int, float))
+                    or (isinstance(v, float) and not (math.isfinite(v) and v.is_integer()))):
                 raise CaseError(f"[{table}] {k} must be a whole number, got {v!r}")
             v = int(v)
         elif f.type == "str" and not isinstance(v, str):
