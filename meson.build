@@ -82,6 +82,8 @@ else
   test('threads', t_threads, suite: 'cpp')
   t_core = executable('test_core', 'tests/cpp/test_core.cpp', dependencies: [core_dep])
   test('core', t_core, suite: 'cpp')
+  t_grid = executable('test_grid', 'tests/cpp/test_grid.cpp', dependencies: [core_dep])
+  test('grid', t_grid, suite: 'cpp')
   test('pkgconfig', find_program('tests/cpp/test_pkgconfig.sh'),
     args: [meson.project_source_root(), meson.project_build_root()], suite: 'c', timeout: 300)
   c_ref = static_library('c_reference', 'bench/c_reference.c', c_args: ['-O3', '-fno-trapping-math'])

@@ -190,17 +190,18 @@ Grid make_grid(std::vector<Section>& sections, const GridRequest& req) {
                   " times finer than requested (" + requested(req, n_target) + ") and as many times slower, because "
                   "sample_s = " + fmt_num(req.sample_s) + " s must be a whole number of steps and is shorter than the "
                   "requested step " + fmt_sig(g.dt_requested, 3) + " s; use sample_s >= " + fmt_sig(g.dt_requested, 3, 1) +
-                  " s, or request " + req.field + ".cells >= " + fmt_num(std::ceil(g.travel_time / req.sample_s)) +
-                  " to make the resolution deliberate\n";
+                  " s, or request " + req.field + ".cells = " +
+                  fmt_num(std::floor(g.travel_time / req.sample_s * (1 + 1e-12))) +
+                  " (one step per sample) to make the resolution deliberate\n";
   for (std::size_t i = 0; i < sections.size(); ++i) {
     const Section& s = sections[i];
     const double ratio = s.c_eff / s.c;
     if (std::abs(ratio - 1) > kMaxSpeedDistortion)
-      g.warnings += section_label(i, s.spec) + ": its " + std::to_string(s.cells) + " cell" + (s.cells > 1 ? "s" : "") +
-                    " carry the waves at " + fmt_sig(ratio, 3) + " c (|c_eff/c - 1| > " + fmt_num(kMaxSpeedDistortion) +
-                    "; the wave crosses it in " + fmt_sig(s.travel_time() / g.dt, 3) +
-                    " steps); merge it into a neighbour section" + resolution_fix(req, g, s.travel_time(), 5.0) +
-                    " (5 steps per section keep |c_eff/c - 1| <= 0.25)\n";
+      g.warnings += section_label(i, s.spec) + ": its " + std::to_string(s.cells) + (s.cells > 1 ? " cells carry" : " cell carries") +
+                    " the waves at " + fmt_sig(ratio, 3) + " c (|c_eff/c - 1| > " + fmt_num(kMaxSpeedDistortion) +
+                    ": the wave crosses it in " + fmt_sig(s.travel_time() / g.dt, 3) +
+                    " steps, 5 guarantee the bound); merge it into a neighbour section" +
+                    resolution_fix(req, g, s.travel_time(), 5.0) + "\n";
   }
   return g;
 }

@@ -2,14 +2,19 @@
 C layer (status + message), the Python layer (exception) and the CLI (one
 line, non-zero exit)."""
 import math
+import re
 import subprocess
 import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import drillcpp as dc
 from conftest import well_b_case
+
+CASES = Path(__file__).parents[1] / "cases"
 
 
 def mutate(fn):
@@ -131,3 +136,67 @@ def test_cli_missing_file(tmp_path):
     r = subprocess.run([sys.executable, "-m", "drillcpp", "simulate", str(tmp_path / "nope.toml"), "-o", "x.csv"],
                        capture_output=True, text=True, timeout=60)
     assert r.returncode != 0 and "cannot read case file" in r.stderr and "Traceback" not in r.stderr
+
+
+def sub_case(cells=700):
+    """Well B with a 1 cm crossover sub between two collar sections (the grid issue)."""
+    case = well_b_case(cells=cells)
+    col = dict(od_m=0.2, id_m=0.07, shear_modulus_Pa=61e9, density_kg_m3=7850.0)
+    case.sections = [case.sections[0],
+                     dc.Section(name="hwdp", length_m=100.0, od_m=0.127, id_m=0.0762, shear_modulus_Pa=61e9,
+                                density_kg_m3=7850.0),
+                     dc.Section(name="collars", length_m=100.0, **col),
+                     dc.Section(name="crossover sub", length_m=0.01, **{**col, "od_m": 0.17}),
+                     dc.Section(name="collars 2", length_m=30.0, **col)]
+    return case
+
+
+SHORT = r"section\[3\] \(crossover sub\) is shorter than one cell: its length is 0\.01 m"
+
+
+def test_section_shorter_than_a_cell_is_refused_quickly():
+    # The old grid shrank dt until the sub had a cell: 700 cells became 250 037
+    # and 0.2 s took 28 s. Now: refused at creation, with the fixes.
+    case = sub_case()
+    t0 = time.perf_counter()
+    with pytest.raises(dc.DrillcppError, match=SHORT) as e:
+        dc.Simulator(case)
+    assert time.perf_counter() - t0 < 1.0
+    msg = str(e.value)
+    assert "merge it into section[2] (collars) with length_m = 100.01" in msg
+    n = int(re.search(r"numerics\.cells >= (\d+)", msg).group(1))
+    assert n == 250001
+    with pytest.raises(dc.DrillcppError, match=SHORT):
+        dc.Observer(case)
+    # The merge the message gives runs, at the requested 700 cells.
+    rho = float(re.search(r"density_kg_m3 = ([0-9.e+]+)", msg).group(1))
+    case.sections[2].length_m, case.sections[2].density_kg_m3 = 100.01, rho
+    del case.sections[3]
+    with dc.Simulator(case) as sim:
+        assert 700 <= sim.info("cells") < 800  # 717: dt shrunk so that 8 steps make sample_s
+
+
+def test_cli_section_shorter_than_a_cell_one_line_exit_2(tmp_path):
+    f = tmp_path / "sub.toml"
+    sub_case().save(str(f))
+    r = subprocess.run([sys.executable, "-m", "drillcpp", "simulate", str(f), "-o", str(tmp_path / "o.csv"),
+                        "--duration", "0.2"], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("drillcpp: error: section[3] (crossover sub) is shorter"), r.stderr
+    assert not (tmp_path / "o.csv").exists()
+
+
+@pytest.mark.parametrize("value", ["inf", "-inf", "nan", "1e400", "2.5"])
+def test_non_whole_cells_is_a_case_error(tmp_path, value):
+    d = well_b_case().to_dict()
+    d["numerics"]["cells"] = float(value)
+    with pytest.raises(dc.CaseError, match=r"\[numerics\] cells must be a whole number"):
+        dc.Case.from_dict(d)
+    f = tmp_path / "c.toml"
+    f.write_text((CASES / "well_b.toml").read_text().replace("cells = 1000", f"cells = {value}"))
+    r = subprocess.run([sys.executable, "-m", "drillcpp", "simulate", str(f), "-o", str(tmp_path / "o.csv")],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "[numerics] cells must be a whole number" in lines[0], r.stderr
