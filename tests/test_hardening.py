@@ -285,3 +285,22 @@ def test_one_version_source():
     assert lib.drillcpp_version_number() == major * 10000 + minor * 100 + patch
     assert "version" not in re.sub(r"dynamic.*", "", (ROOT / "pyproject.toml").read_text().split("[project]")[1]
                                    .split("\n[")[0]).replace("requires-python", "")
+
+
+def test_grid_warnings_reach_python_and_the_cli(tmp_path):
+    """A sample interval much shorter than the requested step makes the grid
+    finer than asked: the C warning reaches Python as a DrillcppWarning and the
+    CLI as one stderr line."""
+    case = well_b_case(cells=100)
+    case.numerics.sample_s = 1e-4
+    with pytest.warns(dc.DrillcppWarning, match="finer"):
+        dc.Simulator(case).close()
+    import subprocess
+    import sys
+    path = tmp_path / "c.toml"
+    case.numerics.duration_s = 0.01
+    case.save(str(path))
+    r = subprocess.run([sys.executable, "-m", "drillcpp", "simulate", str(path), "-o", str(tmp_path / "o.csv")],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert r.stderr.startswith("drillcpp: warning: simulator:") and "finer" in r.stderr

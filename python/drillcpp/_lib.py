@@ -13,6 +13,10 @@ from importlib import resources
 import cffi
 
 
+class DrillcppWarning(UserWarning):
+    """A warning from the C library about a case (for example a grid much finer than requested)."""
+
+
 class DrillcppError(Exception):
     """An error reported by the drillcpp C library (status code and message)."""
 
@@ -107,6 +111,9 @@ class Handle:
         n = ffi.new("size_t *")
         self._call("nodes", n)
         self.nodes = int(n[0])
+        import warnings
+        for line in ffi.string(getattr(lib, f"drillcpp_{self._kind}_warnings")(self._h)).decode().splitlines():
+            warnings.warn(f"{self._name}: {line}", DrillcppWarning, stacklevel=3)
 
     def _call(self, fn: str, *args) -> None:
         """Calls drillcpp_<kind>_<fn>(handle, *args); a failure raises with the handle's message."""

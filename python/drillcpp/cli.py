@@ -103,6 +103,8 @@ def main(argv=None) -> int:
     d.add_argument("--duration", type=float, default=150.0)
     d.set_defaults(func=cmd_demo)
     args = p.parse_args(argv)
+    import warnings
+    warnings.showwarning = lambda message, *a, **k: print(f"drillcpp: warning: {message}", file=sys.stderr)
     try:
         return args.func(args)
     except (DrillcppError, OSError, ValueError) as e:

@@ -46,11 +46,6 @@ class Observer(Handle):
             self._call("run", n, as_double_ptr(meas), meas.shape[1], as_double_ptr(out), lib.DRILLCPP_EST_COLUMNS)
         return out
 
-    @property
-    def warnings(self) -> str:
-        """Warnings about the observer's model ("" if none)."""
-        return ffi.string(lib.drillcpp_obs_warnings(self._h)).decode()
-
     def freeze(self, group: str, frozen: bool = True) -> None:
         if group not in GROUPS:
             raise DrillcppError(f"freeze: group must be one of {', '.join(GROUPS)}")

@@ -40,11 +40,6 @@ class Simulator(Handle):
         self._call("step", as_double_ptr(out), out.size)
         return out
 
-    @property
-    def warnings(self) -> str:
-        """Warnings about the case found when the simulator was built ("" if none)."""
-        return ffi.string(lib.drillcpp_sim_warnings(self._h)).decode()
-
     def run(self, n: int, inputs: np.ndarray | None = None, out: np.ndarray | None = None) -> np.ndarray:
         """Advances n samples; returns an (n, len(COLUMNS)) array (written in place into `out` if given).
 
