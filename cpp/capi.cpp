@@ -125,7 +125,8 @@ const char* const kParamNames[DRILLCPP_P_COUNT] = {
     "observer.input", "observer.cells", "observer.top_reflection", "observer.input_filter_s",
     "observer.junction_gain", "observer.adapt_time_mu_s", "observer.adapt_time_bit_s", "observer.omega_on_rad_s",
     "observer.rop_threshold_m_s", "observer.settle_s", "observer.excitation_window_s",
-    "observer.excitation_threshold", "observer.inertia_filter_s", "observer.max_gap_s", "observer.dropout_gap_s"};
+    "observer.excitation_threshold", "observer.inertia_filter_s", "observer.max_gap_s", "observer.dropout_gap_s", "observer.start",
+    "observer.lockup_time_s"};
 
 const char* const kSectionNames[DRILLCPP_SEC_COUNT] = {
     "length_m", "od_m", "id_m", "shear_modulus_Pa", "density_kg_m3", "contact_radius_m", "polar_moment_m4",
@@ -150,6 +151,7 @@ auto param_ref(C& c, int p) -> decltype(&c.spec.mud_density) {
     case DRILLCPP_P_OBS_OMEGA_ON: return &o.omega_on;
     case DRILLCPP_P_OBS_MAX_GAP: return &o.max_gap_s;
     case DRILLCPP_P_OBS_DROPOUT_GAP: return &o.dropout_gap_s;
+    case DRILLCPP_P_OBS_LOCKUP_TIME: return &o.lockup_time_s;
     case DRILLCPP_P_OBS_ROP_ON: return &o.rop_on;
     case DRILLCPP_P_OBS_SETTLE: return &o.settle_s;
     case DRILLCPP_P_OBS_EXCITATION_WINDOW: return &o.excitation_window_s;
@@ -331,6 +333,11 @@ int drillcpp_case_set(drillcpp_case* c, int p, double v) {
         if (v != 0 && v != 1) throw InputError(name + " must be 0 (motor torque) or 1 (surface torque), got " + fmt_num(v));
         c->obs.input = static_cast<ObsInput>(static_cast<int>(v));
         return DRILLCPP_OK;
+      case DRILLCPP_P_OBS_START:
+        if (v != 0 && v != 1 && v != 2)
+          throw InputError(name + " must be 0 (auto), 1 (rest) or 2 (steady), got " + fmt_num(v));
+        c->obs.start = static_cast<ObsStart>(static_cast<int>(v));
+        return DRILLCPP_OK;
       case DRILLCPP_P_OBS_CELLS:
         if (v < 0 || v > 2e6 || v != std::floor(v))
           throw InputError(name + " must be a whole number in [0, 2e6], got " + fmt_num(v));
@@ -353,6 +360,7 @@ int drillcpp_case_get(const drillcpp_case* c, int p, double* v) {
     case DRILLCPP_P_CELLS: *v = s.grid.cells; return DRILLCPP_OK;
     case DRILLCPP_P_OBS_INPUT: *v = static_cast<int>(c->obs.input); return DRILLCPP_OK;
     case DRILLCPP_P_OBS_CELLS: *v = c->obs.cells; return DRILLCPP_OK;
+    case DRILLCPP_P_OBS_START: *v = static_cast<int>(c->obs.start); return DRILLCPP_OK;
     default: {
       const double* r = param_ref(*c, p);
       if (!r) return fail(c->err, DRILLCPP_ERR_INVALID, "unknown case parameter id " + std::to_string(p));
@@ -603,6 +611,29 @@ int drillcpp_obs_set_state(drillcpp_obs* o, const double* omega, const double* t
   return DRILLCPP_OK;
 }
 
+int drillcpp_obs_event_count(const drillcpp_obs* o, size_t* n) {
+  if (!o) return kNullHandle;
+  if (!n) return fail(o->err, DRILLCPP_ERR_NULL, "event_count: n is NULL");
+  *n = static_cast<size_t>(o->obs.event_count());
+  return DRILLCPP_OK;
+}
+
+int drillcpp_obs_event(const drillcpp_obs* o, size_t i, double* time, int* code) {
+  if (!o) return kNullHandle;
+  if (!time || !code) return fail(o->err, DRILLCPP_ERR_NULL, "event: an output pointer is NULL");
+  const size_t count = static_cast<size_t>(o->obs.event_count());
+  const size_t kept = std::min<size_t>(count, Observer::kLogSize);
+  if (i < count - kept || i >= count)
+    return fail(o->err, DRILLCPP_ERR_INVALID, "event: index " + std::to_string(i) + " is not kept (count " +
+                                                  std::to_string(count) + ", the last 256 are kept)");
+  const Event& e = o->obs.event(static_cast<std::int64_t>(i));
+  *time = e.time;
+  *code = e.code;
+  return DRILLCPP_OK;
+}
+
+const char* drillcpp_event_string(int code) { return flag_description(code); }
+
 int drillcpp_obs_phase_count(const drillcpp_obs* o, size_t* n) {
   if (!o) return kNullHandle;
   if (!n) return fail(o->err, DRILLCPP_ERR_NULL, "phase_count: n is NULL");
@@ -615,7 +646,9 @@ int drillcpp_obs_phase_change(const drillcpp_obs* o, size_t i, double* time, int
   if (!time || !phase) return fail(o->err, DRILLCPP_ERR_NULL, "phase_change: an output pointer is NULL");
   const size_t count = static_cast<size_t>(o->obs.phase_changes());
   const size_t kept = std::min<size_t>(count, Observer::kLogSize);
-  if (i < count - kept || i >= count) return fail(o->err, DRILLCPP_ERR_INVALID, "phase_change: index not kept");
+  if (i < count - kept || i >= count)
+    return fail(o->err, DRILLCPP_ERR_INVALID, "phase_change: index " + std::to_string(i) + " is not kept (count " +
+                                                  std::to_string(count) + ", the last 256 are kept)");
   const PhaseChange& pc = o->obs.phase_change(static_cast<std::int64_t>(i));
   *time = pc.time;
   *phase = static_cast<int>(pc.phase);

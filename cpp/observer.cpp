@@ -10,7 +10,38 @@ namespace {
 // Physical bounds on every estimate.
 constexpr double kMuMax = 1.0, kA1Max = 5e7, kA2Max = 1e5;
 constexpr double kHeldFloor = 0.4;  // floor of the at-rest share in the mu_s gain
+// Side friction is observable only with contact: int r_o F_N dx below this
+// (N m per unit mu, e.g. a vertical well without a normal force) freezes mu.
+constexpr double kMinContact = 100.0;
+// Health checks (docs/OBSERVER.md "Health").
+constexpr double kSpeedMax = 30.0;         // rad/s (286 RPM): beyond, and 3x the case's set point: RPM?
+constexpr double kRopMax = 2.0;            // m/s: beyond is not a block velocity
+constexpr double kRopOnBottomMax = 0.05;   // m/s (180 m/h) while cutting
+constexpr double kCheckHold = 2.0;         // s a torque condition must persist before it is flagged
+constexpr double kDeadSpeedTime = 10.0;    // s of an unchanged speed channel under varying torque
+constexpr double kMuImplausible = 0.6;     // mu_k beyond this with no axial data: the bit is likely cutting
+constexpr double kErrorShare = 0.1;        // persistent |e| beyond this share of the speed: degraded
+constexpr double kErrorTime = 2.0;         // s, averaging time of the output error
+constexpr double kSteadyTime = 5.0;        // s, averaging time of the measured speed's steadiness
 }  // namespace
+
+const char* flag_description(int code) {
+  switch (code) {
+    case kFlagSpeedScale: return "speed implausibly high for the case: given in RPM instead of rad/s?";
+    case kFlagTorqueScale: return "torque tiny against the string's side friction: given in kN m instead of N m?";
+    case kFlagTorqueSign: return "torque opposes the rotation: sign flipped?";
+    case kFlagRopScale: return "block velocity implausibly high: given in m/h instead of m/s?";
+    case kFlagDeadSpeed: return "speed channel frozen while the torque varies: dead sensor?";
+    case kFlagNoOnBottom:
+      return "side friction estimate beyond what is plausible and no ROP or on-bottom data: is the bit cutting?";
+    case kFlagAtBound: return "an estimate sits at its physical bound";
+    case kFlagLockup: return "model lock-up (bit stuck under steady measured rotation): re-initialised";
+    case kFlagOutputError: return "persistent output error beyond 10% of the measured speed";
+    case kFlagWarmStart: return "state initialised quasi-steady from the measurements";
+    case kFlagGap: return "gap in time or dropout: open loop";
+    default: return "unknown event code";
+  }
+}
 
 void ObserverParams::validate() const {
   require_nonnegative("observer.mu_static", mu_static);
@@ -33,6 +64,7 @@ void ObserverParams::validate() const {
     throw InputError("observer.omega_on_rad_s = " + fmt_num(omega_on) + " rad/s is absurd (> 100 rad/s): given in RPM?");
   require_positive("observer.max_gap_s", max_gap_s);
   require_positive("observer.dropout_gap_s", dropout_gap_s);
+  require_positive("observer.lockup_time_s", lockup_time_s);
   if (dropout_gap_s > max_gap_s)
     throw InputError("observer.dropout_gap_s (" + fmt_num(dropout_gap_s) + ") must not exceed observer.max_gap_s (" +
                      fmt_num(max_gap_s) + ")");
@@ -78,6 +110,8 @@ Observer::Observer(const CaseSpec& spec, const ObserverParams& p)
   // recovery hold is three round trips.
   open_loop_cap_ = static_cast<std::int64_t>(std::ceil(4.0 * model_.grid.travel_time / dt));
   recovery_steps_ = static_cast<std::int64_t>(std::ceil(6.0 * model_.grid.travel_time / dt));
+  scratch_.setZero(model_.grid.nodes);
+  setpoint_max_ = std::max(std::abs(spec_.setpoint.max_value()), std::abs(spec_.setpoint.min_value()));
   reset();
 }
 
@@ -104,10 +138,110 @@ void Observer::reset() {
   unstuck_steps_ = kNever;
   recovering_steps_ = 0;
   std::fill(delayed_phi_.begin(), delayed_phi_.end(), NAN);
+  clear_regressor();
+  log_count_ = event_count_ = 0;
+  need_init_ = true;
+  axial_info_ = was_on_bottom_ = mu_excited_ = false;
+  flags_ = 0;
+  stuck_s_ = e_avg_ = w_avg_ = w_dev_ = dead_s_ = dead_tmin_ = dead_tmax_ = torque_low_s_ = torque_neg_s_ = err_s_ = 0;
+  last_raw_omega_ = NAN;
+}
+
+void Observer::clear_regressor() {
+  std::fill(delayed_phi_.begin(), delayed_phi_.end(), NAN);
   ring_pos_ = 0;
   phi_mean_ = phi_var_ = 0;
   phi_count_ = 0;
-  log_count_ = 0;
+  a1_excited_ = false;
+}
+
+void Observer::log_event(int code, double t) {
+  events_[static_cast<std::size_t>(event_count_ % kLogSize)] = {t, code};
+  ++event_count_;
+}
+
+void Observer::warm_start(double omega, double tau0, double rop, bool on_bottom) {
+  // Every node at the measured speed; the torque carried at each node is the
+  // kinetic side friction and viscous drag below it (current estimates,
+  // trapezoid as contact_torque), plus what the bit carries: on bottom the
+  // rest of the measured top torque, off bottom nothing.
+  const Eigen::ArrayXd& fn = model_.nf.force();
+  const double w = std::abs(omega), sgn = omega >= 0 ? 1.0 : -1.0;
+  double below = 0;
+  for (auto s = model_.sections.rbegin(); s != model_.sections.rend(); ++s) {
+    const double drag = spec_.viscous_damping * s->inertia_per_length() * w;  // N m per m
+    for (int j = s->cells; j >= 0; --j) {
+      const int k = s->first_node + j;
+      scratch_[k] = below;
+      if (j > 0) below += 0.5 * s->dx * (mu_k_ * s->r_o * (fn[k] + fn[k - 1]) + 2.0 * drag);
+    }
+  }
+  const double tau_bit = on_bottom ? std::max(0.0, sgn * tau0 - below) : 0.0;
+  scratch_ = sgn * (scratch_ + tau_bit);
+  solver_.alpha_mut() = omega + scratch_ / solver_.zeta_profile();
+  solver_.beta_mut() = omega - scratch_ / solver_.zeta_profile();
+  omega_bit_ = omega;
+  tau_bit_ = sgn * tau_bit;
+  // The bit law's level a2 + a1 v/omega carries the bit torque (a1 kept)
+  // unless the bit group is frozen (pinned by the caller).
+  if (on_bottom && rop > 0 && tau_bit > 0 && !frozen_[kGroupBit]) {
+    const double phi = rop / std::max(w, spec_.bit.omega_c);
+    a2_ = std::clamp(tau_bit - a1_ * phi, 0.0, kA2Max);
+    if (a2_ == 0) a1_ = std::clamp(tau_bit / phi, 0.0, kA1Max);
+  }
+  unstuck_steps_ = kNever;
+  recovering_steps_ = recovery_steps_;  // the state converges before anything adapts
+  clear_regressor();
+  stuck_s_ = e_avg_ = err_s_ = 0;
+}
+
+unsigned Observer::check_sample(const double* m, double tau0, double rop, bool rotating, bool on_bottom, double dtm) {
+  unsigned f = 0;
+  const double w = omega_f_;
+  if (std::abs(m[kMeasOmega]) > std::max(kSpeedMax, 3.0 * setpoint_max_)) f |= kFlagSpeedScale;
+  // Torque scale and sign against the string's sliding torque at the current
+  // estimate (mu_k at least 0.1 so that a low estimate cannot hide a unit slip).
+  const double sliding = std::max(mu_k_, 0.1) * contact_;
+  const bool judge = rotating && contact_ > kMinContact;
+  torque_low_s_ = (judge && std::abs(tau0) < 0.02 * sliding) ? torque_low_s_ + dtm : 0.0;
+  torque_neg_s_ = (judge && (w >= 0 ? tau0 : -tau0) < -0.2 * sliding) ? torque_neg_s_ + dtm : 0.0;
+  if (torque_low_s_ > kCheckHold) f |= kFlagTorqueScale;
+  if (torque_neg_s_ > kCheckHold) f |= kFlagTorqueSign;
+  if (std::abs(rop) > kRopMax || (on_bottom && rop > kRopOnBottomMax)) f |= kFlagRopScale;
+  // A frozen speed channel: the same value for long while the torque varies.
+  const double tq = m[kMeasTorque];
+  if (m[kMeasOmega] == last_raw_omega_) {
+    dead_s_ += dtm;
+    dead_tmin_ = std::min(dead_tmin_, tq);
+    dead_tmax_ = std::max(dead_tmax_, tq);
+  } else {
+    dead_s_ = 0;
+    dead_tmin_ = dead_tmax_ = tq;
+  }
+  last_raw_omega_ = m[kMeasOmega];
+  if (rotating && dead_s_ > kDeadSpeedTime &&
+      dead_tmax_ - dead_tmin_ > 0.2 * std::max(0.5 * std::abs(dead_tmax_ + dead_tmin_), 0.05 * sliding))
+    f |= kFlagDeadSpeed;
+  if (!axial_info_ && rotating && mu_k_ > kMuImplausible) f |= kFlagNoOnBottom;
+  if (mu_s_ >= kMuMax || mu_k_ >= kMuMax ||
+      (on_bottom && (a1_ <= 0 || a1_ >= kA1Max || a2_ <= 0 || a2_ >= kA2Max)))
+    f |= kFlagAtBound;
+  // Output error and steadiness of the measured speed (first-order averages).
+  const double ae = std::exp(-dtm / kErrorTime), as = std::exp(-dtm / kSteadyTime);
+  e_avg_ = ae * e_avg_ + (1 - ae) * e_;
+  w_avg_ = as * w_avg_ + (1 - as) * w;
+  w_dev_ = as * w_dev_ + (1 - as) * std::abs(w - w_avg_);
+  const double scale = std::max(std::abs(w), p_.omega_on);
+  err_s_ = (rotating && std::abs(e_avg_) > kErrorShare * scale) ? err_s_ + dtm : 0.0;
+  if (err_s_ > kErrorTime) f |= kFlagOutputError;
+  // Lock-up: the model bit stopped for the lock-up time while the measured
+  // surface rotates steadily. (A large output error alone is not one: it is
+  // what drives the adaptation while parameters are far off.)
+  const bool steady = rotating && w_dev_ < 0.1 * std::abs(w_avg_);
+  const bool stopped = std::abs(omega_bit_) < 0.05 * std::abs(w);
+  stuck_s_ = (steady && stopped && recovering_steps_ == 0) ? stuck_s_ + dtm : 0.0;
+  if (stuck_s_ > p_.lockup_time_s) f |= kFlagLockup;
+  return f;
 }
 
 void Observer::check_time(double t, bool has_prev, double prev, std::size_t row) const {
@@ -142,6 +276,8 @@ void Observer::update(const double* m, double* est) {
   // A long interval is a dropout: the filters restart from this sample.
   const bool gap = started_ && dtm > p_.dropout_gap_s;
   const bool fresh = !started_ || gap;
+  mu_excited_ = false;
+  if (std::isfinite(m[kMeasRop]) || std::isfinite(m[kMeasOnBottom]) || std::isfinite(m[kMeasBitDepth])) axial_info_ = true;
   // Axial state: explicit flag, else measured depths, else our own tracking.
   axial_.advance(rop, dtm);
   bool on_bottom = axial_.on_bottom;
@@ -155,6 +291,10 @@ void Observer::update(const double* m, double* est) {
     solver_.set_normal_force(model_.nf.force());
     wob_applied_ = wob;
   }
+  if (was_on_bottom_ && !on_bottom) clear_regressor();  // the next drilling interval starts its own statistics
+  was_on_bottom_ = on_bottom;
+  bool rotating = false;
+  double tau0 = 0;
   if (valid) {
     // First-order filter on speed and torque; in motor-torque mode the string
     // torque at the top follows from the top-drive equation (11):
@@ -164,7 +304,6 @@ void Observer::update(const double* m, double* est) {
     auto gain = [&](double tf) { return (fresh || tf <= 0) ? 0.0 : std::exp(-dtm / tf); };
     const double a = gain(p_.input_filter_s);
     omega_f_ = a * omega_f_ + (1 - a) * m[kMeasOmega];
-    double tau0;
     if (p_.input == ObsInput::MotorTorque) {
       const double ad = gain(p_.inertia_filter_s);
       const double prev = fresh ? m[kMeasOmega] : omega_d_;
@@ -176,7 +315,7 @@ void Observer::update(const double* m, double* est) {
       tau0 = torque_f_;
     }
     tau0_hold_ = tau0;
-    const bool rotating = omega_f_ > p_.omega_on;
+    rotating = omega_f_ > p_.omega_on;
     set_phase(decide_phase(rotating, std::abs(rop) > p_.rop_on, on_bottom, t), t);
   }
   const double dt = model_.grid.dt;
@@ -187,6 +326,7 @@ void Observer::update(const double* m, double* est) {
   started_ = true;
   t_last_ = t;
   bool lost = false;
+  unsigned flags = gap || !valid ? unsigned(kFlagGap) : 0u;
   if (gap) {
     // The interval was not observed: the model runs open loop at the last
     // speed for at most two round trips (bounded work), then its clock
@@ -197,14 +337,33 @@ void Observer::update(const double* m, double* est) {
     if (run == open_loop_cap_) {
       anchor_t_ = t;
       k_ = 0;
-      lost = true;
+      lost = need_init_ = true;  // start again from this sample (warm start when rotating)
+    }
+  }
+  if (valid && need_init_) {
+    need_init_ = false;
+    if (p_.start == ObsStart::Steady || (p_.start == ObsStart::Auto && rotating)) {
+      warm_start(omega_f_, tau0, rop, on_bottom);
+      flags |= kFlagWarmStart;
     }
   }
   while (static_cast<double>(k_ + 1) * dt <= t - anchor_t_ + 0.5 * dt)
     internal_step(valid, valid ? omega_f_ : omega_hold_, tau0_hold_, rop, on_bottom);
-  if (valid) omega_hold_ = omega_f_;
+  if (valid) {
+    omega_hold_ = omega_f_;
+    flags |= check_sample(m, tau0, rop, rotating, on_bottom, dtm);
+    if (flags & kFlagLockup) {  // re-initialise from this sample, hold adaptation
+      warm_start(omega_f_, tau0, rop, on_bottom);
+      lost = true;
+    }
+  }
+  for (unsigned bit = 1; bit <= kFlagGap; bit <<= 1)
+    if ((flags & bit) && !(flags_ & bit)) log_event(static_cast<int>(bit), t);
+  flags_ = flags;
   if (!on_bottom) a1_excited_ = false;
-  const Health health = lost ? Health::Lost : (!valid || recovering_steps_ > 0) ? Health::Degraded : Health::Ok;
+  const Health health = lost                                                          ? Health::Lost
+                        : (!valid || recovering_steps_ > 0 || (flags & kFlagsDegrading)) ? Health::Degraded
+                                                                                         : Health::Ok;
   est[kEstTime] = t;
   est[kEstOmegaTD] = 0.5 * (solver_.alpha()[0] + solver_.beta_top());
   est[kEstOmegaBit] = omega_bit_;
@@ -221,6 +380,8 @@ void Observer::update(const double* m, double* est) {
   est[kEstOnBottom] = on_bottom ? 1.0 : 0.0;
   est[kEstTauTop] = tau_top_;
   est[kEstHealth] = static_cast<double>(health);
+  est[kEstFlags] = static_cast<double>(flags);
+  est[kEstMuExcited] = mu_excited_ ? 1.0 : 0.0;
 }
 
 void Observer::internal_step(bool valid, double omega_m, double tau0, double rop, bool on_bottom) {
@@ -253,7 +414,8 @@ void Observer::internal_step(bool valid, double omega_m, double tau0, double rop
   const bool adapt = valid && recovering_steps_ == 0;
   // Adaptive laws (MODEL.md §9): an over-estimate makes the model slower,
   // e > 0, so every estimate moves by -gain * e.
-  if (adapt && phase_ == Phase::OffBottomTuning && !frozen_[kGroupSideFriction]) {
+  if (adapt && phase_ == Phase::OffBottomTuning && !frozen_[kGroupSideFriction] && contact_ > kMinContact) {
+    mu_excited_ = true;
     // mu_s while the estimated BHA sticks and for two round trips after it
     // breaks free (the static limit shows at the top only through the
     // break-free wave), mu_k otherwise.

@@ -11,6 +11,8 @@
 #include <cstdint>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "bit.hpp"
 #include "case_spec.hpp"
 #include "simulator.hpp"
@@ -19,6 +21,9 @@
 namespace drillcpp {
 
 enum class ObsInput { MotorTorque = 0, SurfaceTorque = 1 };
+// Initial state: auto = quasi-steady from the first valid sample if it shows
+// rotation, else at rest; rest; steady = always quasi-steady.
+enum class ObsStart { Auto = 0, Rest = 1, Steady = 2 };
 
 enum class Phase {
   Idle = 0,           // not rotating: nothing adapts
@@ -45,6 +50,8 @@ struct ObserverParams {
   double excitation_threshold = 0.05;  // relative std of v/omega_b needed to separate a1 from a2
   double max_gap_s = 3600.0;     // a forward time jump beyond this is refused (a bad timestamp)
   double dropout_gap_s = 0.5;    // an interval beyond this between samples is a dropout
+  ObsStart start = ObsStart::Auto;
+  double lockup_time_s = 10.0;   // model bit stuck this long under steady measured rotation: lock-up
   void validate() const;
 };
 
@@ -53,13 +60,28 @@ struct ObserverParams {
 enum MeasColumn { kMeasTime = 0, kMeasOmega, kMeasTorque, kMeasRop, kMeasBitDepth, kMeasHoleDepth, kMeasWob,
                   kMeasOnBottom, kMeasColumns };
 enum EstColumn { kEstTime = 0, kEstOmegaTD, kEstOmegaBit, kEstTauBit, kEstBitAngle, kEstMuS, kEstMuK, kEstA1, kEstA2,
-                 kEstPhase, kEstError, kEstValid, kEstA1Excited, kEstOnBottom, kEstTauTop, kEstHealth, kEstColumns };
+                 kEstPhase, kEstError, kEstValid, kEstA1Excited, kEstOnBottom, kEstTauTop, kEstHealth, kEstFlags,
+                 kEstMuExcited, kEstColumns };
 enum class Health { Ok = 0, Degraded = 1, Lost = 2 };
+// Row flags and event codes (the C ABI's DRILLCPP_FLAG_*).
+enum Flag : unsigned {
+  kFlagSpeedScale = 1, kFlagTorqueScale = 2, kFlagTorqueSign = 4, kFlagRopScale = 8, kFlagDeadSpeed = 16,
+  kFlagNoOnBottom = 32, kFlagAtBound = 64, kFlagLockup = 128, kFlagOutputError = 256, kFlagWarmStart = 512,
+  kFlagGap = 1024
+};
+// Flags that make a row's estimates untrustworthy (health degraded).
+constexpr unsigned kFlagsDegrading = kFlagSpeedScale | kFlagTorqueScale | kFlagTorqueSign | kFlagRopScale |
+                                     kFlagDeadSpeed | kFlagNoOnBottom | kFlagAtBound | kFlagOutputError;
+const char* flag_description(int code);
 enum ParamGroup { kGroupSideFriction = 0, kGroupBit = 1 };
 
 struct PhaseChange {
   double time;
   Phase phase;
+};
+struct Event {
+  double time;
+  int code;  // one Flag
 };
 
 class Observer {
@@ -83,12 +105,21 @@ class Observer {
   const Model& model() const { return model_; }
   std::int64_t phase_changes() const { return log_count_; }
   const PhaseChange& phase_change(std::int64_t i) const { return log_[static_cast<std::size_t>(i % kLogSize)]; }
-  static constexpr int kLogSize = 256;  // most recent phase changes kept
+  std::int64_t event_count() const { return event_count_; }
+  const Event& event(std::int64_t i) const { return events_[static_cast<std::size_t>(i % kLogSize)]; }
+  static constexpr int kLogSize = 256;  // most recent phase changes and events kept
 
  private:
   void set_phase(Phase p, double t);
   Phase decide_phase(bool rotating, bool moving, bool on_bottom, double t);
   void internal_step(bool valid, double omega_f, double tau0, double rop, bool on_bottom);
+  // Quasi-steady state from a measured speed and top torque (docs/OBSERVER.md
+  // "Warm start"); allocates nothing.
+  void warm_start(double omega, double tau0, double rop, bool on_bottom);
+  // Input plausibility and model health checks of one valid sample.
+  unsigned check_sample(const double* m, double tau0, double rop, bool rotating, bool on_bottom, double dtm);
+  void log_event(int code, double t);
+  void clear_regressor();
   static constexpr std::int64_t kNever = std::int64_t(1) << 40;
   CaseSpec spec_;
   ObserverParams p_;
@@ -117,6 +148,15 @@ class Observer {
   std::int64_t phi_count_ = 0;
   std::array<PhaseChange, kLogSize> log_{};
   std::int64_t log_count_ = 0;
+  std::array<Event, kLogSize> events_{};
+  std::int64_t event_count_ = 0;
+  Eigen::ArrayXd scratch_;  // per node, for the warm start
+  double setpoint_max_ = 0;  // largest set point of the case's schedule, rad/s
+  // health state
+  bool need_init_ = true, axial_info_ = false, was_on_bottom_ = false, mu_excited_ = false;
+  unsigned flags_ = 0;
+  double stuck_s_ = 0, e_avg_ = 0, w_avg_ = 0, w_dev_ = 0, dead_s_ = 0, dead_tmin_ = 0, dead_tmax_ = 0;
+  double last_raw_omega_ = NAN, torque_low_s_ = 0, torque_neg_s_ = 0, err_s_ = 0;
 };
 
 }  // namespace drillcpp

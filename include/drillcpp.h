@@ -113,7 +113,9 @@ extern "C" {
 #define DRILLCPP_P_OBS_INERTIA_FILTER 37 /* s, motor-torque mode: filter of tau_m - J_TD d(omega)/dt */
 #define DRILLCPP_P_OBS_MAX_GAP 38        /* s: a larger forward jump in time is refused (default 3600) */
 #define DRILLCPP_P_OBS_DROPOUT_GAP 39    /* s: a larger interval between samples is a dropout (default 0.5) */
-#define DRILLCPP_P_COUNT 40
+#define DRILLCPP_P_OBS_START 40          /* 0 auto, 1 rest, 2 steady: initial state (ABI 1.1; docs/OBSERVER.md) */
+#define DRILLCPP_P_OBS_LOCKUP_TIME 41    /* s: model bit stuck this long under steady measured rotation = lock-up (ABI 1.1) */
+#define DRILLCPP_P_COUNT 42
 
 /* Section parameters (drillcpp_case_set_section / drillcpp_case_get_section) */
 #define DRILLCPP_SEC_LENGTH 0         /* m */
@@ -208,12 +210,29 @@ extern "C" {
 #define DRILLCPP_EST_ON_BOTTOM 13
 #define DRILLCPP_EST_TAU_TOP 14    /* estimated torque at the top of the string, N m */
 #define DRILLCPP_EST_HEALTH 15     /* DRILLCPP_HEALTH_* (ABI 1.1) */
-#define DRILLCPP_EST_COLUMNS 16
+#define DRILLCPP_EST_FLAGS 16      /* DRILLCPP_FLAG_* bits active on this row (ABI 1.1) */
+#define DRILLCPP_EST_MU_EXCITED 17 /* 1 while the side friction is observable and adapting (ABI 1.1) */
+#define DRILLCPP_EST_COLUMNS 18
 
 /* Health of an estimate row (ABI 1.1) */
 #define DRILLCPP_HEALTH_OK 0       /* closed loop, adapting or settled */
 #define DRILLCPP_HEALTH_DEGRADED 1 /* open loop (dropout, gap) or re-converging after one: do not trust yet */
-#define DRILLCPP_HEALTH_LOST 2     /* the state was re-initialised (after a long gap): estimates restart */
+#define DRILLCPP_HEALTH_LOST 2     /* the state was re-initialised (long gap, lock-up): estimates restart */
+
+/* Flags of an estimate row and codes of observer events (ABI 1.1). A flag is
+ * set while its condition holds; an event is logged when it first appears.
+ * drillcpp_event_string names each. */
+#define DRILLCPP_FLAG_SPEED_SCALE 1     /* speed implausibly high for the case: given in RPM? */
+#define DRILLCPP_FLAG_TORQUE_SCALE 2    /* torque tiny against the string's friction: given in kN m? */
+#define DRILLCPP_FLAG_TORQUE_SIGN 4     /* torque opposes the rotation: sign flipped? */
+#define DRILLCPP_FLAG_ROP_SCALE 8       /* block velocity implausibly high: given in m/h? */
+#define DRILLCPP_FLAG_DEAD_SPEED 16     /* speed channel frozen while the torque varies */
+#define DRILLCPP_FLAG_NO_ON_BOTTOM 32   /* torque beyond what side friction can carry and no ROP/on-bottom data: bit cutting? */
+#define DRILLCPP_FLAG_AT_BOUND 64       /* an estimate sits at its physical bound */
+#define DRILLCPP_FLAG_LOCKUP 128        /* model lock-up detected: re-initialised from the measurements */
+#define DRILLCPP_FLAG_OUTPUT_ERROR 256  /* persistent output error beyond 10 % of the measured speed */
+#define DRILLCPP_FLAG_WARM_START 512    /* state initialised quasi-steady from the measurements */
+#define DRILLCPP_FLAG_GAP 1024          /* a gap in time or a dropout */
 
 /* Estimation phases (paper §III.B) */
 #define DRILLCPP_PHASE_IDLE 0
@@ -322,6 +341,12 @@ DRILLCPP_API int drillcpp_obs_nodes(const drillcpp_obs* o, size_t* n);
 DRILLCPP_API int drillcpp_obs_profile(const drillcpp_obs* o, int which, double* out, size_t n);
 /* Sets the estimated state: omega and tau at every node (n = drillcpp_obs_nodes). */
 DRILLCPP_API int drillcpp_obs_set_state(drillcpp_obs* o, const double* omega, const double* tau, size_t n);
+/* Observer events so far (the last 256 are kept) and one of them: the time
+ * and the DRILLCPP_FLAG_* code. (ABI 1.1) */
+DRILLCPP_API int drillcpp_obs_event_count(const drillcpp_obs* o, size_t* n);
+DRILLCPP_API int drillcpp_obs_event(const drillcpp_obs* o, size_t i, double* time, int* code);
+/* Static description of a DRILLCPP_FLAG_* code. (ABI 1.1) */
+DRILLCPP_API const char* drillcpp_event_string(int code);
 /* Number of phase changes so far (the last 256 are kept) and one of them. */
 DRILLCPP_API int drillcpp_obs_phase_count(const drillcpp_obs* o, size_t* n);
 DRILLCPP_API int drillcpp_obs_phase_change(const drillcpp_obs* o, size_t i, double* time, int* phase);

@@ -37,10 +37,10 @@ def meas_of(sim, torque="tau_top_Nm"):
     return m
 
 
-def observer(case, **kw):
+def observer(case, mu=(0.3, 0.2), **kw):
     o = case.copy()
     o.numerics.cells = 300
-    o.observer = dc.ObserverSettings(input="surface-torque", mu_static=0.3, mu_kinetic=0.2, **kw)
+    o.observer = dc.ObserverSettings(input="surface-torque", mu_static=mu[0], mu_kinetic=mu[1], **kw)
     return dc.Observer(o)
 
 
@@ -106,11 +106,12 @@ def test_batch_with_a_bad_time_changes_nothing(truth):
 def test_long_gap_is_a_dropout_with_bounded_work_and_reported_health(truth):
     """A 600 s hole in the clock: the model is not integrated over the whole
     hole (bounded work), the row says it was re-initialised (lost), then the
-    estimate is degraded during the recovery hold and ok afterwards."""
+    estimate is degraded during the recovery hold and ok afterwards (with the
+    true friction, so that the model error after the hold is small)."""
     case, sim = truth
     m = meas_of(sim)
     m[1000:, 0] += 600.0
-    with observer(case) as o:
+    with observer(case, mu=(0.42, 0.29)) as o:
         est = o.run(m)
     h = est[:, est_col("health")]
     assert np.all(h[:999] <= 1)

@@ -181,6 +181,10 @@ class ObserverSettings:
     settle_s: float = 5.0            # on bottom this long before tuning a1, a2
     excitation_window_s: float = 20.0
     excitation_threshold: float = 0.05
+    start: str = "auto"              # "auto", "rest" or "steady": the initial state (docs/OBSERVER.md)
+    lockup_time_s: float = 10.0      # model bit stuck this long under steady rotation: re-initialise
+    max_gap_s: float = 3600.0        # a forward time jump beyond this is refused as a bad timestamp
+    dropout_gap_s: float = 0.5       # an interval beyond this between samples is a dropout
 
 
 _TABLES = {
@@ -362,6 +366,9 @@ class Case:
         inputs = {"motor-torque": 0, "surface-torque": 1}
         if ob.input not in inputs:
             raise CaseError(f"[observer] input must be 'motor-torque' or 'surface-torque', got {ob.input!r}")
+        starts = {"auto": 0, "rest": 1, "steady": 2}
+        if ob.start not in starts:
+            raise CaseError(f"[observer] start must be 'auto', 'rest' or 'steady', got {ob.start!r}")
         for pid, v in [
             (P.DRILLCPP_P_OBS_MU_STATIC, ob.mu_static), (P.DRILLCPP_P_OBS_MU_KINETIC, ob.mu_kinetic),
             (P.DRILLCPP_P_OBS_A1, ob.a1_N), (P.DRILLCPP_P_OBS_A2, ob.a2_Nm), (P.DRILLCPP_P_OBS_INPUT, inputs[ob.input]),
@@ -371,7 +378,9 @@ class Case:
             (P.DRILLCPP_P_OBS_OMEGA_ON, ob.rpm_on_threshold * RPM), (P.DRILLCPP_P_OBS_ROP_ON, ob.rop_threshold_m_h * M_H),
             (P.DRILLCPP_P_OBS_SETTLE, ob.settle_s), (P.DRILLCPP_P_OBS_EXCITATION_WINDOW, ob.excitation_window_s),
             (P.DRILLCPP_P_OBS_EXCITATION_THRESHOLD, ob.excitation_threshold),
-            (P.DRILLCPP_P_OBS_INERTIA_FILTER, ob.inertia_filter_s),
+            (P.DRILLCPP_P_OBS_INERTIA_FILTER, ob.inertia_filter_s), (P.DRILLCPP_P_OBS_START, starts[ob.start]),
+            (P.DRILLCPP_P_OBS_LOCKUP_TIME, ob.lockup_time_s), (P.DRILLCPP_P_OBS_MAX_GAP, ob.max_gap_s),
+            (P.DRILLCPP_P_OBS_DROPOUT_GAP, ob.dropout_gap_s),
         ]:
             ok(lib.drillcpp_case_set(h, pid, float(v)))
         for which, name, pairs, scale in [

@@ -8,9 +8,17 @@ from ._lib import DrillcppError, Handle, as_double_ptr, ffi, lib, out_array
 MEAS_COLUMNS = ["t_s", "omega_td_rad_s", "torque_Nm", "rop_m_s", "bit_depth_m", "hole_depth_m", "wob_N", "on_bottom"]
 EST_COLUMNS = ["t_s", "omega_td_est_rad_s", "omega_bit_rad_s", "tau_bit_Nm", "bit_angle_rad", "mu_static",
                "mu_kinetic", "a1_N", "a2_Nm", "phase", "error_rad_s", "valid", "a1_excited", "on_bottom",
-               "tau_top_est_Nm", "health"]
+               "tau_top_est_Nm", "health", "flags", "mu_excited"]
 assert len(MEAS_COLUMNS) == lib.DRILLCPP_MEAS_COLUMNS and len(EST_COLUMNS) == lib.DRILLCPP_EST_COLUMNS
 HEALTH = ["ok", "degraded", "lost"]
+# DRILLCPP_FLAG_* bits of the "flags" column and event codes, by name.
+FLAGS = {name[len("DRILLCPP_FLAG_"):].lower(): getattr(lib, name) for name in dir(lib) if name.startswith("DRILLCPP_FLAG_")}
+
+
+def flag_names(flags: float) -> list[str]:
+    """The names of the DRILLCPP_FLAG_* bits set in a row's flags value."""
+    f = int(flags)
+    return [name for name, bit in sorted(FLAGS.items(), key=lambda kv: kv[1]) if f & bit]
 PHASES = ["idle", "off-bottom tuning", "axial motion", "on-bottom settling", "on-bottom tuning"]
 GROUPS = {"side-friction": lib.DRILLCPP_GROUP_SIDE_FRICTION, "bit": lib.DRILLCPP_GROUP_BIT}
 
@@ -57,6 +65,18 @@ class Observer(Handle):
         if om.shape != (self.nodes,) or ta.shape != (self.nodes,):
             raise DrillcppError(f"set_state: omega and tau need {self.nodes} values")
         self._call("set_state", as_double_ptr(om), as_double_ptr(ta), self.nodes)
+
+    def events(self) -> list[tuple[float, str, str]]:
+        """(time, flag name, description) of every event kept (the last 256)."""
+        n = ffi.new("size_t *")
+        self._call("event_count", n)
+        t, code = ffi.new("double *"), ffi.new("int *")
+        names = {bit: name for name, bit in FLAGS.items()}
+        out = []
+        for i in range(max(0, n[0] - 256), n[0]):
+            self._call("event", i, t, code)
+            out.append((t[0], names.get(code[0], str(code[0])), ffi.string(lib.drillcpp_event_string(code[0])).decode()))
+        return out
 
     def phase_log(self) -> list[tuple[float, str]]:
         n = ffi.new("size_t *")
