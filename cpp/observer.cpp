@@ -19,11 +19,20 @@ constexpr double kRopMax = 2.0;            // m/s: beyond is not a block velocit
 constexpr double kRopOnBottomMax = 0.05;   // m/s (180 m/h) while cutting
 constexpr double kCheckHold = 2.0;         // s a torque condition must persist before it is flagged
 constexpr double kDeadSpeedTime = 10.0;    // s of an unchanged speed channel under varying torque
-constexpr double kMuImplausible = 0.6;     // mu_k beyond this with no axial data: the bit is likely cutting
+// mu_k beyond this with no axial data at all: more than open-hole friction
+// usually is, so the torque is probably the bit cutting (flag, not a bound).
+constexpr double kMuImplausible = 0.4;
 constexpr double kErrorShare = 0.1;        // persistent |e| beyond this share of the speed: degraded
 constexpr double kErrorTime = 2.0;         // s, averaging time of the output error
 constexpr double kSteadyTime = 5.0;        // s, averaging time of the measured speed's steadiness
+// The model bit's regularisation threshold is at least this share of the mean
+// measured speed, so its restart torque a2 + a1 v / omega_c stays within 2x the
+// level at that speed: a model bit that sticks where the real one does not
+// cannot stay stuck for want of a torque the string never carries.
+constexpr double kRestartShare = 0.5;
 }  // namespace
+
+double Observer::bit_omega_c() const { return std::max(spec_.bit.omega_c, kRestartShare * std::abs(w_avg_)); }
 
 const char* flag_description(int code) {
   switch (code) {
@@ -143,7 +152,7 @@ void Observer::reset() {
   need_init_ = true;
   axial_info_ = was_on_bottom_ = mu_excited_ = false;
   flags_ = 0;
-  stuck_s_ = e_avg_ = w_avg_ = w_dev_ = dead_s_ = dead_tmin_ = dead_tmax_ = torque_low_s_ = torque_neg_s_ = err_s_ = 0;
+  stuck_s_ = e_avg_ = w_avg_ = w_dev_ = tau_avg_ = dead_s_ = dead_tmin_ = dead_tmax_ = torque_low_s_ = torque_neg_s_ = err_s_ = 0;
   last_raw_omega_ = NAN;
 }
 
@@ -185,7 +194,7 @@ void Observer::warm_start(double omega, double tau0, double rop, bool on_bottom)
   // The bit law's level a2 + a1 v/omega carries the bit torque (a1 kept)
   // unless the bit group is frozen (pinned by the caller).
   if (on_bottom && rop > 0 && tau_bit > 0 && !frozen_[kGroupBit]) {
-    const double phi = rop / std::max(w, spec_.bit.omega_c);
+    const double phi = rop / std::max(w, bit_omega_c());
     a2_ = std::clamp(tau_bit - a1_ * phi, 0.0, kA2Max);
     if (a2_ == 0) a1_ = std::clamp(tau_bit / phi, 0.0, kA1Max);
   }
@@ -227,9 +236,10 @@ unsigned Observer::check_sample(const double* m, double tau0, double rop, bool r
       (on_bottom && (a1_ <= 0 || a1_ >= kA1Max || a2_ <= 0 || a2_ >= kA2Max)))
     f |= kFlagAtBound;
   // Output error and steadiness of the measured speed (first-order averages).
-  const double ae = std::exp(-dtm / kErrorTime), as = std::exp(-dtm / kSteadyTime);
+  const double ae = std::exp(-dtm / kErrorTime), as = dtm > 0 ? std::exp(-dtm / kSteadyTime) : 0.0;
   e_avg_ = ae * e_avg_ + (1 - ae) * e_;
   w_avg_ = as * w_avg_ + (1 - as) * w;
+  tau_avg_ = as * tau_avg_ + (1 - as) * tau0;
   w_dev_ = as * w_dev_ + (1 - as) * std::abs(w - w_avg_);
   const double scale = std::max(std::abs(w), p_.omega_on);
   err_s_ = (rotating && std::abs(e_avg_) > kErrorShare * scale) ? err_s_ + dtm : 0.0;
@@ -238,7 +248,10 @@ unsigned Observer::check_sample(const double* m, double tau0, double rop, bool r
   // surface rotates steadily. (A large output error alone is not one: it is
   // what drives the adaptation while parameters are far off.)
   const bool steady = rotating && w_dev_ < 0.1 * std::abs(w_avg_);
-  const bool stopped = std::abs(omega_bit_) < 0.05 * std::abs(w);
+  // "Stopped": on bottom, not cutting (at or below the bit's threshold, where
+  // its law cannot adapt); off bottom, the BHA held by static friction.
+  const bool stopped = on_bottom ? std::abs(omega_bit_) <= bit_omega_c()
+                                 : std::abs(omega_bit_) <= std::max(spec_.omega_c, 0.05 * std::abs(w));
   stuck_s_ = (steady && stopped && recovering_steps_ == 0) ? stuck_s_ + dtm : 0.0;
   if (stuck_s_ > p_.lockup_time_s) f |= kFlagLockup;
   return f;
@@ -352,8 +365,8 @@ void Observer::update(const double* m, double* est) {
   if (valid) {
     omega_hold_ = omega_f_;
     flags |= check_sample(m, tau0, rop, rotating, on_bottom, dtm);
-    if (flags & kFlagLockup) {  // re-initialise from this sample, hold adaptation
-      warm_start(omega_f_, tau0, rop, on_bottom);
+    if (flags & kFlagLockup) {  // re-initialise from the averaged measurements, hold adaptation
+      warm_start(w_avg_, tau_avg_, rop, on_bottom);
       lost = true;
     }
   }
@@ -403,7 +416,8 @@ void Observer::internal_step(bool valid, double omega_m, double tau0, double rop
   solver_.set_alpha_top(a0);
   e_ = valid ? omega_m - 0.5 * (a0 + b0) : 0.0;
   tau_top_ = 0.5 * zeta0_ * (a0 - b0);
-  const BitState bs = apply_bit(solver_, {a1_, a2_, spec_.bit.omega_c}, rop, on_bottom, omega_bit_);
+  const double wc_bit = bit_omega_c();
+  const BitState bs = apply_bit(solver_, {a1_, a2_, wc_bit}, rop, on_bottom, omega_bit_);
   omega_bit_ = bs.omega;
   tau_bit_ = bs.tau;
   bit_angle_ += bs.omega * dt;
@@ -441,7 +455,7 @@ void Observer::internal_step(bool valid, double omega_m, double tau0, double rop
   // step), so the error now is paired with the model's bit of that long ago,
   // and only if the bit was cutting then (a stuck bit's torque is set by the
   // string, not by the law).
-  const bool cutting = on_bottom && rop > 0 && omega_bit_ > spec_.bit.omega_c;
+  const bool cutting = on_bottom && rop > 0 && omega_bit_ > wc_bit;
   const double phi = delayed_phi_[ring_pos_];  // written one travel time ago (NaN: not cutting)
   delayed_phi_[ring_pos_] = cutting ? rop / omega_bit_ : NAN;
   if (++ring_pos_ == delayed_phi_.size()) ring_pos_ = 0;

@@ -119,6 +119,7 @@ class Observer {
   // Input plausibility and model health checks of one valid sample.
   unsigned check_sample(const double* m, double tau0, double rop, bool rotating, bool on_bottom, double dtm);
   void log_event(int code, double t);
+  double bit_omega_c() const;  // the model bit's regularisation threshold (kRestartShare)
   void clear_regressor();
   static constexpr std::int64_t kNever = std::int64_t(1) << 40;
   CaseSpec spec_;
@@ -155,7 +156,7 @@ class Observer {
   // health state
   bool need_init_ = true, axial_info_ = false, was_on_bottom_ = false, mu_excited_ = false;
   unsigned flags_ = 0;
-  double stuck_s_ = 0, e_avg_ = 0, w_avg_ = 0, w_dev_ = 0, dead_s_ = 0, dead_tmin_ = 0, dead_tmax_ = 0;
+  double stuck_s_ = 0, e_avg_ = 0, w_avg_ = 0, w_dev_ = 0, tau_avg_ = 0, dead_s_ = 0, dead_tmin_ = 0, dead_tmax_ = 0;
   double last_raw_omega_ = NAN, torque_low_s_ = 0, torque_neg_s_ = 0, err_s_ = 0;
 };
 

@@ -1,0 +1,177 @@
+"""The observer on data it did not make: joining a run in progress, lock-ups
+flagged and recovered, unit and channel mistakes flagged by the health column.
+
+Truth: the simulator on 1 m cells (the observer runs on the case's 2.5 m),
+paper case drilling on bottom in stick-slip at 65 RPM, 30 m/h. The truth is
+not steady (the bit's speed swings over the full range every few seconds), so
+the checks compare window means of the bit speed and torque on bit, with the
+tolerances stated at each assertion."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import drillcpp as dc
+from drillcpp.estimate import measurement_matrix
+
+CASES = Path(__file__).parents[1] / "cases"
+EST = {c: i for i, c in enumerate(dc.EST_COLUMNS)}
+
+
+@pytest.fixture(scope="module")
+def drilling():
+    case = dc.Case.load(str(CASES / "paper_1750m.toml"))
+    truth_case = case.copy()
+    truth_case.numerics.cell_size_m = 1.0
+    return case, dc.simulate(truth_case, 170.0)
+
+
+def joined(case, truth, t_join, channels=("t_s", "omega_td_rad_s", "tau_top_Nm", "rop_m_s", "wob_N", "on_bottom"),
+           edit=None, depths=True, **settings):
+    """Runs the observer on the log from t_join on; returns (log, estimates, events)."""
+    sel = truth[:, 0] > t_join
+    log = {c: truth[sel, i].copy() for i, c in enumerate(dc.COLUMNS)}
+    if edit:
+        edit(log)
+    oc = case.copy()
+    if depths:  # the case says where the bit and the hole bottom are when the log starts
+        oc.drilling.bit_depth_m = float(log["bit_depth_m"][0])
+        oc.drilling.hole_depth_m = float(log["hole_depth_m"][0])
+    s = dict(mu_static=0.42, mu_kinetic=0.29, input="surface-torque")
+    s.update(settings)
+    oc.observer = dc.ObserverSettings(**s)
+    meas, oc = measurement_matrix(oc, {k: log[k] for k in channels})
+    with dc.Observer(oc) as o:
+        est = o.run(meas)
+        return log, est, o.events()
+
+
+def window_mean(log, est, t0, a, b):
+    w = (est[:, 0] >= t0 + a) & (est[:, 0] < t0 + b)
+    return (est[w, EST["omega_bit_rad_s"]].mean(), log["omega_bit_rad_s"][w].mean(),
+            est[w, EST["tau_bit_Nm"]].mean(), log["tau_bit_Nm"][w].mean())
+
+
+def test_join_in_progress_on_bottom_converges(drilling):
+    """The issue's case: joining while drilling with a1 = 1e6 N, a2 = 3000 N m
+    and a bit threshold of 0.5 rad/s in the observer's case, so that a model
+    bit at rest would need a2 + a1 v/omega_c ~ 20 kN m to restart (the string
+    carries ~15). Before the warm start the model bit stayed stuck for the
+    whole log. Now: window means within 10 % (bit speed) and 5 % (torque on
+    bit) 10-30 s after joining, 5 % and 3 % 30-60 s after."""
+    case, truth = drilling
+    case = case.copy()
+    case.bit.omega_threshold_rad_s = 0.5
+    log, est, events = joined(case, truth, 100.0, a1_N=1e6, a2_Nm=3000.0)
+    assert events[0][1] == "warm_start" and events[0][0] == pytest.approx(100.01)
+    wb, tb, qb, tq = window_mean(log, est, 100.0, 10, 30)
+    assert abs(wb / tb - 1) < 0.10 and abs(qb / tq - 1) < 0.05
+    wb, tb, qb, tq = window_mean(log, est, 100.0, 30, 60)
+    assert abs(wb / tb - 1) < 0.05 and abs(qb / tq - 1) < 0.03
+    assert est[-1, EST["health"]] == 0
+    assert "lockup" not in [e[1] for e in events]
+
+
+def test_model_bit_cannot_stay_stuck_under_steady_rotation(drilling):
+    """Started at rest (start = "rest") with a2 at 9e4 N m: the model bit
+    sticks and its law cannot adapt while stuck. The lock-up is detected, the
+    observer re-initialises from the measurements, the row says so (health
+    lost), and the bit estimate recovers: window mean within 10 % over the
+    last 20 s."""
+    case, truth = drilling
+    log, est, events = joined(case, truth, 100.0, a1_N=1e6, a2_Nm=9e4, start="rest")
+    names = [e[1] for e in events]
+    assert "lockup" in names
+    t_lock = events[names.index("lockup")][0]
+    assert t_lock < 100.0 + 30.0  # lock-up time 10 s after the speed average has settled
+    assert est[np.searchsorted(est[:, 0], t_lock), EST["health"]] == 2
+    wb, tb, qb, tq = window_mean(log, est, 100.0, 50, 70)
+    assert abs(wb / tb - 1) < 0.10 and abs(qb / tq - 1) < 0.10
+
+
+def test_join_off_bottom_converges(drilling):
+    """Joined at 15 s off bottom, rotating steadily at 65 RPM (the string does
+    not stick there, but its bit speed still swings by +-15 % as the start-up
+    dies out), from mu_k = 0.2: the warm start plus the mu_k law bring mu_k
+    within 3 % and the bit speed's window mean within 5 % in 15 s."""
+    case, truth = drilling
+    log, est, _ = joined(case, truth, 15.0, channels=("t_s", "omega_td_rad_s", "tau_top_Nm", "rop_m_s"),
+                         mu_static=0.3, mu_kinetic=0.2)
+    i = np.searchsorted(est[:, 0], 29.9)
+    assert abs(est[i, EST["mu_kinetic"]] / 0.29 - 1) < 0.03
+    w = (est[:, 0] > 25) & (est[:, 0] < 30)
+    assert abs(est[w, EST["omega_bit_rad_s"]].mean() / log["omega_bit_rad_s"][w].mean() - 1) < 0.05
+
+
+def _flags(est):
+    names = set()
+    for f in np.unique(est[:, EST["flags"]]):
+        names.update(dc.flag_names(f))
+    return names
+
+
+@pytest.mark.parametrize("mistake,flag", [
+    ("speed in RPM", "speed_scale"),
+    ("torque in kN m", "torque_scale"),
+    ("torque sign flipped", "torque_sign"),
+    ("ROP in m/h", "rop_scale"),
+    ("dead speed channel", "dead_speed"),
+])
+def test_unit_and_channel_mistakes_are_flagged(drilling, mistake, flag):
+    """Each mistake is named by its flag and makes the rows degraded; the
+    clean log raises none of these flags."""
+    case, truth = drilling
+
+    def edit(log):
+        if mistake == "speed in RPM":
+            log["omega_td_rad_s"] *= 60 / (2 * np.pi)
+        elif mistake == "torque in kN m":
+            log["tau_top_Nm"] /= 1e3
+        elif mistake == "torque sign flipped":
+            log["tau_top_Nm"] *= -1
+        elif mistake == "ROP in m/h":
+            log["rop_m_s"] *= 3600
+        else:
+            log["omega_td_rad_s"][:] = log["omega_td_rad_s"][0]
+
+    _, est, events = joined(case, truth, 100.0, edit=edit)
+    assert flag in _flags(est)
+    assert flag in [e[1] for e in events]
+    late = est[:, 0] > 130
+    assert np.mean(est[late, EST["health"]] >= 1) > 0.9
+
+
+def test_clean_log_raises_no_input_flags(drilling):
+    case, truth = drilling
+    _, est, _ = joined(case, truth, 100.0)
+    assert not _flags(est) & {"speed_scale", "torque_scale", "torque_sign", "rop_scale", "dead_speed", "no_on_bottom"}
+
+
+def test_missing_on_bottom_information_is_reported(drilling):
+    """A log with only t, speed and torque while drilling: the bit torque
+    cannot be told from side friction; instead of silently folding it into mu
+    the observer flags no_on_bottom once mu_k passes 0.4 (the truth is 0.29;
+    the bit's 7 kN m on top of 12.7 kN m of sliding torque reads as 0.45)."""
+    case, truth = drilling
+    # the case's depths are those of its start (bit 1 cm off bottom): nothing says the bit is on bottom
+    _, est, events = joined(case, truth, 100.0, channels=("t_s", "omega_td_rad_s", "tau_top_Nm"), depths=False,
+                            mu_static=0.3, mu_kinetic=0.2)
+    assert "no_on_bottom" in [e[1] for e in events]
+    assert est[-1, EST["health"]] >= 1
+
+
+def test_sparse_sampling_says_degraded(drilling):
+    """At 1 Hz the intervals exceed the dropout gap: every row runs open loop
+    and says degraded rather than looking like a trustworthy estimate."""
+    case, truth = drilling
+    sel = truth[:, 0] > 100
+    sub = truth[sel][::100]
+    log = {c: sub[:, i] for i, c in enumerate(dc.COLUMNS)}
+    oc = case.copy()
+    oc.drilling.bit_depth_m = float(log["bit_depth_m"][0])
+    oc.drilling.hole_depth_m = float(log["hole_depth_m"][0])
+    oc.observer = dc.ObserverSettings(input="surface-torque")
+    meas, oc = measurement_matrix(oc, {k: log[k] for k in ("t_s", "omega_td_rad_s", "tau_top_Nm", "rop_m_s")})
+    with dc.Observer(oc) as o:
+        est = o.run(meas)
+    assert np.all(est[1:, EST["health"]] >= 1)
