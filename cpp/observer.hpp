@@ -35,7 +35,7 @@ enum class Phase {
 
 struct ObserverParams {
   double mu_static = 0.3, mu_kinetic = 0.2, a1 = 1e6, a2 = 2e3;  // initial estimates
-  ObsInput input = ObsInput::MotorTorque;
+  ObsInput input = ObsInput::SurfaceTorque;  // the robust mode: no derivative of a noisy speed
   int cells = 0;                 // 0: the case's resolution
   double top_reflection = 0.2;   // kappa: error reflection at the top (0 = non-reflecting)
   double input_filter_s = 0.02;  // first-order filter on the measured speed and torque

@@ -98,7 +98,7 @@ extern "C" {
 #define DRILLCPP_P_OBS_MU_KINETIC 22 /* initial estimate */
 #define DRILLCPP_P_OBS_A1 23         /* initial estimate, N (> 0) */
 #define DRILLCPP_P_OBS_A2 24         /* initial estimate, N m (> 0) */
-#define DRILLCPP_P_OBS_INPUT 25      /* 0: motor torque (with J_TD), 1: measured surface torque */
+#define DRILLCPP_P_OBS_INPUT 25      /* 1 (default): measured surface torque; 0: motor torque (with J_TD, noise-sensitive) */
 #define DRILLCPP_P_OBS_CELLS 26      /* observer grid cells; 0 = the case's resolution */
 #define DRILLCPP_P_OBS_TOP_REFLECTION 27 /* kappa in [0, 1): error reflection at the top */
 #define DRILLCPP_P_OBS_INPUT_FILTER 28   /* s, first-order filter on measured speed and torque */

@@ -168,7 +168,7 @@ class ObserverSettings:
     mu_kinetic: float = 0.2
     a1_N: float = 1e6
     a2_Nm: float = 2e3
-    input: str = "motor-torque"      # or "surface-torque"
+    input: str = "surface-torque"    # or "motor-torque" (differentiates the speed: noise-sensitive)
     cells: Optional[int] = None      # observer grid; default: the case's
     top_reflection: float = 0.2      # kappa: reflection of the error wave at the top
     input_filter_s: float = 0.02     # first-order filter on measured speed and torque
