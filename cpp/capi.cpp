@@ -106,9 +106,9 @@ int refuse_failed(std::string& err) {
 // Builds a handle from the case; a failure leaves *out NULL and the message in the case.
 template <class H, class... Args>
 int create(drillcpp_case* c, H** out, const Args*... args) {
-  if (!out) return DRILLCPP_ERR_NULL;
+  if (!c) return kNullHandle;
+  if (!out) return fail(c->err, DRILLCPP_ERR_NULL, "create: the output handle pointer is NULL");
   *out = nullptr;
-  if (!c) return DRILLCPP_ERR_NULL;
   return guarded(&c->err, [&] {
     *out = new H(*args...);
     return DRILLCPP_OK;
@@ -125,8 +125,8 @@ const char* const kParamNames[DRILLCPP_P_COUNT] = {
     "observer.input", "observer.cells", "observer.top_reflection", "observer.input_filter_s",
     "observer.junction_gain", "observer.adapt_time_mu_s", "observer.adapt_time_bit_s", "observer.omega_on_rad_s",
     "observer.rop_threshold_m_s", "observer.settle_s", "observer.excitation_window_s",
-    "observer.excitation_threshold", "observer.inertia_filter_s", "observer.max_gap_s", "observer.dropout_gap_s", "observer.start",
-    "observer.lockup_time_s"};
+    "observer.excitation_threshold", "observer.inertia_filter_s", "observer.max_gap_s", "observer.dropout_gap_s",
+    "observer.start", "observer.lockup_time_s"};
 
 const char* const kSectionNames[DRILLCPP_SEC_COUNT] = {
     "length_m", "od_m", "id_m", "shear_modulus_Pa", "density_kg_m3", "contact_radius_m", "polar_moment_m4",
