@@ -64,20 +64,65 @@ class Survey:
 
     @classmethod
     def from_csv(cls, path: str) -> "Survey":
+        """Stations from a CSV file. With a header line the columns are found BY
+        NAME (any order, other columns ignored): md_m (or md_ft, converted with
+        1 ft = 0.3048 m), inclination_deg and azimuth_deg. Without a header the
+        first three columns are md [m], inclination [deg], azimuth [deg]."""
+        where = f"[survey] file {path}"
+        if os.path.isdir(path):
+            raise CaseError(f"{where} is a directory, not a CSV file")
         try:
             with open(path, newline="", encoding="utf-8") as f:
-                rows = [r for r in csv.reader(f) if r and not r[0].lstrip().startswith("#")]
+                rows = [(n, r) for n, r in enumerate(csv.reader(f), start=1)
+                        if r and any(c.strip() for c in r) and not r[0].lstrip().startswith("#")]
         except OSError as e:
-            raise CaseError(f"survey.file: cannot read {path}: {e.strerror}") from None
-        if rows and not _is_number(rows[0][0]):
-            rows = rows[1:]  # header
-        try:
-            data = np.array([[float(x) for x in r[:3]] for r in rows], dtype=float)
-        except ValueError as e:
-            raise CaseError(f"survey.file {path}: {e}") from None
-        if data.ndim != 2 or data.shape[1] != 3:
-            raise CaseError(f"survey.file {path}: needs three columns md_m, inclination_deg, azimuth_deg")
+            raise CaseError(f"[survey] file: cannot read {path}: {e.strerror}") from None
+        except (UnicodeDecodeError, csv.Error) as e:
+            raise CaseError(f"{where} is not a readable CSV text file: {e}") from None
+        cols, scale = [0, 1, 2], 1.0  # md, inclination, azimuth: by position
+        if rows and not _is_number(rows[0][1][0]):
+            cols, scale = _survey_header(where, rows[0][1])
+            rows = rows[1:]
+        if not rows:
+            raise CaseError(f"{where} has no stations")
+        data = np.empty((len(rows), 3))
+        names = ["md", "inclination_deg", "azimuth_deg"]
+        for k, (line, r) in enumerate(rows):
+            if len(r) <= max(cols):
+                raise CaseError(f"{where} line {line}: {len(r)} values, needs md, inclination_deg and azimuth_deg")
+            for m, c in enumerate(cols):
+                try:
+                    data[k, m] = float(r[c])
+                except ValueError:
+                    raise CaseError(f"{where} line {line}: {names[m]} = {r[c].strip()[:40]!r} is not a number") from None
+        data[:, 0] *= scale
         return cls(data[:, 0].tolist(), data[:, 1].tolist(), data[:, 2].tolist(), file=path)
+
+
+SURVEY_UNITS = {"md_m": 1.0, "md_ft": 0.3048}  # measured depth columns a survey file may use
+
+
+def _survey_header(where: str, header: list) -> tuple[list, float]:
+    """Column indices of md, inclination, azimuth in a survey header, and the md scale to metres."""
+    names = [h.strip().lower() for h in header]
+    dup = sorted({n for n in names if n and names.count(n) > 1})
+    if dup:
+        raise CaseError(f"{where}: the header names {', '.join(dup)} more than once")
+    md = [n for n in names if n in SURVEY_UNITS]
+    if len(md) > 1:
+        raise CaseError(f"{where}: the header has both {' and '.join(md)}: keep one")
+    if not md:
+        other = [n for n in names if n.startswith("md")]
+        hint = (f" ({other[0]!r}: a unit this reader does not know; use md_m, or md_ft to convert from feet)"
+                if other else "")
+        raise CaseError(f"{where}: the header needs a measured-depth column md_m or md_ft{hint}, "
+                        f"got {', '.join(names)}")
+    for need in ("inclination_deg", "azimuth_deg"):
+        if need not in names:
+            similar = [n for n in names if n.startswith(need.split("_")[0][:3])]
+            hint = f" ({similar[0]!r}: angles must be in degrees, named {need})" if similar else ""
+            raise CaseError(f"{where}: the header needs a column {need}{hint}, got {', '.join(names)}")
+    return [names.index(md[0]), names.index("inclination_deg"), names.index("azimuth_deg")], SURVEY_UNITS[md[0]]
 
 
 def _is_number(s: str) -> bool:
@@ -260,6 +305,9 @@ class Case:
             extra = set(sv) - {"file"}
             if extra:
                 raise CaseError(f"[survey] with file = ... takes no other keys (got {', '.join(sorted(extra))})")
+            if not isinstance(sv["file"], str) or not sv["file"].strip():
+                raise CaseError(f"[survey] file must be the path of a CSV file (a string in quotes), "
+                                f"got {sv['file']!r}")
             p = sv["file"] if os.path.isabs(sv["file"]) else os.path.join(base_dir, sv["file"])
             survey = Survey.from_csv(p)
             survey.file = sv["file"]

@@ -2,12 +2,14 @@
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 
 import numpy as np
 
 from ._lib import DrillcppError
+from ._stream import BLOCK_ROWS, CsvWriter, Decimator, check_disk
 from .case import RPM, Case
 
 
@@ -30,9 +32,10 @@ class Progress:
 
 
 def write_csv(path: str, columns: list[str], data: np.ndarray) -> None:
-    d = os.path.dirname(os.path.abspath(path))
-    os.makedirs(d, exist_ok=True)
-    np.savetxt(path, data, delimiter=",", header=",".join(columns), comments="", fmt="%.9g")
+    """Writes a whole array as CSV (header of column names, "%.9g")."""
+    with CsvWriter(path, columns) as w:
+        for i in range(0, len(data), BLOCK_ROWS):
+            w.write(data[i:i + BLOCK_ROWS])
 
 
 def plot_simulation(path: str, data: np.ndarray, title: str) -> None:
@@ -57,22 +60,51 @@ def plot_simulation(path: str, data: np.ndarray, title: str) -> None:
     plt.close(fig)
 
 
+def check_plot_path(path: str | None) -> None:
+    """A plot file matplotlib can write, checked before a long run."""
+    if not path:
+        return
+    if os.path.isdir(path):
+        raise DrillcppError(f"--plot {path} is a directory: give a file name (e.g. out.png)")
+    ext = os.path.splitext(path)[1].lstrip(".").lower()
+    import matplotlib
+    matplotlib.use("Agg")
+    from matplotlib.backend_bases import FigureCanvasBase
+    kinds = FigureCanvasBase.get_supported_filetypes()
+    if ext not in kinds:
+        raise DrillcppError(f"--plot {path}: unknown image type {ext!r} (use one of {', '.join(sorted(kinds))})")
+
+
 def cmd_simulate(args) -> int:
-    from .simulator import COLUMNS, simulate
+    from .simulator import COLUMNS, Simulator
     case = Case.load(args.case)
+    src = "[numerics] duration_s" if args.duration is None else "--duration"
     duration = case.numerics.duration_s if args.duration is None else args.duration
-    if not (duration > 0) or duration > 1e6:
-        raise DrillcppError(f"--duration must be in (0, 1e6] s, got {duration}")
-    data = simulate(case, duration, progress=Progress("simulating"))
-    write_csv(args.output, COLUMNS, data)
+    if not (math.isfinite(duration) and 0 < duration <= 1e6):
+        raise DrillcppError(f"{src} must be a number of seconds in (0, 1e6], got {duration}")
+    check_plot_path(args.plot)
+    with Simulator(case) as sim:
+        for w in filter(None, sim.warnings.splitlines()):
+            print(f"drillcpp: warning: {w}", file=sys.stderr)
+        n = sim.samples_for(duration)
+        if n == 0:
+            raise DrillcppError(f"{src} = {duration} s is shorter than one sample ({sim.sample_s:g} s)")
+        check_disk(args.output, n, len(COLUMNS))
+        dec = Decimator(len(COLUMNS)) if args.plot else None
+        with CsvWriter(args.output, COLUMNS) as w:
+            for block in sim.blocks(duration, progress=Progress("simulating")):
+                w.write(block)
+                if dec is not None:
+                    dec.add(block)
     if args.plot:
-        plot_simulation(args.plot, data, os.path.basename(args.case))
-    print(f"wrote {len(data)} samples to {args.output}" + (f" and {args.plot}" if args.plot else ""))
+        plot_simulation(args.plot, dec.rows, os.path.basename(args.case))
+    print(f"wrote {n} samples to {args.output}" + (f" and {args.plot}" if args.plot else ""))
     return 0
 
 
 def cmd_estimate(args) -> int:
     from .estimate import estimate_file
+    check_plot_path(args.plot)
     estimate_file(args.case, args.data, args.output, args.plot, progress=Progress("estimating"))
     return 0
 
@@ -83,16 +115,43 @@ def cmd_demo(args) -> int:
     return 0
 
 
+class _Parser(argparse.ArgumentParser):
+    """Usage mistakes as one line, like every other error."""
+
+    def error(self, message):
+        print(f"drillcpp: error: {message} (see {self.prog} --help)", file=sys.stderr)
+        sys.exit(2)
+
+
+def _one_line(e: BaseException) -> str:
+    if isinstance(e, OSError) and e.strerror:
+        return f"{e.strerror}: {e.filename}" if e.filename else e.strerror
+    text = str(e).strip()
+    return text.splitlines()[0] if text else type(e).__name__
+
+
+EPILOG_ESTIMATE = """A row whose time is more than the observer's max gap (3600 s) ahead of
+the row before is skipped with a warning (a bad timestamp); more than three
+such rows in a row are a gap in the log (split it there): an error. A time that
+is not finite or goes backwards is an error naming the line. At the end the
+share of degraded/lost rows (health column) is printed; over 10 % is warned."""
+
+
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="drillcpp", description="Real-time torsional drill-string model")
+    p = _Parser(prog="drillcpp", description="Real-time torsional drill-string model",
+                epilog="Errors: one line on stderr starting 'drillcpp: error:', exit code 2.")
     sub = p.add_subparsers(dest="command", required=True)
-    s = sub.add_parser("simulate", help="simulate a case file, write CSV (and a plot)")
+    s = sub.add_parser("simulate", help="simulate a case file, write CSV (and a plot)",
+                       description="Simulates a case, streaming the CSV block by block (bounded memory); "
+                                   "a run the disk cannot hold is refused before it starts.")
     s.add_argument("case")
     s.add_argument("-o", "--output", required=True)
     s.add_argument("--duration", type=float)
     s.add_argument("--plot")
     s.set_defaults(func=cmd_simulate)
-    e = sub.add_parser("estimate", help="run the self-tuning observer over a measured log")
+    e = sub.add_parser("estimate", help="run the self-tuning observer over a measured log",
+                       description="Runs the observer over a CSV log block by block (bounded memory).",
+                       epilog=EPILOG_ESTIMATE)
     e.add_argument("case")
     e.add_argument("--data", required=True)
     e.add_argument("-o", "--output", required=True)
@@ -106,12 +165,14 @@ def main(argv=None) -> int:
     try:
         return args.func(args)
     except (DrillcppError, OSError, ValueError) as e:
-        msg = str(e).splitlines()[0] if str(e) else type(e).__name__
-        print(f"drillcpp: error: {msg}", file=sys.stderr)
+        print(f"drillcpp: error: {_one_line(e)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("drillcpp: interrupted", file=sys.stderr)
         return 130
+    except Exception as e:  # a bug: one line, not a traceback
+        print(f"drillcpp: internal error: {type(e).__name__}: {_one_line(e)} (please report)", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

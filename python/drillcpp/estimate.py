@@ -3,69 +3,252 @@
 from __future__ import annotations
 
 import dataclasses
+import itertools
+import os
+import re
+import sys
 
 import numpy as np
 
-from ._lib import DrillcppError
+from ._lib import DrillcppError, lib
+from ._stream import BLOCK_ROWS, check_array_size
 from .case import RPM, Case
 from .observer import EST_COLUMNS, PHASES, Observer
 
 OPTIONAL = ["rop_m_s", "bit_depth_m", "hole_depth_m", "wob_N", "on_bottom"]
 
 
+class LogReader:
+    """Reads a CSV log (a header line of column names, then rows of numbers)
+    block by block: memory stays bounded whatever the log's length."""
+
+    def __init__(self, path: str, block: int = BLOCK_ROWS):
+        self.path, self.block = path, block
+        if os.path.isdir(path):
+            raise DrillcppError(f"log {path} is a directory, not a CSV file")
+        try:
+            self.f = open(path, encoding="utf-8", newline="")
+            self.size = os.fstat(self.f.fileno()).st_size
+            header = self.f.readline()
+        except OSError as e:
+            raise DrillcppError(f"cannot read log {path}: {e.strerror}") from None
+        except UnicodeDecodeError:
+            raise DrillcppError(f"log {path} is not a text (UTF-8) CSV file") from None
+        if not header.strip():
+            raise DrillcppError(f"log {path} is empty: the first line must be a header naming the columns (t_s, ...)")
+        self.names = [h.strip() for h in header.split(",")]
+        if "t_s" not in self.names:
+            raise DrillcppError(f"log {path}: the first line must be a header naming the columns (t_s, ...), "
+                                f"got {header.strip()[:80]!r}")
+        dup = sorted({n for n in self.names if self.names.count(n) > 1})
+        if dup:
+            raise DrillcppError(f"log {path}: the header names {', '.join(dup)} more than once")
+        self.line = 1           # lines consumed so far (the header)
+        self.chars = len(header)
+
+    def close(self) -> None:
+        self.f.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def __iter__(self):
+        """Yields (first_line_numbers, block): block an (m, len(names)) array,
+        lines the 1-based line number in the file of each row."""
+        cols = len(self.names)
+        while True:
+            try:
+                raw = list(itertools.islice(self.f, self.block))
+            except UnicodeDecodeError:
+                raise DrillcppError(f"log {self.path}: after line {self.line}: not UTF-8 text") from None
+            if not raw:
+                return
+            self.chars += sum(len(r) for r in raw)
+            lines = [self.line + 1 + i for i, r in enumerate(raw) if r.strip()]
+            rows = [r for r in raw if r.strip()]
+            self.line += len(raw)
+            if not rows:
+                continue
+            try:
+                data = np.loadtxt(rows, delimiter=",", ndmin=2, comments=None)
+            except ValueError as e:
+                raise self._diagnose(rows, lines, e) from None
+            if data.shape[1] != cols:
+                raise self._diagnose(rows, lines, None)
+            yield np.asarray(lines), data
+
+    def _diagnose(self, rows, lines, err) -> DrillcppError:
+        """The first bad cell of a block loadtxt refused, by line and column name."""
+        for line, r in zip(lines, rows):
+            cells = r.rstrip("\r\n").split(",")
+            if len(cells) != len(self.names):
+                return DrillcppError(f"log {self.path} line {line}: {len(cells)} values but the header names "
+                                     f"{len(self.names)} columns")
+            for name, c in zip(self.names, cells):
+                try:
+                    float(c)
+                except ValueError:
+                    return DrillcppError(f"log {self.path} line {line}: {name} = {c.strip()[:40]!r} is not a number")
+        return DrillcppError(f"log {self.path} lines {lines[0]}-{lines[-1]}: {err}")
+
+
 def read_log(path: str) -> dict[str, np.ndarray]:
-    try:
-        with open(path, encoding="utf-8") as f:
-            header = f.readline().strip()
-    except OSError as e:
-        raise DrillcppError(f"cannot read log {path}: {e.strerror}") from None
-    names = [h.strip() for h in header.split(",")]
-    if "t_s" not in names:
-        raise DrillcppError(f"log {path}: the first line must be a header naming the columns (t_s, ...)")
-    try:
-        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    except ValueError as e:
-        raise DrillcppError(f"log {path}: {e}") from None
-    if data.shape[1] != len(names):
-        raise DrillcppError(f"log {path}: {data.shape[1]} values per row but {len(names)} column names")
-    return {n: data[:, i] for i, n in enumerate(names)}
+    """The whole log in memory, as {column name: values} (refused over 2 GiB)."""
+    with LogReader(path) as r:
+        check_array_size(r.size // 16, len(r.names), f"log {path}")  # >= 16 characters a value
+        parts = [b for _, b in r]
+    if not parts:
+        raise DrillcppError(f"log {path} has a header but no data rows")
+    data = np.concatenate(parts)
+    return {n: data[:, i] for i, n in enumerate(r.names)}
 
 
-def measurement_matrix(case: Case, data) -> tuple[np.ndarray, Case]:
-    """The (n, 8) measurement rows and the case with the matching input mode."""
-    if not isinstance(data, dict):
-        names = data.dtype.names
-        if not names:
-            raise DrillcppError("estimate: data must be a dict of columns or a structured array")
-        data = {n: data[n] for n in names}
+def plan(case: Case, names) -> tuple[Case, dict[int, str]]:
+    """The case with the input mode the log's torque column needs, and
+    {measurement column index: log column name}."""
+    names = set(names)
     for k in ("t_s", "omega_td_rad_s"):
-        if k not in data:
+        if k not in names:
             raise DrillcppError(f"estimate: the data need a column {k}")
     wants = "tau_motor_Nm" if case.observer.input == "motor-torque" else "tau_top_Nm"
     other = "tau_top_Nm" if wants == "tau_motor_Nm" else "tau_motor_Nm"
-    if wants not in data:
-        if other not in data:
+    if wants not in names:
+        if other not in names:
             raise DrillcppError("estimate: the data need a torque column, tau_motor_Nm or tau_top_Nm")
         case = dataclasses.replace(case, observer=dataclasses.replace(
             case.observer, input="surface-torque" if other == "tau_top_Nm" else "motor-torque"))
         wants = other
-    n = len(data["t_s"])
+    cols = {0: "t_s", 1: "omega_td_rad_s", 2: wants}
+    cols.update({j: k for j, k in enumerate(OPTIONAL, start=3) if k in names})
+    return case, cols
+
+
+def _columns(data) -> dict:
+    if not isinstance(data, dict):
+        names = getattr(getattr(data, "dtype", None), "names", None)
+        if not names:
+            raise DrillcppError("estimate: data must be a dict of columns or a structured array")
+        data = {n: data[n] for n in names}
+    return data
+
+
+def measurement_matrix(case: Case, data) -> tuple[np.ndarray, Case]:
+    """The (n, 8) measurement rows and the case with the matching input mode."""
+    data = _columns(data)
+    case, cols = plan(case, data)
+    try:
+        cols_data = {j: np.asarray(data[k], dtype=np.float64) for j, k in cols.items()}
+    except (TypeError, ValueError) as e:
+        raise DrillcppError(f"estimate: the data must be numbers: {e}") from None
+    n = len(cols_data[0])
+    for j, v in cols_data.items():
+        if v.shape != (n,):
+            raise DrillcppError(f"estimate: column {cols[j]} has shape {v.shape}, t_s has ({n},)")
+    check_array_size(n, len(EST_COLUMNS), "estimate")
     m = np.full((n, 8), np.nan)
-    m[:, 0], m[:, 1], m[:, 2] = data["t_s"], data["omega_td_rad_s"], data[wants]
-    for j, k in enumerate(OPTIONAL, start=3):
-        if k in data:
-            m[:, j] = data[k]
+    for j, v in cols_data.items():
+        m[:, j] = v
     return m, case
 
 
+class _Run:
+    """The observer over a stream of measurement blocks. A block the C
+    library refuses (a bad time) is redone row by row to name the row; with
+    skip_jumps a lone row far ahead in time is skipped (warned) instead."""
+
+    MAX_SKIPPED_IN_A_ROW = 3
+
+    def __init__(self, obs: Observer, where, skip_jumps: bool, warn=None):
+        self.obs, self.where, self.skip_jumps, self.warn = obs, where, skip_jumps, warn
+        self.last_t = None
+        self.skipped = 0
+        self._in_a_row = 0
+        self._first_skip = None
+        self.health = np.zeros(3, dtype=np.int64)
+        self.rows = 0
+        self.kept = None
+        self._pending = []  # warnings held until the skipped rows prove to be lone bad rows
+
+    def __call__(self, meas: np.ndarray, ids: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """Estimates for the rows kept: all, unless a row was skipped (then self.kept
+        is the mask of the rows kept; None when all were)."""
+        try:
+            est = self.obs.run(meas, out=out[:len(meas)])
+            self.kept = None
+            if len(meas):
+                self.last_t = meas[-1, 0]
+                self._in_a_row = 0
+                self.flush()
+        except DrillcppError as e:
+            if e.status != lib.DRILLCPP_ERR_INVALID:
+                raise
+            est = self._row_by_row(meas, ids, out)
+        h = est[:, EST_COLUMNS.index("health")]
+        self.health += np.bincount(np.clip(h, 0, 2).astype(np.int64), minlength=3)
+        self.rows += len(est)
+        return est
+
+    def _row_by_row(self, meas, ids, out):
+        keep = self.kept = np.zeros(len(meas), dtype=bool)
+        for r in range(len(meas)):
+            t, where = meas[r, 0], self.where(ids[r])
+            if not np.isfinite(t):
+                raise DrillcppError(f"{where}: t_s = {t} is not a finite time")
+            if self.last_t is not None and t < self.last_t:
+                raise DrillcppError(f"{where}: t_s = {t:.9g} goes backwards (the row before has t_s = "
+                                    f"{self.last_t:.9g}): the log must be in time order")
+            try:
+                self.obs.run(meas[r:r + 1], out=out[r:r + 1])
+            except DrillcppError as e:
+                if e.status != lib.DRILLCPP_ERR_INVALID or not self.skip_jumps:
+                    raise DrillcppError(f"{where}: {_strip_row(str(e))}", e.status) from None
+                self.skipped += 1
+                self._in_a_row += 1
+                if self._in_a_row == 1:
+                    self._first_skip = (where, t)
+                if self._in_a_row > self.MAX_SKIPPED_IN_A_ROW:
+                    w, t0 = self._first_skip
+                    raise DrillcppError(
+                        f"{w}: t_s jumps from {self.last_t:.9g} to {t0:.9g} s and the rows after it continue from "
+                        f"there: a gap longer than the observer accepts (a new run?): split the log at that line")
+                if self.skipped <= 5:
+                    self._pending.append(f"{where}: row skipped: {_strip_row(str(e))}")
+                continue
+            keep[r] = True
+            self.last_t = t
+            self._in_a_row = 0
+            self.flush()
+        return out[:len(meas)][keep]
+
+
+    def flush(self) -> None:
+        """Prints the warnings held (a failure instead discards them: one line for an error)."""
+        if self.warn:
+            for w in self._pending:
+                self.warn(w)
+        self._pending.clear()
+
+
+def _strip_row(msg: str) -> str:
+    """The C message names the row of a one-row batch ("measurements[0].t_s = ..."): drop that."""
+    return re.sub(r"^measurements\[\d+\]\.", "", msg)
+
+
 def estimate(case: Case, data, progress=None) -> np.ndarray:
-    """Runs the observer over a whole log; returns (n, len(EST_COLUMNS)) estimates."""
+    """Runs the observer over a whole log in memory; returns (n, len(EST_COLUMNS))
+    estimates. A bad time (not finite, backwards, far ahead) raises DrillcppError
+    naming the row. Refuses results over 2 GiB: use the CLI or Observer.run in blocks."""
     meas, case = measurement_matrix(case, data)
     out = np.empty((meas.shape[0], len(EST_COLUMNS)))
     with Observer(case) as obs:
+        run = _Run(obs, lambda i: f"estimate: row {i}", skip_jumps=False)
         chunk = 2000
         for i in range(0, meas.shape[0], chunk):
-            obs.run(meas[i:i + chunk], out=out[i:i + chunk])
+            block = meas[i:i + chunk]
+            run(block, np.arange(i, i + len(block)), out[i:i + chunk])
             if progress:
                 progress(min(i + chunk, meas.shape[0]), meas.shape[0])
     return out
@@ -102,14 +285,68 @@ def plot_estimates(path: str, est: np.ndarray, log: dict | None = None) -> None:
     plt.close(fig)
 
 
-def estimate_file(case_path, data_path, out_path, plot_path=None, progress=None) -> None:
-    from .cli import write_csv
+def estimate_file(case_path, data_path, out_path, plot_path=None, progress=None, warn=None) -> None:
+    """The CLI's estimate: reads the log, runs the observer and writes the
+    estimates block by block (bounded memory). A row whose time jumps more
+    than the observer accepts (observer max gap, 3600 s) ahead of the row
+    before is skipped with a warning; more than three such rows in a row are
+    a gap in the log, an error. Prints the share of degraded/lost rows."""
+    from ._stream import CsvWriter, Decimator, check_disk
     case = Case.load(case_path)
-    log = read_log(data_path)
-    est = estimate(case, log, progress)
-    write_csv(out_path, EST_COLUMNS, est)
+    warn = warn or (lambda msg: print(f"drillcpp: warning: {msg}", file=sys.stderr))
+    with LogReader(data_path) as log:
+        case, cols = plan(case, log.names)
+        src = [log.names.index(k) for k in cols.values()]
+        dst = list(cols)
+        truth = [log.names.index(k) for k in ("omega_bit_rad_s", "tau_bit_Nm") if k in log.names]
+        ne = len(EST_COLUMNS)
+        dec = Decimator(ne + 1 + len(truth)) if plot_path else None
+        out = np.empty((log.block, ne))
+        last = None
+        with Observer(case) as obs:
+            for w in filter(None, obs.warnings.splitlines()):
+                warn(w)
+            run = _Run(obs, lambda line: f"log {data_path} line {line}", skip_jumps=True, warn=warn)
+            writer = None
+            try:
+                for lines, data in log:
+                    if writer is None:  # early: rows estimated from the first block's line length
+                        rows = int(len(data) * log.size / max(1, log.chars)) + 1
+                        check_disk(out_path, rows, ne)
+                        writer = CsvWriter(out_path, EST_COLUMNS)
+                    meas = np.full((len(data), 8), np.nan)
+                    meas[:, dst] = data[:, src]
+                    est = run(meas, lines, out)
+                    writer.write(est)
+                    if len(est):
+                        last = est[-1].copy()
+                    if dec is not None and len(est):
+                        rows = data if run.kept is None else data[run.kept]
+                        dec.add(np.hstack([est, rows[:, [0] + truth]]))
+                    if progress:
+                        progress(min(log.chars, log.size), log.size)
+                if writer is None:
+                    raise DrillcppError(f"log {data_path} has a header but no data rows")
+                run.flush()
+                if last is None:
+                    raise DrillcppError(f"log {data_path}: every row was refused (bad times)")
+            except BaseException:
+                if writer is not None:
+                    writer.abort()
+                raise
+            writer.close()
     if plot_path:
-        plot_estimates(plot_path, est, log)
-    last = est[-1]
-    print(f"wrote {len(est)} estimates to {out_path}; final mu_s {last[5]:.3f}, mu_k {last[6]:.3f}, "
-          f"a1 {last[7]:.4g} N, a2 {last[8]:.4g} N m, phase {PHASES[int(last[9])]}")
+        d = dec.rows
+        lg = {"t_s": d[:, ne]}
+        for i, k in enumerate(k for k in ("omega_bit_rad_s", "tau_bit_Nm") if k in log.names):
+            lg[k] = d[:, ne + 1 + i]
+        plot_estimates(plot_path, d[:, :ne], lg)
+    n = run.rows
+    deg, lost = run.health[1] / n, run.health[2] / n
+    skipped = f"; {run.skipped} row(s) skipped (bad times)" if run.skipped else ""
+    print(f"wrote {n} estimates to {out_path}; final mu_s {last[5]:.3f}, mu_k {last[6]:.3f}, "
+          f"a1 {last[7]:.4g} N, a2 {last[8]:.4g} N m, phase {PHASES[int(last[9])]}; "
+          f"health: {100 * deg:.1f} % degraded, {100 * lost:.1f} % lost{skipped}")
+    if deg + lost > 0.10:
+        warn(f"{100 * (deg + lost):.1f} % of the estimates were degraded or lost (dropouts or gaps in the log): "
+             f"check the health column before trusting them")

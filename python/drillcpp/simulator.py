@@ -4,6 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._lib import DrillcppError, Handle, as_double_ptr, ffi, lib, out_array
+from ._stream import BLOCK_ROWS, check_array_size
 from .case import Case
 
 COLUMNS = ["t_s", "omega_td_rad_s", "tau_motor_Nm", "tau_top_Nm", "omega_bit_rad_s", "tau_bit_Nm",
@@ -57,7 +58,10 @@ class Simulator(Handle):
         out = out_array(out, n, lib.DRILLCPP_SIM_COLUMNS, "run")
         in_ptr, in_cols = ffi.NULL, 0
         if inputs is not None:
-            inputs = np.asarray(inputs)
+            try:
+                inputs = np.asarray(inputs, dtype=np.float64)
+            except (TypeError, ValueError) as e:
+                raise DrillcppError(f"run: inputs must be numbers (command, rop_m_s, wob_N): {e}") from None
             if inputs.ndim != 2 or inputs.shape[0] != n or not 1 <= inputs.shape[1] <= lib.DRILLCPP_SIM_INPUTS:
                 raise DrillcppError(f"run: inputs must have shape ({n}, k), k <= {lib.DRILLCPP_SIM_INPUTS} "
                                     f"(command, rop_m_s, wob_N), got {inputs.shape}")
@@ -67,9 +71,31 @@ class Simulator(Handle):
             self._call("run", n, in_ptr, in_cols, as_double_ptr(out), lib.DRILLCPP_SIM_COLUMNS)
         return out
 
+    def samples_for(self, duration_s: float) -> int:
+        """The number of samples (rows) in duration_s."""
+        d = float(duration_s)
+        if not (d >= 0) or d == float("inf"):
+            raise DrillcppError(f"duration must be a finite number of seconds >= 0, got {duration_s}")
+        return int(round(d / self.sample_s))
+
+    def blocks(self, duration_s: float, block: int = BLOCK_ROWS, progress=None):
+        """Runs the case's schedules for duration_s, yielding (<= block, len(COLUMNS))
+        arrays one after the other: memory stays bounded whatever the duration.
+        The same buffer is reused: copy a block you want to keep."""
+        n = self.samples_for(duration_s)
+        buf = np.empty((max(1, min(n, int(block))), lib.DRILLCPP_SIM_COLUMNS))
+        for i in range(0, n, len(buf)):
+            j = min(n, i + len(buf))
+            out = self.run(j - i, out=buf[:j - i])
+            if progress:
+                progress(j, n)
+            yield out
+
     def run_for(self, duration_s: float, progress=None) -> np.ndarray:
-        """Runs the case's schedules for duration_s, in chunks (progress(done, total) after each)."""
-        n = int(round(duration_s / self.sample_s))
+        """Runs the case's schedules for duration_s into one array (progress(done, total)
+        after each block). Refuses results over 2 GiB: use blocks() or the CLI."""
+        n = self.samples_for(duration_s)
+        check_array_size(n, lib.DRILLCPP_SIM_COLUMNS, f"simulate {duration_s} s at sample_s {self.sample_s:g}")
         out = np.empty((n, lib.DRILLCPP_SIM_COLUMNS))
         chunk = max(1, min(n, int(round(1.0 / self.sample_s))))
         for i in range(0, n, chunk):

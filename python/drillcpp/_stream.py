@@ -1,0 +1,120 @@
+"""Bounded-memory helpers for the CLI: CSV written block by block, a
+decimated copy of a series for plotting, and an early disk-space check."""
+from __future__ import annotations
+
+import os
+import shutil
+
+import numpy as np
+
+from ._lib import DrillcppError
+
+BLOCK_ROWS = 10_000          # rows per block simulated, read or written
+PLOT_POINTS = 20_000         # a plot keeps at most this many rows
+BYTES_PER_VALUE = 16         # "%.9g," is at most 16 characters ("-1.23456789e+06,")
+MAX_ARRAY_BYTES = 2 << 30    # the in-memory API refuses results larger than this
+
+
+def check_array_size(rows: int, cols: int, what: str) -> None:
+    """The in-memory API (drillcpp.simulate, drillcpp.estimate) refuses results over MAX_ARRAY_BYTES."""
+    need = rows * cols * 8
+    if need > MAX_ARRAY_BYTES:
+        raise DrillcppError(f"{what}: {rows} rows x {cols} columns would need {need / 2**30:.3g} GiB in memory "
+                            f"(limit {MAX_ARRAY_BYTES / 2**30:.3g} GiB): use the CLI, which streams to a file, "
+                            f"or Simulator.run / Observer.run in blocks")
+
+
+def check_disk(path: str, rows: int, cols: int) -> None:
+    """Fails early when rows of CSV output cannot fit on the disk holding path."""
+    d = os.path.dirname(os.path.abspath(path))
+    probe = d
+    while not os.path.isdir(probe) and os.path.dirname(probe) != probe:
+        probe = os.path.dirname(probe)  # the output directory may not exist yet
+    need = rows * cols * BYTES_PER_VALUE
+    free = shutil.disk_usage(probe).free
+    if need > free:
+        raise DrillcppError(f"output {path}: {rows} rows need about {_size(need)} but only {_size(free)} is free "
+                            f"in {probe}: shorten --duration, use a larger sample_s, or write elsewhere")
+
+
+def _size(b: float) -> str:
+    for unit in ("B", "KB", "MB", "GB", "TB", "PB"):
+        if b < 1000 or unit == "PB":
+            return f"{b:.3g} {unit}"
+        b /= 1000
+
+
+class CsvWriter:
+    """Writes a header of column names, then blocks of rows as "%.9g" (the
+    format of np.savetxt(fmt="%.9g")). The rows go to PATH.part, renamed to
+    PATH by close(); abort() removes it, so a failed run leaves no
+    truncated file under the output name."""
+
+    def __init__(self, path: str, columns: list[str]):
+        self.path, self.cols = path, len(columns)
+        d = os.path.dirname(os.path.abspath(path))
+        if os.path.isdir(path):
+            raise DrillcppError(f"output {path} is a directory: give a file name (-o DIR/out.csv)")
+        os.makedirs(d, exist_ok=True)
+        self.tmp = path + ".part"
+        self.f = open(self.tmp, "w", encoding="utf-8", newline="\n")
+        self.f.write(",".join(columns) + "\n")
+        self.rows = 0
+        self._fmt = ",".join(["%.9g"] * self.cols) + "\n"
+
+    def write(self, block: np.ndarray) -> None:
+        if len(block):
+            self.f.write((self._fmt * len(block)) % tuple(block.ravel().tolist()))
+            self.rows += len(block)
+
+    def close(self) -> None:
+        self.f.close()
+        os.replace(self.tmp, self.path)
+
+    def abort(self) -> None:
+        self.f.close()
+        try:
+            os.remove(self.tmp)
+        except OSError:
+            pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, *exc):
+        if exc_type is None:
+            self.close()
+        else:
+            self.abort()
+
+
+class Decimator:
+    """Keeps every k-th row of a stream, k doubling whenever more than
+    max_rows would be kept, so at most max_rows rows are held whatever the
+    stream's length (and at least max_rows/2 once the stream is longer)."""
+
+    def __init__(self, cols: int, max_rows: int = PLOT_POINTS):
+        self.max_rows = max_rows
+        self.buf = np.empty((max_rows, cols))
+        self.n = 0       # rows kept
+        self.k = 1       # stride
+        self.seen = 0    # rows offered
+
+    def add(self, block: np.ndarray) -> None:
+        # Invariant: the rows kept are those with stream index 0, k, 2k, ..., (n-1)k.
+        start = self.seen
+        self.seen += len(block)
+        while True:
+            idx = np.arange((-start) % self.k, len(block), self.k)
+            if self.n + len(idx) <= self.max_rows:
+                self.buf[self.n:self.n + len(idx)] = block[idx]
+                self.n += len(idx)
+                return
+            kept = self.buf[:self.n:2].copy()   # indices 0, 2k, 4k, ...
+            self.n = len(kept)
+            self.buf[:self.n] = kept
+            self.k *= 2
+
+    @property
+    def rows(self) -> np.ndarray:
+        return self.buf[:self.n]
