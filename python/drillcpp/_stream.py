@@ -9,7 +9,8 @@ import numpy as np
 
 from ._lib import DrillcppError
 
-BLOCK_ROWS = 10_000          # rows per block simulated, read or written
+BLOCK_ROWS = 10_000          # rows per block simulated
+LOG_BLOCK_ROWS = 2_000       # rows per block read from a log (its text, parsed numbers and estimates are held)
 PLOT_POINTS = 20_000         # a plot keeps at most this many rows
 BYTES_PER_VALUE = 16         # "%.9g," is at most 16 characters ("-1.23456789e+06,")
 MAX_ARRAY_BYTES = 2 << 30    # the in-memory API refuses results larger than this
@@ -50,6 +51,8 @@ class CsvWriter:
     PATH by close(); abort() removes it, so a failed run leaves no
     truncated file under the output name."""
 
+    CHUNK = 1000
+
     def __init__(self, path: str, columns: list[str]):
         self.path, self.cols = path, len(columns)
         d = os.path.dirname(os.path.abspath(path))
@@ -63,9 +66,10 @@ class CsvWriter:
         self._fmt = ",".join(["%.9g"] * self.cols) + "\n"
 
     def write(self, block: np.ndarray) -> None:
-        if len(block):
-            self.f.write((self._fmt * len(block)) % tuple(block.ravel().tolist()))
-            self.rows += len(block)
+        for i in range(0, len(block), self.CHUNK):  # small chunks: the text of a chunk is held in memory
+            part = block[i:i + self.CHUNK]
+            self.f.write((self._fmt * len(part)) % tuple(part.ravel().tolist()))
+        self.rows += len(block)
 
     def close(self) -> None:
         self.f.close()

@@ -11,7 +11,7 @@ import sys
 import numpy as np
 
 from ._lib import DrillcppError, lib
-from ._stream import BLOCK_ROWS, check_array_size
+from ._stream import LOG_BLOCK_ROWS, check_array_size
 from .case import RPM, Case
 from .observer import EST_COLUMNS, PHASES, Observer
 
@@ -22,7 +22,7 @@ class LogReader:
     """Reads a CSV log (a header line of column names, then rows of numbers)
     block by block: memory stays bounded whatever the log's length."""
 
-    def __init__(self, path: str, block: int = BLOCK_ROWS):
+    def __init__(self, path: str, block: int = LOG_BLOCK_ROWS):
         self.path, self.block = path, block
         if os.path.isdir(path):
             raise DrillcppError(f"log {path} is a directory, not a CSV file")
