@@ -83,9 +83,7 @@ def cmd_simulate(args) -> int:
     if not (math.isfinite(duration) and 0 < duration <= 1e6):
         raise DrillcppError(f"{src} must be a number of seconds in (0, 1e6], got {duration}")
     check_plot_path(args.plot)
-    with Simulator(case) as sim:
-        for w in filter(None, sim.warnings.splitlines()):
-            print(f"drillcpp: warning: {w}", file=sys.stderr)
+    with Simulator(case) as sim:  # its model warnings reach stderr through warnings.showwarning
         n = sim.samples_for(duration)
         if n == 0:
             raise DrillcppError(f"{src} = {duration} s is shorter than one sample ({sim.sample_s:g} s)")

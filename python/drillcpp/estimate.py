@@ -303,9 +303,7 @@ def estimate_file(case_path, data_path, out_path, plot_path=None, progress=None,
         dec = Decimator(ne + 1 + len(truth)) if plot_path else None
         out = np.empty((log.block, ne))
         last = None
-        with Observer(case) as obs:
-            for w in filter(None, obs.warnings.splitlines()):
-                warn(w)
+        with Observer(case) as obs:  # model warnings: DrillcppWarning at creation
             run = _Run(obs, lambda line: f"log {data_path} line {line}", skip_jumps=True, warn=warn)
             writer = None
             try:
@@ -330,6 +328,7 @@ def estimate_file(case_path, data_path, out_path, plot_path=None, progress=None,
                 run.flush()
                 if last is None:
                     raise DrillcppError(f"log {data_path}: every row was refused (bad times)")
+                events = sorted({name for _, name, _ in obs.events()} - {"warm_start"})
             except BaseException:
                 if writer is not None:
                     writer.abort()
@@ -348,5 +347,6 @@ def estimate_file(case_path, data_path, out_path, plot_path=None, progress=None,
           f"a1 {last[7]:.4g} N, a2 {last[8]:.4g} N m, phase {PHASES[int(last[9])]}; "
           f"health: {100 * deg:.1f} % degraded, {100 * lost:.1f} % lost{skipped}")
     if deg + lost > 0.10:
-        warn(f"{100 * (deg + lost):.1f} % of the estimates were degraded or lost (dropouts or gaps in the log): "
-             f"check the health column before trusting them")
+        why = f" (events: {', '.join(events)})" if events else ""
+        warn(f"{100 * (deg + lost):.1f} % of the estimates were degraded or lost{why}: "
+             f"check the health and flags columns before trusting them")
