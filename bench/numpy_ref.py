@@ -2,7 +2,9 @@
 case (bench/bench.cpp): two sections on the characteristic grid, viscous and
 Coulomb-inclusion source at every node, exact shift, the impedance junction,
 PI top drive with set-point filter (implicit), free bit. For the
-whole-process speed comparison in `make bench`. Prints one JSON line."""
+whole-process speed comparison in `make bench` (prints one JSON line), and an
+independent implementation the tests compare the library with
+(tests/test_references.py)."""
 import argparse
 import json
 import math
@@ -10,30 +12,39 @@ import time
 
 import numpy as np
 
+# The benchmark case: 1750 m string of two sections (same G, rho), PI top drive
+# to 65 RPM over 5 s, friction capacity CAP (rad/s per step per unit mu) at every node.
+G, RHO = 79.3e9, 7850.0
+SECTIONS = [(1550.0, 0.127, 0.1086), (200.0, 0.1715, 0.0714)]  # length, od, id (m)
+K_T, OMEGA_C, MU_S, MU_K, CAP = 0.02, 0.1, 0.42, 0.29, 1e-4
+J_TD, KP, KI, FILTER_S = 2900.0, 38e3, 100e3, 1.0
+SETPOINT = 65 * math.pi / 30  # rad/s, reached at 5 s
 
-def main():
-    p = argparse.ArgumentParser()
-    p.add_argument("--cells", type=int, default=1000)
-    p.add_argument("--duration", type=float, default=20.0)
-    a = p.parse_args()
-    t_start = time.perf_counter()
-    G, rho = 79.3e9, 7850.0
-    secs = [(1550.0, 0.127, 0.1086), (200.0, 0.1715, 0.0714)]
-    c = math.sqrt(G / rho)
-    travel = sum(L for L, _, _ in secs) / c
-    dt = travel / a.cells
-    cells = [max(1, round(L / c / dt)) for L, _, _ in secs]
-    zeta = [math.pi * (od ** 4 - idd ** 4) / 32 * math.sqrt(G * rho) for _, od, idd in secs]
-    n = [k + 1 for k in cells]
+
+def grid(cells):
+    """(dt, cells per section, zeta per section) of the characteristic grid."""
+    c = math.sqrt(G / RHO)
+    travel = sum(L for L, _, _ in SECTIONS) / c
+    dt = travel / cells
+    n = [max(1, round(L / c / dt)) for L, _, _ in SECTIONS]
+    zeta = [math.pi * (od ** 4 - idd ** 4) / 32 * math.sqrt(G * RHO) for _, od, idd in SECTIONS]
+    return dt, n, zeta
+
+
+def simulate(cells=1000, duration=20.0, record=False):
+    """Runs the scheme; returns (steps, top-drive speed per step or None, alpha, beta per section)."""
+    dt, cells_per, zeta = grid(cells)
+    n = [k + 1 for k in cells_per]
     alpha = [np.zeros(k) for k in n]
     beta = [np.zeros(k) for k in n]
-    cap = [np.full(k, 1e-4) for k in n]
-    ev, wc, mus, muk = math.exp(-0.02 * dt), 0.1, 0.42, 0.29
-    J, kp, ki, tf = 2900.0, 38e3, 100e3, 1.0
+    cap = [np.full(k, CAP) for k in n]
+    ev, wc, mus, muk = math.exp(-K_T * dt), OMEGA_C, MU_S, MU_K
+    J, kp, ki, tf = J_TD, KP, KI, FILTER_S
     w_td = integ = filt = 0.0
     gain = 1 - math.exp(-dt / tf)
     Z = zeta[1] / zeta[0]
-    steps = int(round(a.duration / dt))
+    steps = int(round(duration / dt))
+    history = np.empty(steps) if record else None
     for s in range(steps):
         t = (s + 1) * dt
         for i in range(2):
@@ -49,7 +60,7 @@ def main():
         beta[0][-1] = ((1 - Z) * aa + 2 * Z * bb) / (1 + Z)
         alpha[1][0] = (2 * aa - (1 - Z) * bb) / (1 + Z)
         # PI top drive, implicit in the new speed
-        sp = min(t / 5.0, 1.0) * 65 * math.pi / 30
+        sp = min(t / 5.0, 1.0) * SETPOINT
         filt += gain * (sp - filt)
         b0 = beta[0][0]
         h = dt / J
@@ -57,9 +68,22 @@ def main():
         integ += dt * (filt - w_td)
         alpha[0][0] = 2 * w_td - b0
         beta[1][-1] = alpha[1][-1]  # free bit
+        if record:
+            history[s] = w_td
+    return steps, history, alpha, beta
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("--cells", type=int, default=1000)
+    p.add_argument("--duration", type=float, default=20.0)
+    a = p.parse_args()
+    t_start = time.perf_counter()
+    steps, _, alpha, _ = simulate(a.cells, a.duration)
     wall = time.perf_counter() - t_start
-    nodes = sum(n)
-    print(json.dumps({"case": "paper_1750m", "impl": "numpy", "cells": sum(cells),
+    _, cells_per, _ = grid(a.cells)
+    nodes = sum(k + 1 for k in cells_per)
+    print(json.dumps({"case": "paper_1750m", "impl": "numpy", "cells": sum(cells_per),
                       "ns_per_cell_update": wall / (steps * nodes) * 1e9, "realtime_factor": a.duration / wall,
                       "wall_s": wall, "checksum": float(alpha[1].sum())}))
 
