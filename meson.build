@@ -85,6 +85,10 @@ else
   test('pkgconfig', find_program('tests/cpp/test_pkgconfig.sh'),
     args: [meson.project_source_root(), meson.project_build_root()], suite: 'c', timeout: 300)
   c_ref = static_library('c_reference', 'bench/c_reference.c', c_args: ['-O3', '-fno-trapping-math'])
+  # The library's kernel against the hand-written C loop, and closed forms (meson test).
+  t_ref = executable('test_reference', 'tests/cpp/test_reference.cpp', dependencies: [core_dep],
+    link_with: c_ref, include_directories: include_directories('bench'))
+  test('reference', t_ref, suite: 'cpp')
   bench_exe = executable('drillcpp_bench', 'bench/bench.cpp',
     dependencies: [core_dep], link_with: c_ref, cpp_args: ['-O3'])
   benchmark('bench', bench_exe)

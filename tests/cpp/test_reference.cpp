@@ -1,0 +1,127 @@
+// The library's core against independent pieces:
+//  - bench/c_reference.c, the hand-written C transport loop (both builds: baseline
+//    and run-time dispatched), against WaveSolver::source_and_transport on random
+//    states that exercise every friction branch (static hold, kinetic slide, stop);
+//  - the wave solver's per-node contact weights against the closed form
+//    int r_o F_N dx = sum_i r_o,i g A_i rho_i sin(inc) L_i of a uniformly inclined
+//    string (trapezoid weights: half at the ends of every section).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include "c_reference.h"
+#include "simulator.hpp"
+#include "wave_solver.hpp"
+
+#include "require.hpp"
+
+using namespace drillcpp;
+
+static CaseSpec inclined_case(double inc_deg, int cells) {
+  const double deg = M_PI / 180;
+  CaseSpec c;
+  // Three sections with different area, density and contact radius.
+  c.sections = {SectionSpec{"dp", 1200, 0.127, 0.1086, 79.3e9, 7850, 0.0841, 0, 0},
+                SectionSpec{"hwdp", 300, 0.127, 0.0762, 79.3e9, 7850, 0, 0, 0},
+                SectionSpec{"dc", 150, 0.1715, 0.0714, 79.3e9, 8100, 0.09, 0, 0}};
+  c.survey_md = {0, 3000};
+  c.survey_inc = {inc_deg * deg, inc_deg * deg};
+  c.survey_azi = {0, 0};
+  c.normal_force = NormalForceModel::WeightOnly;
+  c.mu_static = 0.4;
+  c.mu_kinetic = 0.3;
+  c.viscous_damping = 0.05;
+  c.grid = GridRequest{cells, 0, 0.01};
+  return c;
+}
+
+// Closed form of int r_o F_N dx with F_N = g A rho sin(inc) (weight-only, straight hole).
+static double contact_closed_form(const CaseSpec& c, double inc_deg) {
+  double sum = 0;
+  for (const SectionSpec& s : c.sections) {
+    const double A = M_PI * (s.od * s.od - s.id * s.id) / 4;
+    const double ro = s.contact_radius > 0 ? s.contact_radius : s.od / 2;
+    sum += ro * c.gravity * A * s.density * std::sin(inc_deg * M_PI / 180) * s.length;
+  }
+  return sum;
+}
+
+static void contact_weights() {
+  for (int cells : {7, 40, 333}) {
+    for (double inc : {30.0, 90.0}) {
+      const CaseSpec spec = inclined_case(inc, cells);
+      Model m = build_model(spec);
+      WaveSolver ws(m.sections, m.grid, spec.viscous_damping, spec.omega_c);
+      ws.set_normal_force(m.nf.force());
+      const double exact = contact_closed_form(spec, inc);
+      // At rest every node is held: the whole contact, trapezoid weights.
+      const double held = ws.contact_at_rest(spec.omega_c);
+      REQUIRE(std::abs(held - exact) <= 1e-12 * exact);
+      REQUIRE(std::abs(contact_torque(m.sections, m.nf.force()).torque - exact) <= 1e-12 * exact);
+      // Spinning above omega_c everywhere: nothing is held.
+      ws.alpha_mut().setConstant(1.0);
+      ws.beta_mut().setConstant(1.0);
+      REQUIRE(ws.contact_at_rest(spec.omega_c) == 0.0);
+    }
+  }
+}
+
+static void c_reference_kernel() {
+  const CaseSpec spec = inclined_case(60, 300);
+  Model m = build_model(spec);
+  const Section& s = m.sections[0];
+  // One section alone: no junctions, so every interior node is the kernel's output.
+  std::vector<Section> one{s};
+  one[0].first_node = 0;
+  Grid g = m.grid;
+  g.nodes = s.cells + 1;
+  const int n = g.nodes;
+  WaveSolver ws(one, g, spec.viscous_damping, spec.omega_c);
+  const double ev = std::exp(-spec.viscous_damping * g.dt);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<double> A(n + 1), B(n), C(n), A2(n + 1), B2(n + 1), fnv(n);
+  long branches[3] = {0, 0, 0};  // static, kinetic slide, stopped by kinetic friction
+  double worst = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    // Friction capacity up to 1 rad/s per step and speeds within +-0.6 rad/s
+    // around omega_c = 0.1: all branches occur.
+    const double scale = u(rng) * 1.0 * (s.zeta / s.c_eff) / (g.dt * s.r_o);
+    Eigen::ArrayXd fn(n);
+    for (int k = 0; k < n; ++k) fn[k] = scale * u(rng);
+    ws.set_normal_force(fn);
+    const double inv_inertia_dt = g.dt / s.inertia_per_length();
+    for (int k = 0; k < n; ++k) {
+      const double w = 0.6 * (2 * u(rng) - 1), tz = 0.3 * (2 * u(rng) - 1);
+      A[k] = w + tz;
+      B[k] = w - tz;
+      C[k] = s.r_o * fn[k] * inv_inertia_dt;  // the capacity as the solver defines it
+      ws.alpha_mut()[k] = A[k];
+      ws.beta_mut()[k] = B[k];
+      const double ws_k = ev * w, cap_k = spec.mu_kinetic * C[k];
+      ++branches[std::abs(ws_k) <= spec.omega_c ? 0 : (std::abs(ws_k) > cap_k ? 1 : 2)];
+    }
+    const bool dispatched = trial % 2;
+    (dispatched ? cref_step_dispatch : cref_step)(n, A.data(), B.data(), C.data(), A2.data(), B2.data(), ev,
+                                                  spec.omega_c, spec.mu_static, spec.mu_kinetic);
+    ws.source_and_transport(spec.mu_static, spec.mu_kinetic);
+    // alpha at node k comes from node k-1 (k >= 1); beta at node j from node j+1
+    // (j <= n-2, held in B2[j+1]). The top alpha and the bit beta belong to the boundaries.
+    for (int k = 1; k < n; ++k) worst = std::max(worst, std::abs(ws.alpha()[k] - A2[k]));
+    for (int j = 0; j + 1 < n; ++j) worst = std::max(worst, std::abs(ws.beta()[j] - B2[j + 1]));
+  }
+  std::printf("c_reference: max |library - C reference| = %g over 200 random steps; "
+              "static holds %ld, kinetic slides %ld, kinetic stops %ld\n",
+              worst, branches[0], branches[1], branches[2]);
+  REQUIRE(worst <= 1e-15);  // same operations in the same order: round-off at most
+  REQUIRE(branches[0] > 1000 && branches[1] > 1000 && branches[2] > 1000);
+}
+
+int main() {
+  contact_weights();
+  c_reference_kernel();
+  std::printf("reference checks passed\n");
+  return 0;
+}
