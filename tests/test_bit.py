@@ -53,16 +53,40 @@ def test_steady_drilling_torque_balance():
     assert tail[:, 3].mean() == pytest.approx(sliding + tau_b.mean() + visc, rel=0.01)
 
 
+def soft_string_sliding_torque(wob_N, mu_k=0.195, mud=1200.0):
+    """Independent quadrature of mu_k int r_o F_N dx for drilling_case's string in the
+    planar Well B survey (inclination linear in MD between stations, which is what
+    minimum curvature gives in a plane): F_N = |w_b sin(inc) - T inc'|,
+    T(x) = int_x^L w_b cos(inc) - WOB (MODEL.md §5)."""
+    x = np.linspace(0.0, 2500.0, 250001)
+    md, inc_deg = [0.0, 500.0, 1600.0, 3000.0], [0.0, 0.0, 60.0, 60.0]
+    inc = np.radians(np.interp(x, md, inc_deg))
+    dinc = np.where((x >= 500.0) & (x < 1600.0), math.radians(60.0) / 1100.0, 0.0)
+    pipe = x < 2270.0
+    wb = 9.81 * np.where(pipe, 4.9762e-3, 0.0228662) * (7850.0 - mud)
+    ro = np.where(pipe, 0.0732645, 0.0971289)
+    f = wb * np.cos(inc)
+    seg = 0.5 * (f[1:] + f[:-1]) * np.diff(x)
+    T = np.concatenate([np.cumsum(seg[::-1])[::-1], [0.0]]) - wob_N
+    return mu_k * np.trapezoid(ro * np.abs(wb * np.sin(inc) - T * dinc), x)
+
+
 def test_wob_changes_soft_string_side_friction():
+    """WOB lowers the effective tension everywhere by WOB, which changes the
+    soft-string normal force in the build section by WOB * inc': the library's
+    sliding torque with and without WOB against an independent quadrature
+    (relative 1e-3 each; the change itself to 2%)."""
     slides = []
     for wob in (0.0, 150.0):
-        case = drilling_case(wob_kN=wob)
+        case = drilling_case(wob_kN=wob, cells=5000)
         case.drilling.hole_depth_m = 2500.0  # on bottom from the start
         with dc.Simulator(case) as sim:
             sim.run(10)
             slides.append(sim.info("sliding_torque"))
-    # compression at the bottom changes the normal force profile, so side friction changes
-    assert abs(slides[1] - slides[0]) > 0.002 * slides[0]
+    expected = [soft_string_sliding_torque(w * 1e3) for w in (0.0, 150.0)]
+    assert slides[0] == pytest.approx(expected[0], rel=1e-3)
+    assert slides[1] == pytest.approx(expected[1], rel=1e-3)
+    assert slides[1] - slides[0] == pytest.approx(expected[1] - expected[0], rel=0.02)
 
 
 def test_bit_sticks_when_string_cannot_overcome_a2_then_breaks_free():

@@ -69,7 +69,10 @@ def test_off_bottom_side_friction_converges(off_bottom, mode, mu_tol, rms_limit)
     # noise does not make the converged estimates wander
     last = truth[:, 0] > 50.0
     assert np.std(est[last, 5]) < 0.01 * mu_s and np.std(est[last, 6]) < 0.01 * mu_k
-    assert np.all(est[:, 9] == PHASE["off-bottom tuning"]) or est[0, 9] == PHASE["idle"]
+    # idle until the top drive turns faster than 5 RPM, then off-bottom tuning to the end
+    k = np.argmax(est[:, 9] != PHASE["idle"])
+    assert k > 0 and np.all(est[:k, 9] == PHASE["idle"]) and np.all(est[k:, 9] == PHASE["off-bottom tuning"])
+    assert est[k, 0] == pytest.approx(truth[np.argmax(truth[:, 1] > 5 * dc.RPM), 0], abs=0.1)
 
 
 def test_dropout_runs_open_loop_then_recovers(off_bottom):
