@@ -1,0 +1,247 @@
+#!/usr/bin/env python3
+"""Mutation testing of the drillcpp core: does the test suite notice single-line mistakes?
+
+Each mutant below replaces one exact piece of text (unique in its file) by a
+plausible mistake. For each: apply it, rebuild the library and the C++ tests in
+a separate build directory (build/mut, configured with -Dpython=false), run the
+C++ tests (meson test --suite cpp) and then pytest -x against that library
+(DRILLCPP_LIBRARY / DRILLCPP_HEADER), and restore the file (always: try/finally,
+also on Ctrl-C or SIGTERM). A mutant is killed when any test fails, survives
+when all pass. A mutant whose anchor text is missing or not unique is an ERROR,
+so a refactor of the core shows up here instead of silently shrinking the list.
+
+    .venv/bin/python tests/mutate.py            # all mutants, score table at the end
+    .venv/bin/python tests/mutate.py --list
+    .venv/bin/python tests/mutate.py --only 3 --only 7
+    .venv/bin/python tests/mutate.py --timeout 300 --build-dir build/mut
+
+Run it from a checkout nobody else is editing (it rewrites files in cpp/ while
+it runs). Exit status: 0 when every mutant is killed, 1 otherwise.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@dataclass
+class Mutant:
+    file: str      # relative to the repository root
+    original: str  # exact text, unique in the file
+    mutated: str
+    what: str
+
+
+MUTANTS = [
+    # -- the seven the physics tests were written for
+    Mutant("cpp/wave_solver.cpp", "const double d = ws - w - (lo < cap ? lo : cap);",
+           "const double d = ws - w - (aw <= wc ? (lo < cap ? lo : cap) : (ws > 0 ? km : -km));",
+           "kinetic friction applied in full: can reverse a node"),
+    Mutant("cpp/wave_solver.cpp", "weight_[s.first_node] = weight_[s.last_node()] = 0.5 * s.dx;",
+           "weight_[s.first_node] = weight_[s.last_node()] = s.dx;",
+           "section end nodes at full instead of half contact weight"),
+    Mutant("cpp/top_drive.cpp", "tau_m_ = p_.inertia * (omega_ - old) / dt_ + tau_0_;", "tau_m_ = tau_0_;",
+           "speed mode: motor torque without J_TD domega/dt"),
+    Mutant("cpp/geometry.cpp", "s.cells = static_cast<int>(std::max(1L, upto - prev));",
+           "s.cells = static_cast<int>(std::max(1L, std::lround(s.travel_time() / g.dt)));",
+           "make_grid: per-section instead of cumulative cell rounding"),
+    Mutant("cpp/observer.cpp", "if (!valid) recovering_steps_ = std::lround(3.0 * 2.0 * model_.grid.travel_time / dt);",
+           "if (!valid) recovering_steps_ = 0;", "observer: no hold after a dropout"),
+    Mutant("cpp/observer.cpp",
+           "tau0 = torque_f_ - (dtm > 0 ? spec_.top_drive.inertia * (omega_d_ - prev) / dtm : 0.0);",
+           "tau0 = torque_f_; (void)prev;", "observer, motor-torque input: J_TD domega/dt dropped"),
+    Mutant("cpp/simulator.cpp", "bit_angle_ += bs.omega * dt;", "bit_angle_ += 1.005 * bs.omega * dt;",
+           "simulator: 0.5% bias in the bit angle"),
+    Mutant("cpp/observer.cpp", "bit_angle_ += bs.omega * dt;", "bit_angle_ += 1.005 * bs.omega * dt;",
+           "observer: 0.5% bias in the bit angle"),
+    # -- more of the core
+    Mutant("cpp/junction.hpp", "return {((1.0 - Z) * alpha_a + 2.0 * Z * beta_b) * inv,",
+           "return {((Z - 1.0) * alpha_a + 2.0 * Z * beta_b) * inv,", "junction: reflection sign flipped"),
+    Mutant("cpp/wave_solver.cpp", "visc_factor_(std::exp(-viscous_damping * grid.dt))",
+           "visc_factor_(std::exp(-2.0 * viscous_damping * grid.dt))",
+           "viscous decay at 2 k_t (the 2019 code's convention)"),
+    Mutant("cpp/top_drive.cpp", "integral_ += dt_ * (filtered_ - omega_);", "integral_ -= dt_ * (filtered_ - omega_);",
+           "PI: integral sign flipped"),
+    Mutant("cpp/top_drive.cpp", "omega_ = (omega_ + h * (tau_m_ + zeta * beta0 + extra)) / (1.0 + h * zeta);",
+           "omega_ = omega_ + h * (tau_m_ - zeta * (omega_ - beta0) + extra);",
+           "torque mode: explicit instead of implicit top-drive step"),
+    Mutant("cpp/bit.cpp", "const double w = (b + std::sqrt(disc)) / (2.0 * zeta);",
+           "const double w = (b - std::sqrt(disc)) / (2.0 * zeta);", "bit law: smaller root of the quadratic"),
+    Mutant("cpp/bit.cpp", "if (prev_omega > p.omega_c && forward(s)) return s;",
+           "if (false && prev_omega > p.omega_c && forward(s)) return s;", "bit law: hysteresis branch removed"),
+    Mutant("cpp/observer.cpp", "else mu_k_ -= gain_mu_ * dt * e_;", "else mu_k_ += gain_mu_ * dt * e_;",
+           "observer: mu_k adaptation sign flipped"),
+    Mutant("cpp/observer.cpp", "const double dlevel = -gain_bit_ * dt * e_;", "const double dlevel = gain_bit_ * dt * e_;",
+           "observer: bit-rock level adaptation sign flipped"),
+    Mutant("cpp/observer.cpp", "mu_s_ = std::clamp(std::max(mu_s_, mu_k_), 0.0, kMuMax);",
+           "mu_s_ = std::clamp(mu_s_, 0.0, kMuMax);", "observer: mu_s >= mu_k no longer enforced"),
+    Mutant("cpp/survey.cpp", "const double f = wb_[k] * gperp_(k, c) + T * dt_(k, c);",
+           "const double f = wb_[k] * gperp_(k, c) - T * dt_(k, c);", "soft string: tension term sign flipped"),
+    Mutant("cpp/survey.cpp", "const double wb = gravity * s.A * (s.spec.density - mud_density);",
+           "const double wb = gravity * s.A * s.spec.density;", "normal force: buoyancy dropped"),
+    Mutant("cpp/survey.cpp",
+           "tension_[k] = tension_[k + 1] + 0.5 * dl * (wb_[k] * cos_inc_[k] + wb_[k + 1] * cos_inc_[k + 1]);",
+           "tension_[k] = tension_[k + 1] + dl * wb_[k + 1] * cos_inc_[k + 1];",
+           "soft string: tension by the rectangle rule"),
+    Mutant("cpp/survey.cpp", "const double w1 = std::sin((1 - s) * b) / sb, w2 = std::sin(s * b) / sb;",
+           "const double w1 = 1 - s, w2 = s;", "survey: linear tangent blend instead of minimum curvature"),
+    Mutant("cpp/simulator.cpp", "twist += s->dx * (torque + 0.5 * dT) / JG;", "twist += s->dx * torque / JG;",
+           "static analysis: twist by the rectangle rule"),
+]
+
+
+class Interrupted(Exception):
+    pass
+
+
+def _sigterm(signum, frame):
+    raise Interrupted(f"signal {signum}")
+
+
+def apply(m: Mutant) -> tuple[str, str]:
+    """(original text, mutated text) of m's file; raises ValueError if the anchor is missing or not unique."""
+    path = ROOT / m.file
+    text = path.read_text(encoding="utf-8")
+    n = text.count(m.original)
+    if n != 1:
+        raise ValueError(f"anchor {'not found' if n == 0 else f'found {n} times'} in {m.file}: {m.original!r}")
+    return text, text.replace(m.original, m.mutated)
+
+
+def run(cmd, env=None, timeout=None):
+    """Runs cmd in its own process group; returns (returncode or None on timeout, output)."""
+    p = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                         start_new_session=True)
+    try:
+        out, _ = p.communicate(timeout=timeout)
+        return p.returncode, out
+    except subprocess.TimeoutExpired:
+        os.killpg(p.pid, signal.SIGKILL)
+        out, _ = p.communicate()
+        return None, out
+    except BaseException:
+        os.killpg(p.pid, signal.SIGKILL)
+        p.communicate()
+        raise
+
+
+def ensure_build(build: Path) -> None:
+    if not (build / "build.ninja").exists():
+        rc, out = run(["meson", "setup", str(build), "-Dpython=false", "--buildtype=release"])
+        if rc != 0:
+            sys.exit(f"meson setup failed:\n{out}")
+
+
+def first_failure(out: str, kind: str) -> str:
+    if kind == "cpp":
+        m = re.search(r"^\s*\d+/\d+\s+\S+\s+-\s+(\S+)\s+(FAIL|TIMEOUT|ERROR)", out, re.M)
+        return f"meson test {m.group(1)}" if m else "meson test"
+    m = re.search(r"^(?:FAILED|ERROR) (\S+)", out, re.M)
+    return m.group(1) if m else "pytest"
+
+
+def test_stage(build: Path, deadline: float) -> tuple[str, str]:
+    """Builds and runs the tests on the current sources: ('killed'|'survived'|'timeout'|'build-error', detail)."""
+    rc, out = run(["meson", "compile", "-C", str(build)], timeout=max(1.0, deadline - time.time()))
+    if rc is None:
+        return "timeout", "build"
+    if rc != 0:
+        return "build-error", out.strip().splitlines()[-1] if out.strip() else ""
+    rc, out = run(["meson", "test", "-C", str(build), "--suite", "cpp", "--no-rebuild", "--print-errorlogs"],
+                  timeout=max(1.0, deadline - time.time()))
+    if rc is None:
+        return "timeout", "meson test"
+    if rc != 0:
+        return "killed", first_failure(out, "cpp")
+    env = dict(os.environ, DRILLCPP_LIBRARY=str(build / "libdrillcpp.so"),
+               DRILLCPP_HEADER=str(ROOT / "include" / "drillcpp.h"))
+    # The targeted tests first, so a killed mutant stops early; pytest drops the duplicates.
+    rc, out = run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
+                   "tests/test_physics_mutants.py", "tests/test_references.py", "tests"], env=env,
+                  timeout=max(1.0, deadline - time.time()))
+    if rc is None:
+        return "timeout", "pytest"
+    if rc == 0:
+        return "survived", ""
+    if rc == 1:
+        return "killed", first_failure(out, "py")
+    return "error", f"pytest exit {rc}: " + " | ".join(out.strip().splitlines()[-3:])
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--list", action="store_true", help="list the mutants and exit")
+    ap.add_argument("--only", type=int, action="append", help="run mutant N (1-based; repeatable)")
+    ap.add_argument("--timeout", type=float, default=600.0, help="seconds per mutant (build + tests)")
+    ap.add_argument("--build-dir", default="build/mut")
+    ap.add_argument("--baseline", action="store_true", help="first check that the unmutated sources pass")
+    a = ap.parse_args(argv)
+    if a.list:
+        for i, m in enumerate(MUTANTS, 1):
+            print(f"{i:2d}  {m.file:22s} {m.what}")
+        return 0
+    chosen = a.only or list(range(1, len(MUTANTS) + 1))
+    for i in chosen:
+        if not 1 <= i <= len(MUTANTS):
+            sys.exit(f"--only {i}: there are {len(MUTANTS)} mutants")
+    signal.signal(signal.SIGTERM, _sigterm)
+    build = (ROOT / a.build_dir).resolve()
+    ensure_build(build)
+    if a.baseline:
+        status, detail = test_stage(build, time.time() + a.timeout)
+        print(f"baseline: {status} {detail}", flush=True)
+        if status != "survived":
+            print("the unmutated sources do not pass: fix that first")
+            return 1
+    results = []
+    try:
+        for i in chosen:
+            m = MUTANTS[i - 1]
+            t0 = time.time()
+            try:
+                original, mutated = apply(m)
+            except ValueError as e:
+                results.append((i, m, "ERROR", str(e), 0.0))
+                print(f"[{i:2d}] ERROR    {e}", flush=True)
+                continue
+            path = ROOT / m.file
+            try:
+                path.write_text(mutated, encoding="utf-8")
+                status, detail = test_stage(build, t0 + a.timeout)
+            finally:
+                path.write_text(original, encoding="utf-8")
+            results.append((i, m, status, detail, time.time() - t0))
+            print(f"[{i:2d}] {status:9s} {m.what}  ({detail}, {time.time() - t0:.0f} s)", flush=True)
+    except (KeyboardInterrupt, Interrupted) as e:
+        print(f"interrupted ({e or 'Ctrl-C'}); sources restored", flush=True)
+    report(results)
+    return 0 if results and all(r[2] in ("killed", "timeout") for r in results) and len(results) == len(chosen) else 1
+
+
+def report(results) -> None:
+    print()
+    print("| # | file | mutant | result | killed by |")
+    print("|---|------|--------|--------|-----------|")
+    for i, m, status, detail, _ in results:
+        print(f"| {i} | {m.file} | {m.what} | {status} | {detail if status in ('killed', 'timeout') else ''} |")
+    valid = [r for r in results if r[2] in ("killed", "survived", "timeout")]
+    killed = sum(r[2] in ("killed", "timeout") for r in valid)
+    errors = len(results) - len(valid)
+    score = f"{100.0 * killed / len(valid):.0f}%" if valid else "n/a"
+    print(f"\nmutation score: {killed}/{len(valid)} killed ({score}); {errors} error(s)")
+    for i, m, status, detail, _ in results:
+        if status not in ("killed", "survived", "timeout"):
+            print(f"  [{i}] {status}: {detail}")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
