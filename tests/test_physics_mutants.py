@@ -82,6 +82,31 @@ def test_speed_mode_motor_torque_includes_top_drive_inertia():
     assert np.max(np.abs(tau_top[ramp])) > 0.5 * inertia  # the string torque is not negligible
 
 
+@pytest.mark.parametrize("mode", ["torque", "pi"])
+def test_top_drive_momentum_balance_at_every_step(mode):
+    """Top-drive equation (11), J_TD d(omega)/dt = tau_m - tau(0), holds step by step
+    for the reported torques (one internal step per sample; the implicit step makes
+    it exact up to round-off, relative 1e-6 of the largest inertia torque), during
+    a start-up through break-off and stick-slip."""
+    case = well_b_case(cells=400)
+    with dc.Simulator(case) as sim:
+        travel = sim.info("travel_time")
+    case.numerics.sample_s = travel / 400
+    if mode == "torque":
+        case.top_drive = dc.TopDrive(mode="torque", torque_Nm=[[0.0, 0.0], [3.0, 30e3], [10.0, 15e3]])
+    else:
+        case.top_drive.setpoint_rpm = [[0.0, 0.0], [5.0, 60.0]]
+    with dc.Simulator(case) as sim:
+        dt = sim.info("dt")
+        out = sim.run(int(12.0 / dt))
+    J = case.top_drive.inertia_kg_m2
+    w, tau_m, tau_top = out[:, 1], out[:, 2], out[:, 3]
+    lhs = J * np.diff(w) / dt
+    rhs = tau_m[1:] - tau_top[1:]
+    assert np.max(np.abs(lhs)) > 1e3 and np.max(w) > 3.0  # it did accelerate
+    np.testing.assert_allclose(lhs, rhs, rtol=0, atol=1e-6 * np.max(np.abs(lhs)))
+
+
 # ---------------------------------------------------------------- grid / travel time
 def transparent_sections():
     """Ten sections with the same impedance zeta = J sqrt(G rho) (same tube, G rho
@@ -292,3 +317,27 @@ def test_motor_torque_input_subtracts_top_drive_inertia():
     err = np.sqrt(np.mean((est[sel, 14] - tau_top[sel]) ** 2))
     print(f'top torque error RMS {err:.1f} N m, inertia torque RMS {rms_inertia:.1f} N m')
     assert err < 0.1 * rms_inertia
+
+
+def test_observer_static_friction_estimate_never_below_kinetic():
+    """Static friction is never below kinetic (MODEL.md §9: mu_s = max(mu_s, mu_k)).
+    Truth without a static excess (mu_s = mu_k = 0.3) and a high start (0.35, 0.35):
+    the start-up stick pulls mu_s down (the string breaks off early), then mu_k
+    settles on the truth while the string slides at 90 RPM, where mu_s has nothing
+    to learn from, so the bound is what keeps mu_s >= mu_k at every sample."""
+    case = well_b_case(cells=1000, mu_static=0.3, mu_kinetic=0.3, omega_threshold_rad_s=1.5,
+                       viscous_damping_1_s=0.0833)
+    case.top_drive.setpoint_rpm = [[0.0, 0.0], [5.0, 90.0]]
+    truth = dc.simulate(case, 40.0)
+    rng = np.random.default_rng(9)
+    meas = np.full((len(truth), 8), NAN)
+    meas[:, 0] = truth[:, 0]
+    meas[:, 1] = truth[:, 1] * (1 + 0.01 * rng.standard_normal(len(truth)))
+    meas[:, 2] = truth[:, 3] * (1 + 0.01 * rng.standard_normal(len(truth)))
+    ocase = case.copy()
+    ocase.numerics.cells = 700
+    ocase.observer = dc.ObserverSettings(mu_static=0.35, mu_kinetic=0.35, input="surface-torque")
+    with dc.Observer(ocase) as obs:
+        est = obs.run(meas)
+    assert est[-1, 6] == pytest.approx(0.3, rel=0.1)  # mu_k learnt
+    assert np.all(est[:, 5] >= est[:, 6])
