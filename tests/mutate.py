@@ -141,16 +141,16 @@ def ensure_build(build: Path) -> None:
             sys.exit(f"meson setup failed:\n{out}")
 
 
-def first_failure(out: str, kind: str) -> str:
+def failures(out: str, kind: str) -> list[str]:
     if kind == "cpp":
-        m = re.search(r"^\s*\d+/\d+\s+\S+\s+-\s+(\S+)\s+(FAIL|TIMEOUT|ERROR)", out, re.M)
-        return f"meson test {m.group(1)}" if m else "meson test"
-    m = re.search(r"^(?:FAILED|ERROR) (\S+)", out, re.M)
-    return m.group(1) if m else "pytest"
+        names = re.findall(r"^\s*\d+/\d+\s+\S+\s+-\s+(\S+)\s+(?:FAIL|TIMEOUT|ERROR)", out, re.M)
+        return [f"meson test {n}" for n in dict.fromkeys(names)] or ["meson test"]
+    return re.findall(r"^(?:FAILED|ERROR) (\S+)", out, re.M) or ["pytest"]
 
 
-def test_stage(build: Path, deadline: float) -> tuple[str, str]:
-    """Builds and runs the tests on the current sources: ('killed'|'survived'|'timeout'|'build-error', detail)."""
+def test_stage(build: Path, deadline: float, keep_going: bool = False) -> tuple[str, str]:
+    """Builds and runs the tests on the current sources: ('killed'|'survived'|'timeout'|'build-error', detail).
+    keep_going: run every test (no -x, pytest after a C++ failure too) and name all the failures."""
     rc, out = run(["meson", "compile", "-C", str(build)], timeout=max(1.0, deadline - time.time()))
     if rc is None:
         return "timeout", "build"
@@ -160,21 +160,22 @@ def test_stage(build: Path, deadline: float) -> tuple[str, str]:
                   timeout=max(1.0, deadline - time.time()))
     if rc is None:
         return "timeout", "meson test"
-    if rc != 0:
-        return "killed", first_failure(out, "cpp")
+    killers = failures(out, "cpp") if rc != 0 else []
+    if killers and not keep_going:
+        return "killed", killers[0]
     env = dict(os.environ, DRILLCPP_LIBRARY=str(build / "libdrillcpp.so"),
                DRILLCPP_HEADER=str(ROOT / "include" / "drillcpp.h"))
     # The targeted tests first, so a killed mutant stops early; pytest drops the duplicates.
-    rc, out = run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
+    rc, out = run([sys.executable, "-m", "pytest", *([] if keep_going else ["-x"]), "-q", "-p", "no:cacheprovider",
                    "tests/test_physics_mutants.py", "tests/test_references.py", "tests"], env=env,
                   timeout=max(1.0, deadline - time.time()))
     if rc is None:
         return "timeout", "pytest"
-    if rc == 0:
-        return "survived", ""
     if rc == 1:
-        return "killed", first_failure(out, "py")
-    return "error", f"pytest exit {rc}: " + " | ".join(out.strip().splitlines()[-3:])
+        killers += failures(out, "py")
+    elif rc != 0:
+        return "error", f"pytest exit {rc}: " + " | ".join(out.strip().splitlines()[-3:])
+    return ("killed", ", ".join(killers)) if killers else ("survived", "")
 
 
 def main(argv=None) -> int:
@@ -184,6 +185,7 @@ def main(argv=None) -> int:
     ap.add_argument("--timeout", type=float, default=600.0, help="seconds per mutant (build + tests)")
     ap.add_argument("--build-dir", default="build/mut")
     ap.add_argument("--baseline", action="store_true", help="first check that the unmutated sources pass")
+    ap.add_argument("--keep-going", action="store_true", help="run all tests per mutant and name every failure")
     a = ap.parse_args(argv)
     if a.list:
         for i, m in enumerate(MUTANTS, 1):
@@ -216,7 +218,7 @@ def main(argv=None) -> int:
             path = ROOT / m.file
             try:
                 path.write_text(mutated, encoding="utf-8")
-                status, detail = test_stage(build, t0 + a.timeout)
+                status, detail = test_stage(build, t0 + a.timeout, a.keep_going)
             finally:
                 path.write_text(original, encoding="utf-8")
             results.append((i, m, status, detail, time.time() - t0))

@@ -20,14 +20,16 @@ def pipe_props(od=PIPE["od_m"], idd=PIPE["id_m"], G=PIPE["shear_modulus_Pa"], rh
 
 
 # ---------------------------------------------------------------- Coulomb friction
-def test_kinetic_friction_stops_a_spinning_string_and_never_reverses_it():
+@pytest.mark.parametrize("w0", [10.0 + 0.03 * j for j in range(6)])
+def test_kinetic_friction_stops_a_spinning_string_and_never_reverses_it(w0):
     """A uniform horizontal string spinning at omega0 with free ends (the observer
     run open loop: no valid measurement, so tau(0) = 0; bit off bottom) decelerates
     as a rigid body at a = mu_k r_o w / (rho J), stops at omega0 / a and stays at
-    rest: Coulomb friction never reverses the motion. Friction takes 0.16 rad/s
+    rest: Coulomb friction never reverses the motion. Friction takes 0.17 rad/s
     per step here, more than omega_c = 0.05, so a kinetic step that overshoots
-    zero would show as a negative speed."""
-    L, cells, w0 = 1000.0, 100, 10.0
+    zero would show as a negative speed; the initial speeds (0.03 rad/s apart)
+    make the last moving step land at different speeds in (0, 0.17)."""
+    L, cells = 1000.0, 100
     J, A, c, _ = pipe_props()
     travel = L / c
     ro = PIPE["od_m"] / 2
