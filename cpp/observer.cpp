@@ -150,7 +150,7 @@ void Observer::reset() {
   clear_regressor();
   log_count_ = event_count_ = 0;
   need_init_ = true;
-  axial_info_ = was_on_bottom_ = mu_excited_ = false;
+  axial_info_ = was_on_bottom_ = mu_excited_ = have_speed_ = false;
   flags_ = 0;
   stuck_s_ = e_avg_ = w_avg_ = w_dev_ = tau_avg_ = dead_s_ = dead_tmin_ = dead_tmax_ = torque_low_s_ = torque_neg_s_ = err_s_ = 0;
   last_raw_omega_ = NAN;
@@ -364,6 +364,7 @@ void Observer::update(const double* m, double* est) {
     internal_step(valid, valid ? omega_f_ : omega_hold_, tau0_hold_, rop, on_bottom);
   if (valid) {
     omega_hold_ = omega_f_;
+    have_speed_ = true;
     flags |= check_sample(m, tau0, rop, rotating, on_bottom, dtm);
     if (flags & kFlagLockup) {  // re-initialise from the averaged measurements, hold adaptation
       warm_start(w_avg_, tau_avg_, rop, on_bottom);
@@ -410,8 +411,10 @@ void Observer::internal_step(bool valid, double omega_m, double tau0, double rop
     a0 = (1 - k) * (omega_m + tau0 / zeta0_) + k * (2 * omega_m - b0);
   } else {
     // Open loop (dropout): the top drive is held at the last measured speed,
-    // which keeps the model bounded (a held torque could spin it up without limit).
-    a0 = 2 * omega_m - b0;
+    // which keeps the model bounded (a held torque could spin it up without
+    // limit). Before any valid sample there is no speed to hold: the top
+    // carries the last torque (0 after a reset: a free end).
+    a0 = have_speed_ ? 2 * omega_m - b0 : b0 + 2 * tau0 / zeta0_;
   }
   solver_.set_alpha_top(a0);
   e_ = valid ? omega_m - 0.5 * (a0 + b0) : 0.0;

@@ -154,7 +154,7 @@ class Observer {
   Eigen::ArrayXd scratch_;  // per node, for the warm start
   double setpoint_max_ = 0;  // largest set point of the case's schedule, rad/s
   // health state
-  bool need_init_ = true, axial_info_ = false, was_on_bottom_ = false, mu_excited_ = false;
+  bool need_init_ = true, axial_info_ = false, was_on_bottom_ = false, mu_excited_ = false, have_speed_ = false;
   unsigned flags_ = 0;
   double stuck_s_ = 0, e_avg_ = 0, w_avg_ = 0, w_dev_ = 0, tau_avg_ = 0, dead_s_ = 0, dead_tmin_ = 0, dead_tmax_ = 0;
   double last_raw_omega_ = NAN, torque_low_s_ = 0, torque_neg_s_ = 0, err_s_ = 0;
