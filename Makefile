@@ -9,7 +9,7 @@ APT_PKGS := libeigen3-dev pkg-config g++ gcc make
 PIP_PKGS := meson-python meson ninja numpy cffi tomli-w matplotlib pytest wellpathpy
 export PATH := $(abspath $(VENV))/bin:$(PATH)
 
-.PHONY: demo test bench setup sysdeps clean
+.PHONY: demo test bench setup sysdeps clean fuzz fuzz-build test-sanitize
 
 sysdeps:
 	@missing=""; \
@@ -48,3 +48,64 @@ bench: setup $(BUILD)/c/build.ninja
 
 clean:
 	rm -rf $(BUILD) $(VENV) out
+
+# ---- Fuzzing (docs/TESTING.md) ----
+# libFuzzer + ASan + UBSan with clang; each harness runs FUZZ_SECONDS. New
+# crashes land in tests/fuzz/crashes/<harness>/ (keep them once fixed: `make
+# test` replays them). The corpus grows in $(BUILD)/fuzz/corpus-*, seeded from
+# tests/fuzz/corpus/.
+FUZZ_SECONDS ?= 200
+FUZZ_CXX ?= clang++
+FUZZ_DIR := $(BUILD)/fuzz
+FUZZ_FLAGS := -std=c++17 -g -O1 -fno-trapping-math -ffp-contract=off -fsanitize=fuzzer,address,undefined \
+  -fno-sanitize-recover=undefined -DDRILLCPP_BUILDING -Iinclude -I$(BUILD)/c/include
+CORE_SRC := $(wildcard cpp/*.cpp)
+
+fuzz-sysdeps:
+	@command -v $(FUZZ_CXX) >/dev/null 2>&1 && dpkg -s libclang-rt-dev >/dev/null 2>&1 || { \
+	  SUDO=""; [ "$$(id -u)" -eq 0 ] || SUDO=sudo; \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq clang libclang-rt-dev; }
+	@$(VPY) -c "import atheris" 2>/dev/null || $(VPY) -m pip install -q atheris
+
+$(FUZZ_DIR)/fuzz_abi: tests/fuzz/fuzz_abi.cpp $(CORE_SRC) $(wildcard cpp/*.hpp) include/drillcpp.h | $(BUILD)/c/build.ninja
+	meson compile -C $(BUILD)/c  # generates drillcpp_version.h
+	mkdir -p $(FUZZ_DIR)
+	$(FUZZ_CXX) $(FUZZ_FLAGS) $$(pkg-config --cflags eigen3) tests/fuzz/fuzz_abi.cpp $(CORE_SRC) -o $@
+
+fuzz-build: setup fuzz-sysdeps $(FUZZ_DIR)/fuzz_abi
+
+# One fuzzer at a time (the machine is shared); a crash stops that harness
+# and fails the target after all three have run.
+fuzz: fuzz-build
+	@mkdir -p $(FUZZ_DIR)/corpus-abi $(FUZZ_DIR)/corpus-case $(FUZZ_DIR)/corpus-log \
+	  tests/fuzz/crashes/abi tests/fuzz/crashes/case tests/fuzz/crashes/log; \
+	rc=0; \
+	echo "== fuzz_abi ($(FUZZ_SECONDS) s)"; \
+	$(FUZZ_DIR)/fuzz_abi -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+	  -artifact_prefix=tests/fuzz/crashes/abi/ $(FUZZ_DIR)/corpus-abi tests/fuzz/corpus/abi \
+	  > $(FUZZ_DIR)/fuzz_abi.log 2>&1 || rc=1; \
+	grep -E '^(Done|stat::number_of_executed_units|stat::average_exec_per_sec)|SUMMARY|ERROR' $(FUZZ_DIR)/fuzz_abi.log; \
+	for h in case log; do \
+	  echo "== fuzz_$$h ($(FUZZ_SECONDS) s)"; \
+	  $(VPY) tests/fuzz/fuzz_$$h.py -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+	    -artifact_prefix=tests/fuzz/crashes/$$h/ $(FUZZ_DIR)/corpus-$$h tests/fuzz/corpus/$$h \
+	    > $(FUZZ_DIR)/fuzz_$$h.log 2>&1 || rc=1; \
+	  grep -E '^(Done|stat::number_of_executed_units|stat::average_exec_per_sec)|Uncaught|SUMMARY|ERROR' $(FUZZ_DIR)/fuzz_$$h.log; \
+	done; \
+	[ $$rc -eq 0 ] || { echo "fuzz: findings saved in tests/fuzz/crashes/ (logs in $(FUZZ_DIR)/)"; exit 1; }
+
+# ---- Sanitizers: a separate build with ASan + UBSan (gcc), the meson tests
+# and the whole pytest suite against that library.
+SAN_BUILD := $(BUILD)/san
+$(SAN_BUILD)/build.ninja: | sysdeps $(VENV)/.stamp
+	meson setup $(SAN_BUILD) --buildtype=debugoptimized -Db_sanitize=address,undefined -Db_lundef=false
+
+test-sanitize: setup $(SAN_BUILD)/build.ninja
+	meson compile -C $(SAN_BUILD)
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+	  meson test -C $(SAN_BUILD) --print-errorlogs
+	DRILLCPP_LIBRARY=$(abspath $(SAN_BUILD))/libdrillcpp.so DRILLCPP_HEADER=$(abspath include/drillcpp.h) \
+	DRILLCPP_VERSION_HEADER=$(abspath $(SAN_BUILD))/include/drillcpp_version.h \
+	LD_PRELOAD="$$(gcc -print-file-name=libasan.so) $$(gcc -print-file-name=libubsan.so)" \
+	ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+	  $(VPY) -m pytest -q tests

@@ -90,6 +90,12 @@ else
   test('threads', t_threads, suite: 'cpp')
   t_core = executable('test_core', 'tests/cpp/test_core.cpp', dependencies: [core_dep])
   test('core', t_core, suite: 'cpp')
+  # The ABI fuzz harness built with the normal compiler and a replay main():
+  # every corpus input and every saved crash runs on each `meson test`.
+  t_fuzz = executable('fuzz_abi_replay', 'tests/fuzz/fuzz_abi.cpp', 'tests/fuzz/replay_main.cpp',
+    dependencies: [drillcpp_dep])
+  test('fuzz_replay', t_fuzz, args: [meson.project_source_root() / 'tests/fuzz/corpus/abi',
+    meson.project_source_root() / 'tests/fuzz/crashes/abi'], suite: 'cpp', timeout: 300)
   test('pkgconfig', find_program('tests/cpp/test_pkgconfig.sh'),
     args: [meson.project_source_root(), meson.project_build_root()], suite: 'c', timeout: 300)
   c_ref = static_library('c_reference', 'bench/c_reference.c', c_args: ['-O3', '-fno-trapping-math'])
