@@ -29,13 +29,21 @@ class CaseError(DrillcppError):
     """A case description that cannot be used (names the field)."""
 
 
+def _float(where: str, v) -> float:
+    """A TOML number as a float; an integer beyond the float range names the field."""
+    try:
+        return float(v)
+    except OverflowError:
+        raise CaseError(f"{where} = {v!r} is beyond the range of a float") from None
+
+
 def _pairs(name: str, value) -> list[list[float]]:
     """Schedules are (time, value) pairs; a bare number means constant."""
     if isinstance(value, (int, float)) and not isinstance(value, bool):
         return [[0.0, float(value)]]
     try:
         arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise CaseError(f"{name} must be a list of [time_s, value] pairs, got {value!r}") from None
     if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] < 1:
         raise CaseError(f"{name} must be a list of [time_s, value] pairs, got {value!r}")
@@ -205,9 +213,10 @@ def _fill(cls, table: str, d: Any):
         if f.type in ("float", "Optional[float]"):
             if isinstance(v, bool) or not isinstance(v, (int, float)):
                 raise CaseError(f"[{table}] {k} must be a number, got {v!r}")
-            v = float(v)
+            v = _float(f"[{table}] {k}", v)
         elif f.type in ("int", "Optional[int]"):
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or float(v) != int(v):
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or \
+                    (isinstance(v, float) and not (math.isfinite(v) and v == int(v))):
                 raise CaseError(f"[{table}] {k} must be a whole number, got {v!r}")
             v = int(v)
         elif f.type == "str" and not isinstance(v, str):
@@ -241,6 +250,8 @@ class Case:
             raise CaseError(f"cannot read case file {path}: {e.strerror}") from None
         except tomllib.TOMLDecodeError as e:
             raise CaseError(f"case file {path} is not valid TOML: {e}") from None
+        except UnicodeDecodeError as e:
+            raise CaseError(f"case file {path} is not valid UTF-8: {e}") from None
         return cls.from_dict(d, base_dir=os.path.dirname(os.path.abspath(path)))
 
     @classmethod
@@ -257,6 +268,8 @@ class Case:
         if not isinstance(sv, dict):
             raise CaseError("case file needs a [survey] table (md_m, inclination_deg, azimuth_deg or file)")
         if "file" in sv:
+            if not isinstance(sv["file"], str):
+                raise CaseError(f"[survey] file must be a string (a path), got {sv['file']!r}")
             extra = set(sv) - {"file"}
             if extra:
                 raise CaseError(f"[survey] with file = ... takes no other keys (got {', '.join(sorted(extra))})")
@@ -272,8 +285,8 @@ class Case:
                     raise CaseError(f"[survey] {k} must be a list of numbers")
                 if not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in sv[k]):
                     raise CaseError(f"[survey] {k} must be a list of numbers, got {sv[k]!r}")
-            survey = Survey([float(x) for x in sv["md_m"]], [float(x) for x in sv["inclination_deg"]],
-                            [float(x) for x in sv["azimuth_deg"]])
+            survey = Survey(*([_float(f"[survey] {k}", x) for x in sv[k]]
+                              for k in ("md_m", "inclination_deg", "azimuth_deg")))
         kw = {name: _fill(c, name, d[name]) for name, c in _TABLES.items() if name in d}
         return cls(sections=sections, survey=survey, **kw)
 
@@ -389,7 +402,7 @@ def _num(where: str, v) -> float:
     """A value for the C library, or a CaseError naming where it belongs."""
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         raise CaseError(f"{where} values must be numbers, got {v!r}")
-    return float(v)
+    return _float(where, v)
 
 
 def _ptr(a: np.ndarray):

@@ -19,6 +19,8 @@ def read_log(path: str) -> dict[str, np.ndarray]:
             header = f.readline().strip()
     except OSError as e:
         raise DrillcppError(f"cannot read log {path}: {e.strerror}") from None
+    except UnicodeDecodeError as e:
+        raise DrillcppError(f"log {path}: the header is not valid UTF-8: {e}") from None
     names = [h.strip() for h in header.split(",")]
     if "t_s" not in names:
         raise DrillcppError(f"log {path}: the first line must be a header naming the columns (t_s, ...)")
