@@ -1,6 +1,9 @@
-// Proves that step, run, profile and info calls allocate nothing: malloc and
-// friends are interposed (the executable's definitions win over libc's for the
-// shared library too) and counted while `armed` is set.
+// Proves that step, run, profile and info calls allocate nothing. Every
+// allocation is counted while `armed` is set:
+// - normally by interposing malloc and friends (the executable's definitions
+//   win over libc's for the shared library too);
+// - under AddressSanitizer, whose allocator replaces malloc, by ASan's own
+//   allocation hook (it sees malloc, calloc, realloc, posix_memalign and new).
 #include <malloc.h>
 
 #include <atomic>
@@ -8,13 +11,37 @@
 
 #include "common_case.hpp"
 
+#if defined(__SANITIZE_ADDRESS__)
+#define DRILLCPP_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define DRILLCPP_ASAN 1
+#endif
+#endif
+
+static std::atomic<bool> armed{false};
+static std::atomic<long> count{0};
+
+#ifdef DRILLCPP_ASAN
+#if __has_include(<sanitizer/allocator_interface.h>)
+#include <sanitizer/allocator_interface.h>
+#else  // GCC ships no such header, but its libasan (compiler-rt) has the call
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, size_t),
+                                                         void (*free_hook)(const volatile void*));
+#endif
+
+static void on_malloc(const volatile void*, size_t) {
+  if (armed) ++count;
+}
+static void on_free(const volatile void*) {}
+static const bool hooks_installed = __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free) != 0;
+#else
+static const bool hooks_installed = true;
+
 extern "C" void* __libc_malloc(size_t);
 extern "C" void* __libc_calloc(size_t, size_t);
 extern "C" void* __libc_realloc(void*, size_t);
 extern "C" void* __libc_memalign(size_t, size_t);
-
-static std::atomic<bool> armed{false};
-static std::atomic<long> count{0};
 
 extern "C" void* malloc(size_t n) {
   if (armed) ++count;
@@ -33,8 +60,10 @@ extern "C" int posix_memalign(void** p, size_t a, size_t n) {
   *p = __libc_memalign(a, n);
   return *p ? 0 : 12;
 }
+#endif
 
 int main() {
+  REQUIRE(hooks_installed);
   // Self-check: the counter sees an allocation made through the library's route.
   armed = true;
   std::vector<double>* probe = new std::vector<double>(10);
