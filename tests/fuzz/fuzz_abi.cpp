@@ -221,6 +221,21 @@ void check_nan_tail(const double* out, size_t n, size_t cols, const char* what) 
     if (!std::isnan(last[k])) violation(what, DRILLCPP_ERR_NUMERIC, "the last row after ERR_NUMERIC is not NaN");
 }
 
+// -DFUZZ_STATS: counts of OK calls, printed at exit (to see what a corpus reaches).
+#ifdef FUZZ_STATS
+struct Stats {
+  long sim_ok = 0, sim_rows = 0, obs_ok = 0, obs_rows = 0, numeric = 0, sims = 0, obss = 0;
+  ~Stats() {
+    std::fprintf(stderr, "stats: sims %ld, sim OK calls %ld (%ld rows), observers %ld, obs OK calls %ld (%ld rows), "
+                 "ERR_NUMERIC %ld\n", sims, sim_ok, sim_rows, obss, obs_ok, obs_rows, numeric);
+  }
+} stats;
+#define STAT(x) (stats.x)
+#else
+long stat_sink;
+#define STAT(x) stat_sink
+#endif
+
 struct Harness {
   drillcpp_case* c = nullptr;
   drillcpp_sim* s = nullptr;
@@ -261,6 +276,7 @@ struct Harness {
       return;
     }
     if (out == nullptr) violation("sim_create OK but *out is NULL", st, "");
+    ++STAT(sims);
     s = out;
     double nodes = 0, sps = 0;
     ss(drillcpp_sim_info(s, DRILLCPP_INFO_NODES, &nodes), "sim_info");
@@ -286,6 +302,7 @@ struct Harness {
       return;
     }
     if (out == nullptr) violation("obs_create OK but *out is NULL", st, "");
+    ++STAT(obss);
     o = out;
     size_t n = 0;
     os(drillcpp_obs_nodes(o, &n), "obs_nodes");
@@ -333,9 +350,12 @@ struct Harness {
     if (huge && st == DRILLCPP_OK) violation("sim_run: a huge n was accepted", st, "");
     if (huge) return;
     if (st == DRILLCPP_OK && n > 0) {
+      ++STAT(sim_ok);
+      STAT(sim_rows) += static_cast<long>(rows);
       check_rows(op, rows, out_cols, DRILLCPP_SIM_COLUMNS, kSimFinite, "sim_run");
       work += sim_cost * static_cast<double>(rows);
     } else if (st == DRILLCPP_ERR_NUMERIC) {
+      ++STAT(numeric);
       check_nan_tail(op, rows, out_cols, "sim_run");
       work += sim_cost * static_cast<double>(rows);
     }
@@ -409,6 +429,8 @@ struct Harness {
     if (huge && st == DRILLCPP_OK) violation("obs_run: a huge n was accepted", st, "");
     if (huge || rows == 0) return;
     if (st == DRILLCPP_OK) {
+      ++STAT(obs_ok);
+      STAT(obs_rows) += static_cast<long>(rows);
       check_rows(ep, rows, est_cols, DRILLCPP_EST_COLUMNS, kEstFinite, "obs_run");
       for (size_t i = 0; i < rows; ++i) {
         const double e = ep[i * est_cols + DRILLCPP_EST_TIME];
@@ -427,6 +449,7 @@ struct Harness {
       obs_started = true;
       work += steps * obs_nodes;
     } else if (st == DRILLCPP_ERR_NUMERIC) {
+      ++STAT(numeric);
       check_nan_tail(ep, rows, est_cols, "obs_run");
       work += steps * obs_nodes;
     }
