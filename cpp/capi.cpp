@@ -106,9 +106,9 @@ int refuse_failed(std::string& err) {
 // Builds a handle from the case; a failure leaves *out NULL and the message in the case.
 template <class H, class... Args>
 int create(drillcpp_case* c, H** out, const Args*... args) {
+  if (out) *out = nullptr;  // on every failure *out is NULL
   if (!c) return kNullHandle;
   if (!out) return fail(c->err, DRILLCPP_ERR_NULL, "create: the output handle pointer is NULL");
-  *out = nullptr;
   return guarded(&c->err, [&] {
     *out = new H(*args...);
     return DRILLCPP_OK;
