@@ -74,6 +74,11 @@ void ObserverParams::validate() const {
   require_positive("observer.max_gap_s", max_gap_s);
   require_positive("observer.dropout_gap_s", dropout_gap_s);
   require_positive("observer.lockup_time_s", lockup_time_s);
+  // One update does at most max(dropout_gap_s, two round trips) of internal
+  // steps: the dropout gap bounds the work of a call.
+  if (dropout_gap_s > 60.0)
+    throw InputError("observer.dropout_gap_s = " + fmt_num(dropout_gap_s) +
+                     " s is too long (max 60 s): an interval that long is a gap, not a sample interval");
   if (dropout_gap_s > max_gap_s)
     throw InputError("observer.dropout_gap_s (" + fmt_num(dropout_gap_s) + ") must not exceed observer.max_gap_s (" +
                      fmt_num(max_gap_s) + ")");

@@ -305,3 +305,18 @@ def test_grid_warnings_reach_python_and_the_cli(tmp_path):
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert r.stderr.startswith("drillcpp: warning: simulator:") and "finer" in r.stderr
+
+
+def test_dropout_gap_is_bounded_so_one_update_stays_bounded(truth):
+    case, _ = truth
+    o = case.copy()
+    o.observer = dc.ObserverSettings(dropout_gap_s=3000.0)
+    with pytest.raises(dc.DrillcppError, match=r"observer.dropout_gap_s = 3000 s is too long"):
+        dc.Observer(o)
+
+
+def test_survey_file_that_is_a_device_is_refused(tmp_path):
+    d = well_b_case(cells=50).to_dict()
+    d["survey"] = {"file": "/dev/zero"}
+    with pytest.raises(dc.CaseError, match="not a regular file"):
+        dc.Case.from_dict(d)

@@ -79,6 +79,10 @@ class Survey:
         where = f"[survey] file {path}"
         if os.path.isdir(path):
             raise CaseError(f"{where} is a directory, not a CSV file")
+        if os.path.exists(path) and not os.path.isfile(path):
+            raise CaseError(f"{where} is not a regular file (a device or pipe would be read forever)")
+        if os.path.isfile(path) and os.path.getsize(path) > 64 * 2**20:
+            raise CaseError(f"{where} is {os.path.getsize(path) / 2**20:.0f} MiB: not a survey (max 64 MiB)")
         try:
             with open(path, newline="", encoding="utf-8") as f:
                 rows = [(n, r) for n, r in enumerate(csv.reader(f), start=1)
