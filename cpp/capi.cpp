@@ -103,6 +103,25 @@ int refuse_failed(std::string& err) {
   return DRILLCPP_ERR_STATE;
 }
 
+// Entry i of one of the observer's logs (phase changes, events), which keep
+// the last Observer::kLogSize entries. get(obs, -1, ...) returns the count;
+// get(obs, k, t, c) writes entry k.
+template <class Get>
+int log_entry(const drillcpp_obs* o, const char* what, size_t i, double* time, int* code, Get get) {
+  if (!o) return kNullHandle;
+  if (!time || !code) return fail(o->err, DRILLCPP_ERR_NULL, std::string(what) + ": an output pointer is NULL");
+  double t;
+  int c;
+  const size_t count = static_cast<size_t>(get(o->obs, -1, t, c));
+  const size_t kept = std::min<size_t>(count, Observer::kLogSize);
+  if (i < count - kept || i >= count)
+    return fail(o->err, DRILLCPP_ERR_INVALID, std::string(what) + ": index " + std::to_string(i) +
+                                                  " is not kept (count " + std::to_string(count) +
+                                                  ", the last " + std::to_string(Observer::kLogSize) + " are kept)");
+  get(o->obs, static_cast<std::int64_t>(i), *time, *code);
+  return DRILLCPP_OK;
+}
+
 // Builds a handle from the case; a failure leaves *out NULL and the message in the case.
 template <class H, class... Args>
 int create(drillcpp_case* c, H** out, const Args*... args) {
@@ -619,17 +638,12 @@ int drillcpp_obs_event_count(const drillcpp_obs* o, size_t* n) {
 }
 
 int drillcpp_obs_event(const drillcpp_obs* o, size_t i, double* time, int* code) {
-  if (!o) return kNullHandle;
-  if (!time || !code) return fail(o->err, DRILLCPP_ERR_NULL, "event: an output pointer is NULL");
-  const size_t count = static_cast<size_t>(o->obs.event_count());
-  const size_t kept = std::min<size_t>(count, Observer::kLogSize);
-  if (i < count - kept || i >= count)
-    return fail(o->err, DRILLCPP_ERR_INVALID, "event: index " + std::to_string(i) + " is not kept (count " +
-                                                  std::to_string(count) + ", the last 256 are kept)");
-  const Event& e = o->obs.event(static_cast<std::int64_t>(i));
-  *time = e.time;
-  *code = e.code;
-  return DRILLCPP_OK;
+  return log_entry(o, "event", i, time, code, [](const Observer& obs, std::int64_t k, double& t, int& c) {
+    if (k < 0) return obs.event_count();
+    t = obs.event(k).time;
+    c = obs.event(k).code;
+    return k;
+  });
 }
 
 const char* drillcpp_event_string(int code) { return flag_description(code); }
@@ -642,17 +656,12 @@ int drillcpp_obs_phase_count(const drillcpp_obs* o, size_t* n) {
 }
 
 int drillcpp_obs_phase_change(const drillcpp_obs* o, size_t i, double* time, int* phase) {
-  if (!o) return kNullHandle;
-  if (!time || !phase) return fail(o->err, DRILLCPP_ERR_NULL, "phase_change: an output pointer is NULL");
-  const size_t count = static_cast<size_t>(o->obs.phase_changes());
-  const size_t kept = std::min<size_t>(count, Observer::kLogSize);
-  if (i < count - kept || i >= count)
-    return fail(o->err, DRILLCPP_ERR_INVALID, "phase_change: index " + std::to_string(i) + " is not kept (count " +
-                                                  std::to_string(count) + ", the last 256 are kept)");
-  const PhaseChange& pc = o->obs.phase_change(static_cast<std::int64_t>(i));
-  *time = pc.time;
-  *phase = static_cast<int>(pc.phase);
-  return DRILLCPP_OK;
+  return log_entry(o, "phase_change", i, time, phase, [](const Observer& obs, std::int64_t k, double& t, int& c) {
+    if (k < 0) return obs.phase_changes();
+    t = obs.phase_change(k).time;
+    c = static_cast<int>(obs.phase_change(k).phase);
+    return k;
+  });
 }
 
 }  // extern "C"
