@@ -9,7 +9,7 @@ APT_PKGS := libeigen3-dev pkg-config g++ gcc make
 PIP_PKGS := meson-python meson ninja numpy cffi tomli-w matplotlib pytest wellpathpy
 export PATH := $(abspath $(VENV))/bin:$(PATH)
 
-.PHONY: demo test bench setup sysdeps clean
+.PHONY: demo test bench robustness setup sysdeps clean
 
 sysdeps:
 	@missing=""; \
@@ -45,6 +45,11 @@ test: setup $(BUILD)/c/build.ninja
 bench: setup $(BUILD)/c/build.ninja
 	meson compile -C $(BUILD)/c drillcpp_bench
 	$(VPY) bench/run_bench.py $(BUILD)/c/drillcpp_bench
+
+# The observer against one truth/model mismatch per row: writes docs/ROBUSTNESS.md
+# (and docs/robustness_hour.png); ~1 min on 2 cores. ARGS="--only NAME" or "--quick".
+robustness: setup
+	$(VPY) bench/robustness.py $(ARGS)
 
 clean:
 	rm -rf $(BUILD) $(VENV) out
