@@ -30,6 +30,18 @@ constexpr double kSteadyTime = 5.0;        // s, averaging time of the measured 
 // level at that speed: a model bit that sticks where the real one does not
 // cannot stay stuck for want of a torque the string never carries.
 constexpr double kRestartShare = 0.5;
+// Side friction counts as tuned after this many of its time constants of
+// adaptation; on bottom before that (and not frozen as known) the bit-law
+// estimates absorb its error: degraded.
+constexpr double kMuTunedTime = 3.0;
+// Spikes: a change from the filtered value beyond kSpikeDevs typical changes
+// plus kSpikeShare of the value's scale is not physical in one interval; the
+// sample is replaced by the held (filtered) values, at most kSpikeRun in a
+// row (a longer run is a real step).
+constexpr double kSpikeDevs = 20.0, kSpikeShare = 0.5, kDevTime = 1.0;
+constexpr int kSpikeRun = 3;
+constexpr double kLevelTime = 8.0;  // s of measurements averaged for the bit level after a join
+constexpr double kTorqueAbsurd = 1e7, kSpeedAbsurd = 1e3;  // N m, rad/s: never real
 }  // namespace
 
 double Observer::bit_omega_c() const { return std::max(spec_.bit.omega_c, kRestartShare * std::abs(w_avg_)); }
@@ -48,6 +60,9 @@ const char* flag_description(int code) {
     case kFlagOutputError: return "persistent output error beyond 10% of the measured speed";
     case kFlagWarmStart: return "state initialised quasi-steady from the measurements";
     case kFlagGap: return "gap in time or dropout: open loop";
+    case kFlagSpike: return "a speed or torque sample far beyond any physical change: replaced by the held value";
+    case kFlagMuUntuned:
+      return "on bottom with side friction never tuned (nor frozen as known): the bit-law estimates absorb its error";
     default: return "unknown event code";
   }
 }
@@ -157,6 +172,9 @@ void Observer::reset() {
   need_init_ = true;
   axial_info_ = was_on_bottom_ = mu_excited_ = have_speed_ = false;
   flags_ = 0;
+  dev_tau_ = dev_w_ = mu_tuned_s_ = level_t_ = level_tau_ = level_w_ = 0;
+  spikes_ = 0;
+  level_pending_ = false;
   stuck_s_ = e_avg_ = w_avg_ = w_dev_ = tau_avg_ = dead_s_ = dead_tmin_ = dead_tmax_ = torque_low_s_ = torque_neg_s_ = err_s_ = 0;
   last_raw_omega_ = NAN;
 }
@@ -174,13 +192,12 @@ void Observer::log_event(int code, double t) {
   ++event_count_;
 }
 
-void Observer::warm_start(double omega, double tau0, double rop, bool on_bottom) {
-  // Every node at the measured speed; the torque carried at each node is the
-  // kinetic side friction and viscous drag below it (current estimates,
-  // trapezoid as contact_torque), plus what the bit carries: on bottom the
-  // rest of the measured top torque, off bottom nothing.
+double Observer::string_load(double omega) {
+  // Kinetic side friction and viscous drag carried at each node from below
+  // (current estimates, trapezoid as contact_torque) into scratch_; returns
+  // the whole string's.
   const Eigen::ArrayXd& fn = model_.nf.force();
-  const double w = std::abs(omega), sgn = omega >= 0 ? 1.0 : -1.0;
+  const double w = std::abs(omega);
   double below = 0;
   for (auto s = model_.sections.rbegin(); s != model_.sections.rend(); ++s) {
     const double drag = spec_.viscous_damping * s->inertia_per_length() * w;  // N m per m
@@ -190,23 +207,76 @@ void Observer::warm_start(double omega, double tau0, double rop, bool on_bottom)
       if (j > 0) below += 0.5 * s->dx * (mu_k_ * s->r_o * (fn[k] + fn[k - 1]) + 2.0 * drag);
     }
   }
+  return below;
+}
+
+void Observer::set_bit_level(double tau_bit, double omega, double rop) {
+  // The bit law's level a2 + a1 v/omega carries tau_bit, a1 kept (if a2
+  // would go negative, a2 = 0 and a1 carries it), unless the bit group is
+  // frozen (pinned by the caller).
+  if (!(rop > 0 && tau_bit > 0) || frozen_[kGroupBit]) return;
+  const double phi = rop / std::max(std::abs(omega), bit_omega_c());
+  a2_ = std::clamp(tau_bit - a1_ * phi, 0.0, kA2Max);
+  if (a2_ == 0) a1_ = std::clamp(tau_bit / phi, 0.0, kA1Max);
+}
+
+void Observer::warm_start(double omega, double tau0, double rop, bool on_bottom, bool set_level) {
+  // Every node at the measured speed; the torque at each node is the string
+  // load below it plus what the bit carries: on bottom the rest of the
+  // measured top torque, off bottom nothing.
+  const double sgn = omega >= 0 ? 1.0 : -1.0;
+  const double below = string_load(omega);
   const double tau_bit = on_bottom ? std::max(0.0, sgn * tau0 - below) : 0.0;
   scratch_ = sgn * (scratch_ + tau_bit);
   solver_.alpha_mut() = omega + scratch_ / solver_.zeta_profile();
   solver_.beta_mut() = omega - scratch_ / solver_.zeta_profile();
   omega_bit_ = omega;
   tau_bit_ = sgn * tau_bit;
-  // The bit law's level a2 + a1 v/omega carries the bit torque (a1 kept)
-  // unless the bit group is frozen (pinned by the caller).
-  if (on_bottom && rop > 0 && tau_bit > 0 && !frozen_[kGroupBit]) {
-    const double phi = rop / std::max(w, bit_omega_c());
-    a2_ = std::clamp(tau_bit - a1_ * phi, 0.0, kA2Max);
-    if (a2_ == 0) a1_ = std::clamp(tau_bit / phi, 0.0, kA1Max);
-  }
+  // The bit law's level: after a lock-up from the averaged measurements
+  // given here; at a join from the mean over the first kLevelTime on bottom
+  // (one sample in stick-slip says little: the level depends on where in
+  // the cycle the log starts).
+  if (set_level && on_bottom) set_bit_level(tau_bit, omega, rop);
+  level_pending_ = on_bottom && !set_level;
+  level_t_ = level_tau_ = level_w_ = 0;
   unstuck_steps_ = kNever;
   recovering_steps_ = recovery_steps_;  // the state converges before anything adapts
   clear_regressor();
   stuck_s_ = e_avg_ = err_s_ = 0;
+}
+
+void Observer::settle_bit_level(double tau0, double rop, bool on_bottom, bool rotating, double dtm) {
+  if (!level_pending_) return;
+  if (!on_bottom || !rotating) {
+    level_pending_ = false;
+    return;
+  }
+  level_t_ += dtm;
+  level_tau_ += tau0 * dtm;
+  level_w_ += omega_f_ * dtm;
+  if (level_t_ < kLevelTime) return;
+  const double w = level_w_ / level_t_;
+  set_bit_level(std::max(0.0, (w >= 0 ? 1.0 : -1.0) * level_tau_ / level_t_ - string_load(w)), w, rop);
+  level_pending_ = false;
+}
+
+bool Observer::is_spike(const double* m) {
+  const double w = m[kMeasOmega], tq = m[kMeasTorque];
+  if (!std::isfinite(w) || !std::isfinite(tq)) return false;  // a dropout, not a spike
+  const double sliding = std::max(mu_k_, 0.1) * contact_;
+  const double dw = std::abs(w - omega_f_), dt = std::abs(tq - torque_f_);
+  const bool absurd = std::abs(w) > kSpeedAbsurd || std::abs(tq) > kTorqueAbsurd;
+  const bool jump = dw > kSpikeDevs * dev_w_ + kSpikeShare * std::max(std::abs(omega_f_), 2.0) ||
+                    dt > kSpikeDevs * dev_tau_ + kSpikeShare * std::max(std::abs(torque_f_), sliding);
+  if (absurd || (jump && spikes_ < kSpikeRun)) {
+    ++spikes_;
+    return true;
+  }
+  spikes_ = 0;
+  const double a = std::exp(-0.01 / kDevTime);  // per sample; the typical change is a scale, not a rate
+  dev_w_ = a * dev_w_ + (1 - a) * dw;
+  dev_tau_ = a * dev_tau_ + (1 - a) * dt;
+  return false;
 }
 
 unsigned Observer::check_sample(const double* m, double tau0, double rop, bool rotating, bool on_bottom, double dtm) {
@@ -285,15 +355,22 @@ Phase Observer::decide_phase(bool rotating, bool moving, bool on_bottom, double 
   return moving ? Phase::AxialMotion : Phase::OffBottomTuning;
 }
 
-void Observer::update(const double* m, double* est) {
+void Observer::update(const double* meas, double* est) {
+  double m[kMeasColumns];
+  std::copy(meas, meas + kMeasColumns, m);
   const double t = m[kMeasTime];
   check_time(t, started_, t_last_, 0);
-  const bool valid = std::isfinite(m[kMeasOmega]) && std::isfinite(m[kMeasTorque]);
   const double rop = std::isfinite(m[kMeasRop]) ? m[kMeasRop] : 0.0;
   const double dtm = started_ ? t - t_last_ : 0.0;
   // A long interval is a dropout: the filters restart from this sample.
   const bool gap = started_ && dtm > p_.dropout_gap_s;
   const bool fresh = !started_ || gap;
+  const bool spike = !fresh && have_speed_ && is_spike(m);
+  if (spike) {  // sample and hold: the filtered values stand in for the refused sample
+    m[kMeasOmega] = omega_f_;
+    m[kMeasTorque] = torque_f_;
+  }
+  const bool valid = std::isfinite(m[kMeasOmega]) && std::isfinite(m[kMeasTorque]);
   mu_excited_ = false;
   if (std::isfinite(m[kMeasRop]) || std::isfinite(m[kMeasOnBottom]) || std::isfinite(m[kMeasBitDepth])) axial_info_ = true;
   // Axial state: explicit flag, else measured depths, else our own tracking.
@@ -344,7 +421,7 @@ void Observer::update(const double* m, double* est) {
   started_ = true;
   t_last_ = t;
   bool lost = false;
-  unsigned flags = gap || !valid ? unsigned(kFlagGap) : 0u;
+  unsigned flags = (gap || !valid ? unsigned(kFlagGap) : 0u) | (spike ? unsigned(kFlagSpike) : 0u);
   if (gap) {
     // The interval was not observed: the model runs open loop at the last
     // speed for at most two round trips (bounded work), then its clock
@@ -361,7 +438,7 @@ void Observer::update(const double* m, double* est) {
   if (valid && need_init_) {
     need_init_ = false;
     if (p_.start == ObsStart::Steady || (p_.start == ObsStart::Auto && rotating)) {
-      warm_start(omega_f_, tau0, rop, on_bottom);
+      warm_start(omega_f_, tau0, rop, on_bottom, false);
       flags |= kFlagWarmStart;
     }
   }
@@ -371,12 +448,17 @@ void Observer::update(const double* m, double* est) {
     omega_hold_ = omega_f_;
     have_speed_ = true;
     flags |= check_sample(m, tau0, rop, rotating, on_bottom, dtm);
+    settle_bit_level(tau0, rop, on_bottom, rotating, dtm);
+    if (mu_excited_) mu_tuned_s_ += dtm;
+    if ((phase_ == Phase::OnBottomSettling || phase_ == Phase::OnBottomTuning) && !frozen_[kGroupSideFriction] &&
+        mu_tuned_s_ < kMuTunedTime * p_.adapt_time_mu_s)
+      flags |= kFlagMuUntuned;
     if (flags & kFlagLockup) {  // re-initialise from the averaged measurements, hold adaptation
-      warm_start(w_avg_, tau_avg_, rop, on_bottom);
+      warm_start(w_avg_, tau_avg_, rop, on_bottom, true);
       lost = true;
     }
   }
-  for (unsigned bit = 1; bit <= kFlagGap; bit <<= 1)
+  for (unsigned bit = 1; bit <= kFlagLast; bit <<= 1)
     if ((flags & bit) && !(flags_ & bit)) log_event(static_cast<int>(bit), t);
   flags_ = flags;
   if (!on_bottom) a1_excited_ = false;

@@ -67,11 +67,13 @@ enum class Health { Ok = 0, Degraded = 1, Lost = 2 };
 enum Flag : unsigned {
   kFlagSpeedScale = 1, kFlagTorqueScale = 2, kFlagTorqueSign = 4, kFlagRopScale = 8, kFlagDeadSpeed = 16,
   kFlagNoOnBottom = 32, kFlagAtBound = 64, kFlagLockup = 128, kFlagOutputError = 256, kFlagWarmStart = 512,
-  kFlagGap = 1024
+  kFlagGap = 1024, kFlagSpike = 2048, kFlagMuUntuned = 4096
 };
 // Flags that make a row's estimates untrustworthy (health degraded).
 constexpr unsigned kFlagsDegrading = kFlagSpeedScale | kFlagTorqueScale | kFlagTorqueSign | kFlagRopScale |
-                                     kFlagDeadSpeed | kFlagNoOnBottom | kFlagAtBound | kFlagOutputError;
+                                     kFlagDeadSpeed | kFlagNoOnBottom | kFlagAtBound | kFlagOutputError |
+                                     kFlagSpike | kFlagMuUntuned;
+constexpr unsigned kFlagLast = kFlagMuUntuned;
 const char* flag_description(int code);
 enum ParamGroup { kGroupSideFriction = 0, kGroupBit = 1 };
 
@@ -115,7 +117,16 @@ class Observer {
   void internal_step(bool valid, double omega_f, double tau0, double rop, bool on_bottom);
   // Quasi-steady state from a measured speed and top torque (docs/OBSERVER.md
   // "Warm start"); allocates nothing.
-  void warm_start(double omega, double tau0, double rop, bool on_bottom);
+  // set_level: also set the bit law's level to the bit torque (after a
+  // lock-up, from averaged measurements; never from one sample).
+  void warm_start(double omega, double tau0, double rop, bool on_bottom, bool set_level);
+  // A sample whose speed or torque jumps beyond any physical change in one
+  // interval (or is absurd): replaced by the held values.
+  bool is_spike(const double* m);
+  double string_load(double omega);  // side friction and drag below each node, into scratch_
+  void set_bit_level(double tau_bit, double omega, double rop);
+  // After a join on bottom: the bit level from the mean of the first kLevelTime.
+  void settle_bit_level(double tau0, double rop, bool on_bottom, bool rotating, double dtm);
   // Input plausibility and model health checks of one valid sample.
   unsigned check_sample(const double* m, double tau0, double rop, bool rotating, bool on_bottom, double dtm);
   void log_event(int code, double t);
@@ -158,6 +169,10 @@ class Observer {
   unsigned flags_ = 0;
   double stuck_s_ = 0, e_avg_ = 0, w_avg_ = 0, w_dev_ = 0, tau_avg_ = 0, dead_s_ = 0, dead_tmin_ = 0, dead_tmax_ = 0;
   double last_raw_omega_ = NAN, torque_low_s_ = 0, torque_neg_s_ = 0, err_s_ = 0;
+  double dev_tau_ = 0, dev_w_ = 0, mu_tuned_s_ = 0;  // typical sample-to-sample change; time mu adapted
+  int spikes_ = 0;                                   // consecutive samples refused as spikes
+  bool level_pending_ = false;                       // the bit level waits for averaged measurements
+  double level_t_ = 0, level_tau_ = 0, level_w_ = 0;  // their time, integral of tau0, of omega
 };
 
 }  // namespace drillcpp

@@ -233,6 +233,8 @@ extern "C" {
 #define DRILLCPP_FLAG_OUTPUT_ERROR 256  /* persistent output error beyond 10 % of the measured speed */
 #define DRILLCPP_FLAG_WARM_START 512    /* state initialised quasi-steady from the measurements */
 #define DRILLCPP_FLAG_GAP 1024          /* a gap in time or a dropout */
+#define DRILLCPP_FLAG_SPIKE 2048        /* a sample far beyond any physical change: replaced by the held value */
+#define DRILLCPP_FLAG_MU_UNTUNED 4096   /* on bottom, side friction never tuned nor frozen as known */
 
 /* Estimation phases (paper §III.B) */
 #define DRILLCPP_PHASE_IDLE 0
