@@ -179,7 +179,8 @@ def test_stage(build: Path, deadline: float, keep_going: bool = False) -> tuple[
     if killers and not keep_going:
         return "killed", killers[0]
     env = dict(os.environ, DRILLCPP_LIBRARY=str(build / "libdrillcpp.so"),
-               DRILLCPP_HEADER=str(ROOT / "include" / "drillcpp.h"))
+               DRILLCPP_HEADER=str(ROOT / "include" / "drillcpp.h"),
+               DRILLCPP_VERSION_HEADER=str(build / "include" / "drillcpp_version.h"))
     # The targeted tests first, so a killed mutant stops early; pytest drops the duplicates.
     rc, out = run([sys.executable, "-m", "pytest", *([] if keep_going else ["-x"]), "-q", "-p", "no:cacheprovider",
                    "tests/test_physics_mutants.py", "tests/test_references.py", "tests"], env=env,
