@@ -31,6 +31,21 @@ def grid(cells):
     return dt, n, zeta
 
 
+COUPLING, STRIDE = 0.5, 8  # sub-lattice coupling (cpp/wave_solver.hpp kSublattice*)
+
+
+def uncheck(p):
+    """Damps the two-cell zigzag of p (one section) in place: cpp/wave_solver.cpp couple_sublattices."""
+    c = p[:-2] + p[2:] - 2.0 * p[1:-1]  # second difference at nodes 1 .. m-2
+    cm, c0, cp = c[:-2], c[1:-1], c[2:]  # at nodes 2 .. m-3, around k
+    lo = np.minimum(c0, -np.maximum(cm, cp))
+    hi = np.maximum(c0, -np.minimum(cm, cp))
+    q = np.zeros(p.size + 2)  # padded: node k is q[k + 1]
+    q[3:-3] = -0.25 * (np.maximum(lo, 0.0) + np.minimum(hi, 0.0))
+    q[[1, 2, -3, -2]] = 0.0  # two nodes at each end
+    p += 0.25 * COUPLING * (q[:-2] + q[2:] - 2.0 * q[1:-1])
+
+
 def simulate(cells=1000, duration=20.0, record=False):
     """Runs the scheme; returns (steps, top-drive speed per step or None, alpha, beta per section)."""
     dt, cells_per, zeta = grid(cells)
@@ -47,6 +62,11 @@ def simulate(cells=1000, duration=20.0, record=False):
     history = np.empty(steps) if record else None
     for s in range(steps):
         t = (s + 1) * dt
+        if (s + 1) % STRIDE == 0:
+            for i in range(2):
+                if alpha[i].size >= 5:
+                    uncheck(alpha[i])
+                    uncheck(beta[i])
         for i in range(2):
             w = 0.5 * (alpha[i] + beta[i])
             ws = ev * w

@@ -1,7 +1,9 @@
 // The distributed torsional wave model in Riemann invariants on the
 // characteristic grid (dx_i = c_eff,i dt): each step applies the source
 // (viscous damping and Coulomb side friction) at every node, then moves alpha
-// one node down and beta one node up, exactly, and fills the junctions.
+// one node down and beta one node up, exactly, and fills the junctions; every
+// kSublatticeStride steps, before the source, it damps the two-cell zigzag
+// that would let the two interleaved sub-lattices drift apart.
 // The top and bit boundaries belong to the caller (top drive, bit), so the
 // simulator and the observer share this code. No allocation after construction.
 #pragma once
@@ -11,6 +13,12 @@
 #include "geometry.hpp"
 
 namespace drillcpp {
+
+// Sub-lattice coupling (couple_sublattices, docs/NUMERICS.md): every
+// kSublatticeStride steps the two-cell (checkerboard) component of alpha and
+// beta is damped by the factor 1 - kSublatticeCoupling.
+inline constexpr double kSublatticeCoupling = 0.5;
+inline constexpr int kSublatticeStride = 8;
 
 class WaveSolver {
  public:
@@ -52,11 +60,18 @@ class WaveSolver {
 
  private:
   void apply_junctions(double beta_injection);
+  void couple_sublattices();  // the checkerboard components qa_, qb_
   Eigen::Index n_ = 0;
   double visc_factor_ = 1.0, omega_c_ = 0.0;
   // n+1 values each, so the transport loop has no boundary branches: node k
   // is a_[k] and b_[k + 1]; a_[n] and b_[0] are scratch.
   Eigen::ArrayXd a_, b_, a_next_, b_next_;
+  // Checkerboard component of alpha and beta (n+2 values: node k is q[k + 1],
+  // the pads are always 0) and the nodes where it is held at 0: the two at
+  // each end of every section (couple_sublattices).
+  Eigen::ArrayXd qa_, qb_;
+  std::vector<int> section_ends_;
+  int coupling_phase_ = 0;  // steps since the last coupling
   Eigen::ArrayXd cap_, contact_, weight_, zeta_, inv_inertia_dt_, r_o_;  // per node
   struct Joint { int above, below; double Z; };
   std::vector<Joint> joints_;
