@@ -11,11 +11,20 @@ import drillcpp as dc
 CASE_FILE = Path(__file__).parents[1] / "cases" / "paper_1750m.toml"
 
 
-def period(t, w, level, gap):
-    """Mean spacing of upward crossings of `level` (one per cycle)."""
-    up = t[1:][(w[1:] > level) & (w[:-1] <= level)]
-    up = up[np.concatenate([[True], np.diff(up) > gap])] if up.size else up
-    return float(np.mean(np.diff(up))) if up.size > 2 else float("nan")
+def period(t, w, level, hysteresis):
+    """Mean spacing of upward crossings of `level` with a Schmitt trigger: a crossing counts only
+    once w has fallen below level - hysteresis since the last one and rises above level +
+    hysteresis (tests/reference_lumped.py cycle_period). A bare crossing count with a minimum gap
+    (the old measurement) also counted the grid-scale Coulomb chatter at the down-going side of
+    some cycles and reported 2.58 s for the 3.44 s off-bottom oscillation."""
+    ups, armed = [], False
+    for ti, wi in zip(t, w):
+        if wi < level - hysteresis:
+            armed = True
+        elif armed and wi > level + hysteresis:
+            ups.append(ti)
+            armed = False
+    return float(np.mean(np.diff(ups))) if len(ups) > 2 else float("nan")
 
 
 def scenario_metrics(out):
@@ -25,8 +34,8 @@ def scenario_metrics(out):
     rpm = w_b / dc.RPM
     return {
         "tag_time_s": float(t[np.argmax(on == 1)]),
-        "off_bottom_period_s": period(t[off], rpm[off], 65.0, 1.0),
-        "on_bottom_period_s": period(t[late], rpm[late], 150.0, 1.5),
+        "off_bottom_period_s": period(t[off], rpm[off], 65.0, 10.0),
+        "on_bottom_period_s": period(t[late], rpm[late], 150.0, 10.0),
         "off_bottom_bit_rpm_range": float(np.ptp(rpm[off])),
         "on_bottom_bit_rpm_max": float(rpm[late].max()),
         "on_bottom_mean_tob_Nm": float(tau_b[late].mean()),
