@@ -89,6 +89,10 @@ static void c_reference_kernel() {
     // Friction capacity up to 1 rad/s per step and speeds within +-0.6 rad/s
     // around omega_c = 0.1: all branches occur.
     const double scale = u(rng) * 1.0 * (s.zeta / s.c_eff) / (g.dt * s.r_o);
+    // One step after reset(): the sub-lattice coupling (every kSublatticeStride
+    // steps, not in the C reference) does not act; tests/test_references.py
+    // checks it against bench/numpy_ref.py.
+    ws.reset();
     Eigen::ArrayXd fn(n);
     for (int k = 0; k < n; ++k) fn[k] = scale * u(rng);
     ws.set_normal_force(fn);
