@@ -31,7 +31,7 @@ def grid(cells):
     return dt, n, zeta
 
 
-COUPLING, STRIDE = 0.5, 8  # sub-lattice coupling (cpp/wave_solver.hpp kSublattice*)
+COUPLING, STRIDE = 0.5, 16  # sub-lattice coupling (cpp/wave_solver.hpp kSublattice*)
 
 
 def uncheck(p):

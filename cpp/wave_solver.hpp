@@ -18,7 +18,7 @@ namespace drillcpp {
 // kSublatticeStride steps the two-cell (checkerboard) component of alpha and
 // beta is damped by the factor 1 - kSublatticeCoupling.
 inline constexpr double kSublatticeCoupling = 0.5;
-inline constexpr int kSublatticeStride = 8;
+inline constexpr int kSublatticeStride = 16;
 
 class WaveSolver {
  public:

@@ -5,7 +5,7 @@ It used to collapse (a1 2.2e6 -> 0, a2 +30 %, bit RPM error larger than the bit
 speed): the characteristic grid splits into two interleaved lattices that the
 transport never mixes; in stick-slip drilling they drift into two different
 strings, and a log sampled every odd number of steps alternates between them
-(cpp/wave_solver.cpp, damp_checkerboard). Noise-free data, default initial
+(cpp/wave_solver.cpp, couple_sublattices; docs/NUMERICS.md "Sub-lattice coupling"). Noise-free data, default initial
 estimates (side friction unknown), as `drillcpp simulate` | `drillcpp estimate`."""
 from pathlib import Path
 

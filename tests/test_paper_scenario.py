@@ -25,7 +25,7 @@ def test_behaviour_changes_after_tagging(metrics):
     # tags when the block has moved 1 cm after starting at 30 s (ramp to 10 m/h in 1 s)
     assert 33.0 < metrics["tag_time_s"] < 35.0
     # the paper's Fig. 3: amplitude and period of bit RPM and torque change on bottom
-    # (on bottom 4.34 s against 3.44 s off bottom; the old "1.5 x" rested on the
+    # (on bottom 4.33 s against 3.44 s off bottom; the old "1.5 x" rested on the
     # crossing-count artefact of 2.58 s off bottom, see paper_scenario.period)
     assert metrics["on_bottom_period_s"] > 1.2 * metrics["off_bottom_period_s"]
     assert metrics["on_bottom_bit_rpm_max"] > 1.5 * metrics["off_bottom_bit_rpm_range"]

@@ -123,7 +123,60 @@ static void c_reference_kernel() {
   REQUIRE(branches[0] > 1000 && branches[1] > 1000 && branches[2] > 1000);
 }
 
+// The sub-lattice coupling (WaveSolver::couple_sublattices, docs/NUMERICS.md)
+// on a lossless section (no friction, no damping): a smooth bump is
+// transported bit for bit through a coupling step; a zigzag on top of it is
+// halved there, and the sums of alpha and beta (momentum, twist) are kept.
+static void sublattice_coupling() {
+  CaseSpec spec = inclined_case(60, 300);
+  spec.viscous_damping = 0;
+  Model m = build_model(spec);
+  std::vector<Section> one{m.sections[0]};
+  one[0].first_node = 0;
+  Grid g = m.grid;
+  g.nodes = one[0].cells + 1;
+  const int n = g.nodes;
+  for (double zig : {0.0, 0.1}) {
+    WaveSolver ws(one, g, 0.0, spec.omega_c);
+    ws.set_normal_force(Eigen::ArrayXd::Zero(n));
+    std::vector<double> a0(n, 0.0), b0(n, 0.0), smooth(n, 0.0);
+    for (int k = 100; k <= 200; ++k) {  // bump of 100 cells, wave of 25 cells inside
+      const double env = std::pow(std::sin(M_PI * (k - 100) / 100.0), 2);
+      smooth[k] = env * std::sin(2 * M_PI * k / 25.0);
+      const double z = (k >= 120 && k <= 180) ? ((k % 2) ? zig : -zig) : 0.0;
+      a0[k] = smooth[k] + z;
+      b0[k] = 0.5 * smooth[k] - z;
+    }
+    for (int k = 0; k < n; ++k) { ws.alpha_mut()[k] = a0[k]; ws.beta_mut()[k] = b0[k]; }
+    const double sa = ws.alpha().sum(), sb = ws.beta().sum();
+    for (int s = 0; s < kSublatticeStride; ++s) {  // the coupling acts at the start of the last step
+      ws.source_and_transport(0.0, 0.0);
+      ws.set_alpha_top(0.0);
+      ws.set_beta_bit(0.0);
+    }
+    REQUIRE(std::abs(ws.alpha().sum() - sa) <= 1e-12 && std::abs(ws.beta().sum() - sb) <= 1e-12);
+    const int d = kSublatticeStride;  // alpha moved d nodes down, beta d nodes up
+    double worst_smooth = 0, zig_lo = 1e9, zig_hi = 0;
+    for (int k = 100; k <= 200; ++k) {
+      const double ea = ws.alpha()[k + d] - smooth[k], eb = ws.beta()[k - d] - 0.5 * smooth[k];
+      if (zig == 0.0) {
+        worst_smooth = std::max({worst_smooth, std::abs(ea), std::abs(eb)});
+      } else if (k >= 125 && k <= 175) {
+        zig_lo = std::min({zig_lo, std::abs(ea), std::abs(eb)});
+        zig_hi = std::max({zig_hi, std::abs(ea), std::abs(eb)});
+      }
+    }
+    if (zig == 0.0) {
+      REQUIRE(worst_smooth == 0.0);  // exact: the detector finds no zigzag
+    } else {
+      std::printf("sublattice coupling: zigzag 0.1 -> %.4f .. %.4f after one coupling\n", zig_lo, zig_hi);
+      REQUIRE(zig_lo > 0.04 && zig_hi < 0.06);  // halved (kSublatticeCoupling = 0.5)
+    }
+  }
+}
+
 int main() {
+  sublattice_coupling();
   contact_weights();
   c_reference_kernel();
   std::printf("reference checks passed\n");
