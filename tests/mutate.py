@@ -111,6 +111,10 @@ MUTANTS = [
            "lock-up never detected"),
     Mutant("cpp/observer.cpp", "torque_neg_s_ = (judge && (w >= 0 ? tau0 : -tau0) < -0.2 * sliding)",
            "torque_neg_s_ = (judge && (w >= 0 ? -tau0 : tau0) < -0.2 * sliding)", "torque sign check inverted"),
+    Mutant("cpp/wave_solver.cpp", "    couple_sublattices();", "    (void)0;",
+           "sub-lattice coupling never applied"),
+    Mutant("cpp/wave_solver.cpp", "P[k] += g4 * (Q[k - 1] + Q[k + 1] - 2.0 * Q[k]);", "P[k] -= 2.0 * g4 * Q[k];",
+           "sub-lattice coupling not in flux form (does not conserve)"),
 ]
 
 
