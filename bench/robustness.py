@@ -180,10 +180,10 @@ def rows(quick: bool = False) -> list[Row]:
         Row("truth on 0.5 m cells", "model", "Truth on a finer grid (3500 cells; every other row: 1 m).", D,
             truth={"cell": 0.5}, window=W, cost=2.0),
         Row("truth on 2.5 m cells", "model", "Truth on the observer's own grid (716 cells, the case's own "
-            "resolution). On this grid the simulator's bit chatters sample to sample (between ~0 and 30-50 RPM) "
-            "whenever it restarts below the bit omega_c in on-bottom stick-slip (bit-speed content near 50 Hz of "
-            "30 RPM std over 120-150 s, against 2 RPM on 1, 2 or 2.4 m cells): the RMS is mostly that chatter, "
-            "which the observer's model does not reproduce.", D, truth={"cell": 2.5}, window=W),
+            "resolution, 13 internal steps per sample). Before the sub-lattice coupling (docs/NUMERICS.md) the "
+            "simulator's output alternated between the grid's two sub-lattices on this grid (bit speed chattering "
+            "0 to 30-50 RPM sample to sample) and the observer drifted (a1 to its bound over 1800 s); this row is "
+            "the check that a grid that matches is the easy case.", D, truth={"cell": 2.5}, window=W),
         Row("coupled axial-torsional truth", "model", "A coupled axial-torsional simulator would be the truth.",
             na="not available yet (no coupled axial-torsional model)"),
         # operations
@@ -196,8 +196,9 @@ def rows(quick: bool = False) -> list[Row]:
             t_on + D, join=t_on, window=W),
         Row(f"join on bottom ({t_on + 1:.0f} s), true parameters", "operations", f"Control row: log from "
             f"{t_on + 1:.0f} s, the observer's case holding the TRUE mu_s, mu_k, a1, a2 (the only wrong thing is "
-            "the unknown state at the join). The warm start on bottom re-fits the bit law from the first sample's "
-            "torque, which in stick-slip depends on where in the cycle the log starts.", t_on + 1 + D,
+            "the unknown state at the join). The warm start sets the state from the first sample and the bit "
+            "level from the mean of the first 8 s on bottom (one sample in stick-slip depends on where in the "
+            "cycle the log starts). Side friction is not frozen, so the rows say mu_untuned (degraded).", t_on + 1 + D,
             join=t_on + 1, window=W, obs={"true": True}),
         Row(f"restart: reset() at {half:.0f} s", "operations", f"Observer.reset() at {half:.0f} s while drilling, "
             "then the same observer continues: reset() returns every estimate to the case's initial values, and "
@@ -210,7 +211,9 @@ def rows(quick: bool = False) -> list[Row]:
         Row("dropout 10 s", "operations", "NaN for 10 s from 60 s.", D, edit=_dropout(60.0, 10.0), window=W),
         Row(f"dropout {drop60:.0f} s", "operations", f"NaN for {drop60:.0f} s from 60 s; truth {D + 30:.0f} s so "
             "60 s follow the dropout.", D + 30.0, edit=_dropout(60.0, drop60), window=W),
-        Row("gap 20 s", "operations", "Rows from 60 to 80 s removed.", D, select=_gap(60.0, 20.0), window=W),
+        Row("gap 20 s", "operations", "Rows from 60 to 80 s removed: the part of the ROP ramp that excites a1 "
+            "(the a1 error left is missing excitation; the level a2 + a1 v/omega stays close).", D,
+            select=_gap(60.0, 20.0), window=W),
         Row(f"gap {gap600:.0f} s", "operations", f"Rows from 60 s to {60 + gap600:.0f} s removed; truth "
             f"{D + gap600:.0f} s.", D + gap600, select=_gap(60.0, gap600), window=W, cost=3.0),
         Row("spike 1e12 N m", "operations", f"One torque sample of 1e12 N m at {t_spike:.0f} s.", D,

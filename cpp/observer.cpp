@@ -170,6 +170,7 @@ void Observer::reset() {
   clear_regressor();
   log_count_ = event_count_ = 0;
   need_init_ = true;
+  rejoin_ = false;
   axial_info_ = was_on_bottom_ = mu_excited_ = have_speed_ = false;
   flags_ = 0;
   dev_tau_ = dev_w_ = mu_tuned_s_ = level_t_ = level_tau_ = level_w_ = 0;
@@ -220,7 +221,7 @@ void Observer::set_bit_level(double tau_bit, double omega, double rop) {
   if (a2_ == 0) a1_ = std::clamp(tau_bit / phi, 0.0, kA1Max);
 }
 
-void Observer::warm_start(double omega, double tau0, double rop, bool on_bottom, bool set_level) {
+void Observer::warm_start(double omega, double tau0, double rop, bool on_bottom, Level level) {
   // Every node at the measured speed; the torque at each node is the string
   // load below it plus what the bit carries: on bottom the rest of the
   // measured top torque, off bottom nothing.
@@ -236,8 +237,8 @@ void Observer::warm_start(double omega, double tau0, double rop, bool on_bottom,
   // given here; at a join from the mean over the first kLevelTime on bottom
   // (one sample in stick-slip says little: the level depends on where in
   // the cycle the log starts).
-  if (set_level && on_bottom) set_bit_level(tau_bit, omega, rop);
-  level_pending_ = on_bottom && !set_level;
+  if (level == Level::Now && on_bottom) set_bit_level(tau_bit, omega, rop);
+  level_pending_ = on_bottom && level == Level::AfterJoin;
   level_t_ = level_tau_ = level_w_ = 0;
   unstuck_steps_ = kNever;
   recovering_steps_ = recovery_steps_;  // the state converges before anything adapts
@@ -432,15 +433,16 @@ void Observer::update(const double* meas, double* est) {
     if (run == open_loop_cap_) {
       anchor_t_ = t;
       k_ = 0;
-      lost = need_init_ = true;  // start again from this sample (warm start when rotating)
+      lost = need_init_ = rejoin_ = true;  // start again from this sample (warm start when rotating)
     }
   }
   if (valid && need_init_) {
     need_init_ = false;
     if (p_.start == ObsStart::Steady || (p_.start == ObsStart::Auto && rotating)) {
-      warm_start(omega_f_, tau0, rop, on_bottom, false);
+      warm_start(omega_f_, tau0, rop, on_bottom, rejoin_ ? Level::Keep : Level::AfterJoin);
       flags |= kFlagWarmStart;
     }
+    rejoin_ = false;
   }
   while (static_cast<double>(k_ + 1) * dt <= t - anchor_t_ + 0.5 * dt)
     internal_step(valid, valid ? omega_f_ : omega_hold_, tau0_hold_, rop, on_bottom);
@@ -454,7 +456,7 @@ void Observer::update(const double* meas, double* est) {
         mu_tuned_s_ < kMuTunedTime * p_.adapt_time_mu_s)
       flags |= kFlagMuUntuned;
     if (flags & kFlagLockup) {  // re-initialise from the averaged measurements, hold adaptation
-      warm_start(w_avg_, tau_avg_, rop, on_bottom, true);
+      warm_start(w_avg_, tau_avg_, rop, on_bottom, Level::Now);
       lost = true;
     }
   }

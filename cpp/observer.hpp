@@ -117,9 +117,11 @@ class Observer {
   void internal_step(bool valid, double omega_f, double tau0, double rop, bool on_bottom);
   // Quasi-steady state from a measured speed and top torque (docs/OBSERVER.md
   // "Warm start"); allocates nothing.
-  // set_level: also set the bit law's level to the bit torque (after a
-  // lock-up, from averaged measurements; never from one sample).
-  void warm_start(double omega, double tau0, double rop, bool on_bottom, bool set_level);
+  // What the warm start does with the bit law's level: at a join, set it from
+  // the mean of the first kLevelTime on bottom; after a gap, keep it (it was
+  // tracking before); after a lock-up, set it now from the averages given.
+  enum class Level { AfterJoin, Keep, Now };
+  void warm_start(double omega, double tau0, double rop, bool on_bottom, Level level);
   // A sample whose speed or torque jumps beyond any physical change in one
   // interval (or is absurd): replaced by the held values.
   bool is_spike(const double* m);
@@ -165,7 +167,7 @@ class Observer {
   Eigen::ArrayXd scratch_;  // per node, for the warm start
   double setpoint_max_ = 0;  // largest set point of the case's schedule, rad/s
   // health state
-  bool need_init_ = true, axial_info_ = false, was_on_bottom_ = false, mu_excited_ = false, have_speed_ = false;
+  bool need_init_ = true, rejoin_ = false, axial_info_ = false, was_on_bottom_ = false, mu_excited_ = false, have_speed_ = false;
   unsigned flags_ = 0;
   double stuck_s_ = 0, e_avg_ = 0, w_avg_ = 0, w_dev_ = 0, tau_avg_ = 0, dead_s_ = 0, dead_tmin_ = 0, dead_tmax_ = 0;
   double last_raw_omega_ = NAN, torque_low_s_ = 0, torque_neg_s_ = 0, err_s_ = 0;
