@@ -17,13 +17,8 @@ def period(t, w, level, hysteresis):
     hysteresis (tests/reference_lumped.py cycle_period). A bare crossing count with a minimum gap
     (the old measurement) also counted the grid-scale Coulomb chatter at the down-going side of
     some cycles and reported 2.58 s for the 3.44 s off-bottom oscillation."""
-    ups, armed = [], False
-    for ti, wi in zip(t, w):
-        if wi < level - hysteresis:
-            armed = True
-        elif armed and wi > level + hysteresis:
-            ups.append(ti)
-            armed = False
+    from reference_lumped import schmitt_ups
+    ups = schmitt_ups(t, w, level, hysteresis)
     return float(np.mean(np.diff(ups))) if len(ups) > 2 else float("nan")
 
 

@@ -188,21 +188,26 @@ def simulate(s: LumpedString, t_end, omega_s=1e-3, delta=1e-2, rtol=1e-6, atol=1
             "tau_elem0": s.k[0] * Y[0], "nfev": sol.nfev}
 
 
+def schmitt_ups(t, w, level, hysteresis):
+    """Times of upward crossings of `level` with a Schmitt trigger: a crossing counts only once w
+    has fallen below level - hysteresis since the last one and rises above level + hysteresis."""
+    ups, armed = [], False
+    for ti, wi in zip(t, w):
+        if wi < level - hysteresis:
+            armed = True
+        elif armed and wi > level + hysteresis:
+            ups.append(ti)
+            armed = False
+    return ups
+
+
 def cycle_period(t, w, t0, hysteresis):
     """Mean spacing of upward crossings of the mean of w after t0, with a Schmitt trigger of +-hysteresis
     (a crossing counts only after w fell below mean - hysteresis): robust to chatter. Also returns the
     individual periods."""
     m = t > t0
     t, w = t[m], w[m]
-    mean = w.mean()
-    ups, armed = [], False
-    for ti, wi in zip(t, w):
-        if wi < mean - hysteresis:
-            armed = True
-        elif armed and wi > mean + hysteresis:
-            ups.append(ti)
-            armed = False
-    p = np.diff(ups)
+    p = np.diff(schmitt_ups(t, w, w.mean(), hysteresis))
     return (float(p.mean()) if p.size else float("nan")), p
 
 
