@@ -24,6 +24,11 @@ constexpr double kDeadSpeedTime = 10.0;    // s of an unchanged speed channel un
 constexpr double kMuImplausible = 0.4;
 constexpr double kErrorShare = 0.1;        // persistent |e| beyond this share of the speed: degraded
 constexpr double kErrorTime = 2.0;         // s, averaging time of the output error
+// Model mismatch: the output error, low-passed at kResidualLowpass, keeps an
+// RMS over kResidualTime beyond kResidualShare of the speed. Noise alone
+// stays near 2 % (1-5 % noise on the paper case); a 5 % shear-modulus
+// mismatch, another bit threshold or a lost excitation reach 5-10 %.
+constexpr double kResidualLowpass = 0.5, kResidualTime = 10.0, kResidualShare = 0.04;
 constexpr double kSteadyTime = 5.0;        // s, averaging time of the measured speed's steadiness
 // The model bit's regularisation threshold is at least this share of the mean
 // measured speed, so its restart torque a2 + a1 v / omega_c stays within 2x the
@@ -60,6 +65,9 @@ const char* flag_description(int code) {
     case kFlagOutputError: return "persistent output error beyond 10% of the measured speed";
     case kFlagWarmStart: return "state initialised quasi-steady from the measurements";
     case kFlagGap: return "gap in time or dropout: open loop";
+    case kFlagResidual:
+      return "persistent output-error oscillation: the model does not match the string (shear modulus, length, "
+             "bit law?)";
     case kFlagSpike: return "a speed or torque sample far beyond any physical change: replaced by the held value";
     case kFlagMuUntuned:
       return "on bottom with side friction never tuned (nor frozen as known): the bit-law estimates absorb its error";
@@ -173,6 +181,7 @@ void Observer::reset() {
   rejoin_ = false;
   axial_info_ = was_on_bottom_ = mu_excited_ = have_speed_ = false;
   flags_ = 0;
+  e_lp_ = e_ms_ = resid_s_ = 0;
   dev_tau_ = dev_w_ = mu_tuned_s_ = level_t_ = level_tau_ = level_w_ = 0;
   spikes_ = 0;
   level_pending_ = false;
@@ -243,7 +252,7 @@ void Observer::warm_start(double omega, double tau0, double rop, bool on_bottom,
   unstuck_steps_ = kNever;
   recovering_steps_ = recovery_steps_;  // the state converges before anything adapts
   clear_regressor();
-  stuck_s_ = e_avg_ = err_s_ = 0;
+  stuck_s_ = e_avg_ = err_s_ = e_lp_ = e_ms_ = resid_s_ = 0;
 }
 
 void Observer::settle_bit_level(double tau0, double rop, bool on_bottom, bool rotating, double dtm) {
@@ -320,6 +329,11 @@ unsigned Observer::check_sample(const double* m, double tau0, double rop, bool r
   const double scale = std::max(std::abs(w), p_.omega_on);
   err_s_ = (rotating && std::abs(e_avg_) > kErrorShare * scale) ? err_s_ + dtm : 0.0;
   if (err_s_ > kErrorTime) f |= kFlagOutputError;
+  const double al = std::exp(-dtm / kResidualLowpass), am = std::exp(-dtm / kResidualTime);
+  e_lp_ = al * e_lp_ + (1 - al) * e_;
+  e_ms_ = am * e_ms_ + (1 - am) * e_lp_ * e_lp_;
+  resid_s_ = (rotating && e_ms_ > kResidualShare * kResidualShare * scale * scale) ? resid_s_ + dtm : 0.0;
+  if (resid_s_ > kResidualTime) f |= kFlagResidual;
   // Lock-up: the model bit stopped for the lock-up time while the measured
   // surface rotates steadily. (A large output error alone is not one: it is
   // what drives the adaptation while parameters are far off.)

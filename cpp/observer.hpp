@@ -67,13 +67,13 @@ enum class Health { Ok = 0, Degraded = 1, Lost = 2 };
 enum Flag : unsigned {
   kFlagSpeedScale = 1, kFlagTorqueScale = 2, kFlagTorqueSign = 4, kFlagRopScale = 8, kFlagDeadSpeed = 16,
   kFlagNoOnBottom = 32, kFlagAtBound = 64, kFlagLockup = 128, kFlagOutputError = 256, kFlagWarmStart = 512,
-  kFlagGap = 1024, kFlagSpike = 2048, kFlagMuUntuned = 4096
+  kFlagGap = 1024, kFlagSpike = 2048, kFlagMuUntuned = 4096, kFlagResidual = 8192
 };
 // Flags that make a row's estimates untrustworthy (health degraded).
 constexpr unsigned kFlagsDegrading = kFlagSpeedScale | kFlagTorqueScale | kFlagTorqueSign | kFlagRopScale |
                                      kFlagDeadSpeed | kFlagNoOnBottom | kFlagAtBound | kFlagOutputError |
-                                     kFlagSpike | kFlagMuUntuned;
-constexpr unsigned kFlagLast = kFlagMuUntuned;
+                                     kFlagSpike | kFlagMuUntuned | kFlagResidual;
+constexpr unsigned kFlagLast = kFlagResidual;
 const char* flag_description(int code);
 enum ParamGroup { kGroupSideFriction = 0, kGroupBit = 1 };
 
@@ -171,7 +171,7 @@ class Observer {
   unsigned flags_ = 0;
   double stuck_s_ = 0, e_avg_ = 0, w_avg_ = 0, w_dev_ = 0, tau_avg_ = 0, dead_s_ = 0, dead_tmin_ = 0, dead_tmax_ = 0;
   double last_raw_omega_ = NAN, torque_low_s_ = 0, torque_neg_s_ = 0, err_s_ = 0;
-  double dev_tau_ = 0, dev_w_ = 0, mu_tuned_s_ = 0;  // typical sample-to-sample change; time mu adapted
+  double dev_tau_ = 0, dev_w_ = 0, mu_tuned_s_ = 0, e_lp_ = 0, e_ms_ = 0, resid_s_ = 0;  // typical sample-to-sample change; time mu adapted
   int spikes_ = 0;                                   // consecutive samples refused as spikes
   bool level_pending_ = false;                       // the bit level waits for averaged measurements
   double level_t_ = 0, level_tau_ = 0, level_w_ = 0;  // their time, integral of tau0, of omega

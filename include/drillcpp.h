@@ -235,6 +235,7 @@ extern "C" {
 #define DRILLCPP_FLAG_GAP 1024          /* a gap in time or a dropout */
 #define DRILLCPP_FLAG_SPIKE 2048        /* a sample far beyond any physical change: replaced by the held value */
 #define DRILLCPP_FLAG_MU_UNTUNED 4096   /* on bottom, side friction never tuned nor frozen as known */
+#define DRILLCPP_FLAG_RESIDUAL 8192     /* persistent output-error oscillation: the model does not match the string */
 
 /* Estimation phases (paper §III.B) */
 #define DRILLCPP_PHASE_IDLE 0

@@ -115,6 +115,8 @@ MUTANTS = [
            "sub-lattice coupling never applied"),
     Mutant("cpp/wave_solver.cpp", "P[k] += g4 * (Q[k - 1] + Q[k + 1] - 2.0 * Q[k]);", "P[k] -= 2.0 * g4 * Q[k];",
            "sub-lattice coupling not in flux form (does not conserve)"),
+    Mutant("cpp/observer.cpp", "if (resid_s_ > kResidualTime) f |= kFlagResidual;", "(void)resid_s_;",
+           "model mismatch (residual) never flagged"),
 ]
 
 

@@ -63,8 +63,9 @@ def test_join_in_progress_on_bottom_converges(drilling):
     the first 8 s of averaged measurements, and the law adapts: window means
     within 15 % (bit speed) and 10 % (torque on bit) 10-30 s after joining,
     within 5 % and 5 % 30-60 s after (the truth is in stick-slip, not
-    steady: the quasi-steady start is only a first guess). Side friction is
-    known here (frozen), so the rows end healthy."""
+    steady: the quasi-steady start is only a first guess). The observer's bit
+    threshold differs from the truth's (0.5 against 5 rad/s): a model
+    mismatch the residual flag reports."""
     case, truth = drilling
     case = case.copy()
     case.bit.omega_threshold_rad_s = 0.5
@@ -74,8 +75,8 @@ def test_join_in_progress_on_bottom_converges(drilling):
     assert abs(wb / tb - 1) < 0.15 and abs(qb / tq - 1) < 0.10
     wb, tb, qb, tq = window_mean(log, est, 100.0, 30, 60)
     assert abs(wb / tb - 1) < 0.05 and abs(qb / tq - 1) < 0.05
-    assert est[-1, EST["health"]] == 0
     assert "lockup" not in [e[1] for e in events]
+    assert "residual" in [e[1] for e in events] and est[-1, EST["health"]] == 1
 
 
 def test_model_bit_cannot_stay_stuck_under_steady_rotation(drilling):

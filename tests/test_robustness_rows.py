@@ -30,7 +30,15 @@ def test_key_rows_track_the_bit_within_ten_percent(name):
     r = run(name)
     assert r["rpm_rms"] < 10.0, r
     assert abs(r["tq_err"]) < 5.0, r
-    assert r["deg_last"] < 5.0, r  # and they say they are fine
+    assert r["silent"] < 5.0, r  # hardly ever "ok" while the bit estimate is off by more than 10 %
+
+
+@pytest.mark.parametrize("name", ["shear modulus +5 %", "bit omega_c x2", "gap 20 s"])
+def test_model_mismatch_is_not_silent(name):
+    """Rows whose bit-speed estimate stays off by more than 10 % say so: the
+    residual flag (persistent output-error oscillation) degrades them."""
+    r = run(name)
+    assert r["deg_last"] > 90.0 and r["silent"] < 5.0, r
 
 
 def test_an_hour_of_drilling_holds_the_bit_law():
