@@ -68,6 +68,9 @@ const char* flag_description(int code) {
     case kFlagResidual:
       return "persistent output-error oscillation: the model does not match the string (shear modulus, length, "
              "bit law?)";
+    case kFlagMuSUnseen:
+      return "static friction not seen yet (the string has not stuck since the start): mu_static is the initial "
+             "guess";
     case kFlagSpike: return "a speed or torque sample far beyond any physical change: replaced by the held value";
     case kFlagMuUntuned:
       return "on bottom with side friction never tuned (nor frozen as known): the bit-law estimates absorb its error";
@@ -179,7 +182,7 @@ void Observer::reset() {
   log_count_ = event_count_ = 0;
   need_init_ = true;
   rejoin_ = false;
-  axial_info_ = was_on_bottom_ = mu_excited_ = have_speed_ = false;
+  axial_info_ = was_on_bottom_ = mu_excited_ = mu_s_excited_ = mu_s_seen_ = have_speed_ = false;
   flags_ = 0;
   e_lp_ = e_ms_ = resid_s_ = 0;
   dev_tau_ = dev_w_ = mu_tuned_s_ = level_t_ = level_tau_ = level_w_ = 0;
@@ -386,7 +389,7 @@ void Observer::update(const double* meas, double* est) {
     m[kMeasTorque] = torque_f_;
   }
   const bool valid = std::isfinite(m[kMeasOmega]) && std::isfinite(m[kMeasTorque]);
-  mu_excited_ = false;
+  mu_excited_ = mu_s_excited_ = false;
   if (std::isfinite(m[kMeasRop]) || std::isfinite(m[kMeasOnBottom]) || std::isfinite(m[kMeasBitDepth])) axial_info_ = true;
   // Axial state: explicit flag, else measured depths, else our own tracking.
   axial_.advance(rop, dtm);
@@ -466,9 +469,14 @@ void Observer::update(const double* meas, double* est) {
     flags |= check_sample(m, tau0, rop, rotating, on_bottom, dtm);
     settle_bit_level(tau0, rop, on_bottom, rotating, dtm);
     if (mu_excited_) mu_tuned_s_ += dtm;
-    if ((phase_ == Phase::OnBottomSettling || phase_ == Phase::OnBottomTuning) && !frozen_[kGroupSideFriction] &&
-        mu_tuned_s_ < kMuTunedTime * p_.adapt_time_mu_s)
+    const bool on_bottom_phase = phase_ == Phase::OnBottomSettling || phase_ == Phase::OnBottomTuning;
+    if (on_bottom_phase && !frozen_[kGroupSideFriction] && mu_tuned_s_ < kMuTunedTime * p_.adapt_time_mu_s)
       flags |= kFlagMuUntuned;
+    // mu_s is seen only while the string sticks: informational, the running
+    // estimates do not use it until the string stops.
+    if (!mu_s_seen_ && !frozen_[kGroupSideFriction] &&
+        (on_bottom_phase || mu_tuned_s_ >= kMuTunedTime * p_.adapt_time_mu_s))
+      flags |= kFlagMuSUnseen;
     if (flags & kFlagLockup) {  // re-initialise from the averaged measurements, hold adaptation
       warm_start(w_avg_, tau_avg_, rop, on_bottom, Level::Now);
       lost = true;
@@ -498,7 +506,7 @@ void Observer::update(const double* meas, double* est) {
   est[kEstTauTop] = tau_top_;
   est[kEstHealth] = static_cast<double>(health);
   est[kEstFlags] = static_cast<double>(flags);
-  est[kEstMuExcited] = mu_excited_ ? 1.0 : 0.0;
+  est[kEstMuExcited] = mu_s_excited_ ? 2.0 : mu_excited_ ? 1.0 : 0.0;
 }
 
 void Observer::internal_step(bool valid, double omega_m, double tau0, double rop, bool on_bottom) {
@@ -546,6 +554,7 @@ void Observer::internal_step(bool valid, double omega_m, double tau0, double rop
     if (unstuck_steps_ * dt < 4.0 * model_.grid.travel_time) {
       const double held = std::max(solver_.contact_at_rest(spec_.omega_c), kHeldFloor * contact_);
       mu_s_ -= gain_mu_ * contact_ / held * dt * e_;
+      mu_s_excited_ = mu_s_seen_ = true;
     }
     else mu_k_ -= gain_mu_ * dt * e_;
     mu_k_ = std::clamp(mu_k_, 0.0, kMuMax);

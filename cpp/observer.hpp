@@ -67,13 +67,14 @@ enum class Health { Ok = 0, Degraded = 1, Lost = 2 };
 enum Flag : unsigned {
   kFlagSpeedScale = 1, kFlagTorqueScale = 2, kFlagTorqueSign = 4, kFlagRopScale = 8, kFlagDeadSpeed = 16,
   kFlagNoOnBottom = 32, kFlagAtBound = 64, kFlagLockup = 128, kFlagOutputError = 256, kFlagWarmStart = 512,
-  kFlagGap = 1024, kFlagSpike = 2048, kFlagMuUntuned = 4096, kFlagResidual = 8192
+  kFlagGap = 1024, kFlagSpike = 2048, kFlagMuUntuned = 4096, kFlagResidual = 8192,
+  kFlagMuSUnseen = 16384
 };
 // Flags that make a row's estimates untrustworthy (health degraded).
 constexpr unsigned kFlagsDegrading = kFlagSpeedScale | kFlagTorqueScale | kFlagTorqueSign | kFlagRopScale |
                                      kFlagDeadSpeed | kFlagNoOnBottom | kFlagAtBound | kFlagOutputError |
                                      kFlagSpike | kFlagMuUntuned | kFlagResidual;
-constexpr unsigned kFlagLast = kFlagResidual;
+constexpr unsigned kFlagLast = kFlagMuSUnseen;
 const char* flag_description(int code);
 enum ParamGroup { kGroupSideFriction = 0, kGroupBit = 1 };
 
@@ -168,6 +169,7 @@ class Observer {
   double setpoint_max_ = 0;  // largest set point of the case's schedule, rad/s
   // health state
   bool need_init_ = true, rejoin_ = false, axial_info_ = false, was_on_bottom_ = false, mu_excited_ = false, have_speed_ = false;
+  bool mu_s_excited_ = false, mu_s_seen_ = false;  // the mu_s law ran in this sample / ever
   unsigned flags_ = 0;
   double stuck_s_ = 0, e_avg_ = 0, w_avg_ = 0, w_dev_ = 0, tau_avg_ = 0, dead_s_ = 0, dead_tmin_ = 0, dead_tmax_ = 0;
   double last_raw_omega_ = NAN, torque_low_s_ = 0, torque_neg_s_ = 0, err_s_ = 0;

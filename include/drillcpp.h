@@ -211,7 +211,7 @@ extern "C" {
 #define DRILLCPP_EST_TAU_TOP 14    /* estimated torque at the top of the string, N m */
 #define DRILLCPP_EST_HEALTH 15     /* DRILLCPP_HEALTH_* (ABI 1.1) */
 #define DRILLCPP_EST_FLAGS 16      /* DRILLCPP_FLAG_* bits active on this row (ABI 1.1) */
-#define DRILLCPP_EST_MU_EXCITED 17 /* 1 while the side friction is observable and adapting (ABI 1.1) */
+#define DRILLCPP_EST_MU_EXCITED 17 /* side friction adapting: 1 mu_kinetic (sliding), 2 mu_static (stuck or breaking free); 0 not observable (ABI 1.1) */
 #define DRILLCPP_EST_COLUMNS 18
 
 /* Health of an estimate row (ABI 1.1) */
@@ -236,6 +236,7 @@ extern "C" {
 #define DRILLCPP_FLAG_SPIKE 2048        /* a sample far beyond any physical change: replaced by the held value */
 #define DRILLCPP_FLAG_MU_UNTUNED 4096   /* on bottom, side friction never tuned nor frozen as known */
 #define DRILLCPP_FLAG_RESIDUAL 8192     /* persistent output-error oscillation: the model does not match the string */
+#define DRILLCPP_FLAG_MU_S_UNSEEN 16384 /* static friction not seen yet (no sticking since the start): informational */
 
 /* Estimation phases (paper §III.B) */
 #define DRILLCPP_PHASE_IDLE 0

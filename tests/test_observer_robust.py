@@ -210,3 +210,32 @@ def test_sparse_sampling_says_degraded(drilling):
     with dc.Observer(oc) as o:
         est = o.run(meas)
     assert np.all(est[1:, EST["health"]] >= 1)
+
+
+def test_unseen_static_friction_is_reported(drilling):
+    """Joined off bottom at 15 s, rotating without sticking: mu_s cannot be
+    seen and stays at its initial guess; the rows say so (mu_s_unseen, an
+    informational flag) while mu_k tunes (mu_excited = 1, never 2)."""
+    case, truth = drilling
+    _, est, events = joined(case, truth, 15.0, channels=("t_s", "omega_td_rad_s", "tau_top_Nm", "rop_m_s"),
+                            mu_static=0.3, mu_kinetic=0.2)
+    assert "mu_s_unseen" in [e[1] for e in events]
+    assert est[-1, EST["mu_static"]] == pytest.approx(0.3)
+    assert set(np.unique(est[:, EST["mu_excited"]])) <= {0.0, 1.0}
+    assert np.any(est[:, EST["mu_excited"]] == 1.0)
+
+
+def test_static_friction_seen_in_a_start_up(drilling):
+    """From rest the BHA sticks and breaks free: mu_excited reaches 2 and no
+    mu_s_unseen flag is raised."""
+    case, truth = drilling
+    sel = truth[:, 0] < 30
+    log = {c: truth[sel, i] for i, c in enumerate(dc.COLUMNS)}
+    oc = case.copy()
+    oc.observer = dc.ObserverSettings(input="surface-torque")
+    meas, oc = measurement_matrix(oc, {k: log[k] for k in ("t_s", "omega_td_rad_s", "tau_top_Nm", "rop_m_s")})
+    with dc.Observer(oc) as o:
+        est = o.run(meas)
+        names = [e[1] for e in o.events()]
+    assert np.any(est[:, EST["mu_excited"]] == 2.0)
+    assert "mu_s_unseen" not in names
