@@ -320,3 +320,14 @@ def test_survey_file_that_is_a_device_is_refused(tmp_path):
     d["survey"] = {"file": "/dev/zero"}
     with pytest.raises(dc.CaseError, match="not a regular file"):
         dc.Case.from_dict(d)
+
+
+def test_default_input_mode_is_the_robust_one():
+    """Motor-torque mode differentiates a noisy speed (1 % noise put mu_s 26 %
+    high in the issue's run): the default, in C and in Python, is surface torque."""
+    p = ffi.new("drillcpp_case **")
+    assert lib.drillcpp_case_create(p) == lib.DRILLCPP_OK
+    h = ffi.gc(p[0], lib.drillcpp_case_destroy)
+    v = ffi.new("double *")
+    assert lib.drillcpp_case_get(h, lib.DRILLCPP_P_OBS_INPUT, v) == lib.DRILLCPP_OK and v[0] == 1.0
+    assert dc.ObserverSettings().input == "surface-torque"

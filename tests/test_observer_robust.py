@@ -239,3 +239,27 @@ def test_static_friction_seen_in_a_start_up(drilling):
         names = [e[1] for e in o.events()]
     assert np.any(est[:, EST["mu_excited"]] == 2.0)
     assert "mu_s_unseen" not in names
+
+
+def test_join_in_progress_on_a_steady_truth_within_3_percent_in_30_s():
+    """The issue's criterion where the truth is steady: drilling at 100 RPM
+    with a damped string (k_t = 0.3 1/s, mu_s = mu_k, a1 at a fifth) is free
+    of stick-slip (bit speed std < 0.01 rad/s). Joined at 100 s from
+    a1 = 1e6 N, a2 = 3000 N m: bit speed and torque on bit within 3 % over
+    10-30 s after joining (started at rest instead, still 4 % off at 30 s)."""
+    case = dc.Case.load(str(CASES / "paper_1750m.toml"))
+    case.top_drive.setpoint_rpm = [[0.0, 0.0], [5.0, 100.0]]
+    case.friction.viscous_damping_1_s, case.friction.mu_static = 0.3, 0.29
+    a1, a2 = case.bit.coefficients()
+    case.bit = dc.Bit(a1_N=0.2 * a1, a2_Nm=a2, omega_threshold_rad_s=5.0)
+    truth_case = case.copy()
+    truth_case.numerics.cell_size_m = 1.0
+    truth = dc.simulate(truth_case, 130.0)
+    steady = truth[:, 0] > 100
+    assert truth[steady, 4].std() < 0.01 * truth[steady, 4].mean()
+    log, est, _ = joined(case, truth, 100.0, a1_N=1e6, a2_Nm=3000.0, freeze=["side-friction"])
+    w = (est[:, 0] >= 110) & (est[:, 0] < 130)
+    for k, c in (("omega_bit_rad_s", "omega_bit_rad_s"), ("tau_bit_Nm", "tau_bit_Nm")):
+        assert np.max(np.abs(est[w, EST[k]] / log[c][w] - 1)) < 0.03
+    _, est_rest, _ = joined(case, truth, 100.0, a1_N=1e6, a2_Nm=3000.0, freeze=["side-friction"], start="rest")
+    assert abs(est_rest[-1, EST["omega_bit_rad_s"]] / log["omega_bit_rad_s"][-1] - 1) > 0.03
