@@ -68,6 +68,8 @@ const char* flag_description(int code) {
     case kFlagResidual:
       return "persistent output-error oscillation: the model does not match the string (shear modulus, length, "
              "bit law?)";
+    case kFlagWobScale:
+      return "WOB negative or beyond the string's weight in mud: hook load instead of WOB, or a unit slip?";
     case kFlagMuSUnseen:
       return "static friction not seen yet (the string has not stuck since the start): mu_static is the initial "
              "guess";
@@ -140,6 +142,9 @@ Observer::Observer(const CaseSpec& spec, const ObserverParams& p)
   const double e_per_Nm = (1.0 - k) / (zeta0_ * (1.0 + k));
   const double contact = contact_torque(model_.sections, model_.nf.force()).torque;
   contact_ = std::max(contact, 1.0);
+  // The string's weight in mud: no WOB can exceed it.
+  for (const Section& s : model_.sections)
+    string_weight_ += s.A * s.spec.length * (s.spec.density - spec_.mud_density) * spec_.gravity;
   gain_mu_ = 1.0 / (p_.adapt_time_mu_s * e_per_Nm * contact_);
   gain_bit_ = 1.0 / (p_.adapt_time_bit_s * e_per_Nm);
   const double dt = model_.grid.dt;
@@ -305,6 +310,8 @@ unsigned Observer::check_sample(const double* m, double tau0, double rop, bool r
   if (torque_low_s_ > kCheckHold) f |= kFlagTorqueScale;
   if (torque_neg_s_ > kCheckHold) f |= kFlagTorqueSign;
   if (std::abs(rop) > kRopMax || (on_bottom && rop > kRopOnBottomMax)) f |= kFlagRopScale;
+  const double wob = m[kMeasWob];
+  if (std::isfinite(wob) && (wob < -0.05 * string_weight_ || wob > string_weight_)) f |= kFlagWobScale;
   // A frozen speed channel: the same value for long while the torque varies.
   const double tq = m[kMeasTorque];
   if (m[kMeasOmega] == last_raw_omega_) {

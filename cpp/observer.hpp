@@ -68,13 +68,13 @@ enum Flag : unsigned {
   kFlagSpeedScale = 1, kFlagTorqueScale = 2, kFlagTorqueSign = 4, kFlagRopScale = 8, kFlagDeadSpeed = 16,
   kFlagNoOnBottom = 32, kFlagAtBound = 64, kFlagLockup = 128, kFlagOutputError = 256, kFlagWarmStart = 512,
   kFlagGap = 1024, kFlagSpike = 2048, kFlagMuUntuned = 4096, kFlagResidual = 8192,
-  kFlagMuSUnseen = 16384
+  kFlagMuSUnseen = 16384, kFlagWobScale = 32768
 };
 // Flags that make a row's estimates untrustworthy (health degraded).
 constexpr unsigned kFlagsDegrading = kFlagSpeedScale | kFlagTorqueScale | kFlagTorqueSign | kFlagRopScale |
                                      kFlagDeadSpeed | kFlagNoOnBottom | kFlagAtBound | kFlagOutputError |
-                                     kFlagSpike | kFlagMuUntuned | kFlagResidual;
-constexpr unsigned kFlagLast = kFlagMuSUnseen;
+                                     kFlagSpike | kFlagMuUntuned | kFlagResidual | kFlagWobScale;
+constexpr unsigned kFlagLast = kFlagWobScale;
 const char* flag_description(int code);
 enum ParamGroup { kGroupSideFriction = 0, kGroupBit = 1 };
 
@@ -167,6 +167,7 @@ class Observer {
   std::int64_t event_count_ = 0;
   Eigen::ArrayXd scratch_;  // per node, for the warm start
   double setpoint_max_ = 0;  // largest set point of the case's schedule, rad/s
+  double string_weight_ = 0; // in mud, N
   // health state
   bool need_init_ = true, rejoin_ = false, axial_info_ = false, was_on_bottom_ = false, mu_excited_ = false, have_speed_ = false;
   bool mu_s_excited_ = false, mu_s_seen_ = false;  // the mu_s law ran in this sample / ever

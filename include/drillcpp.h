@@ -237,6 +237,7 @@ extern "C" {
 #define DRILLCPP_FLAG_MU_UNTUNED 4096   /* on bottom, side friction never tuned nor frozen as known */
 #define DRILLCPP_FLAG_RESIDUAL 8192     /* persistent output-error oscillation: the model does not match the string */
 #define DRILLCPP_FLAG_MU_S_UNSEEN 16384 /* static friction not seen yet (no sticking since the start): informational */
+#define DRILLCPP_FLAG_WOB_SCALE 32768   /* WOB negative or beyond the string's weight in mud: hook load? unit? */
 
 /* Estimation phases (paper §III.B) */
 #define DRILLCPP_PHASE_IDLE 0

@@ -123,6 +123,7 @@ def _flags(est):
     ("torque sign flipped", "torque_sign"),
     ("ROP in m/h", "rop_scale"),
     ("dead speed channel", "dead_speed"),
+    ("WOB in kgf-ish units (x10)", "wob_scale"),
 ])
 def test_unit_and_channel_mistakes_are_flagged(drilling, mistake, flag):
     """Each mistake is named by its flag and makes the rows degraded; the
@@ -138,6 +139,8 @@ def test_unit_and_channel_mistakes_are_flagged(drilling, mistake, flag):
             log["tau_top_Nm"] *= -1
         elif mistake == "ROP in m/h":
             log["rop_m_s"] *= 3600
+        elif mistake.startswith("WOB"):
+            log["wob_N"] *= 10  # 100 kN becomes 1000 kN: more than the 1750 m string weighs in mud
         else:
             log["omega_td_rad_s"][:] = log["omega_td_rad_s"][0]
 
@@ -179,7 +182,8 @@ def test_torque_spikes_are_refused_not_learned(drilling):
 def test_clean_log_raises_no_input_flags(drilling):
     case, truth = drilling
     _, est, _ = joined(case, truth, 100.0)
-    assert not _flags(est) & {"speed_scale", "torque_scale", "torque_sign", "rop_scale", "dead_speed", "no_on_bottom"}
+    assert not _flags(est) & {"speed_scale", "torque_scale", "torque_sign", "rop_scale", "dead_speed", "no_on_bottom",
+                              "wob_scale"}
 
 
 def test_missing_on_bottom_information_is_reported(drilling):
