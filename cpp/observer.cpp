@@ -354,6 +354,14 @@ unsigned Observer::check_sample(const double* m, double tau0, double rop, bool r
                                  : std::abs(omega_bit_) <= std::max(spec_.omega_c, 0.05 * std::abs(w));
   stuck_s_ = (steady && stopped && recovering_steps_ == 0) ? stuck_s_ + dtm : 0.0;
   if (stuck_s_ > p_.lockup_time_s) f |= kFlagLockup;
+  // Side friction on bottom: untuned (the bit law absorbs its error) unless
+  // frozen as known; mu_s is seen only while the string sticks
+  // (informational: the running estimates do not use it until it stops).
+  if (mu_excited_) mu_tuned_s_ += dtm;
+  const bool tuned = mu_tuned_s_ >= kMuTunedTime * p_.adapt_time_mu_s;
+  const bool on_bottom_phase = phase_ == Phase::OnBottomSettling || phase_ == Phase::OnBottomTuning;
+  if (on_bottom_phase && !frozen_[kGroupSideFriction] && !tuned) f |= kFlagMuUntuned;
+  if (!mu_s_seen_ && !frozen_[kGroupSideFriction] && (on_bottom_phase || tuned)) f |= kFlagMuSUnseen;
   return f;
 }
 
@@ -475,15 +483,6 @@ void Observer::update(const double* meas, double* est) {
     have_speed_ = true;
     flags |= check_sample(m, tau0, rop, rotating, on_bottom, dtm);
     settle_bit_level(tau0, rop, on_bottom, rotating, dtm);
-    if (mu_excited_) mu_tuned_s_ += dtm;
-    const bool on_bottom_phase = phase_ == Phase::OnBottomSettling || phase_ == Phase::OnBottomTuning;
-    if (on_bottom_phase && !frozen_[kGroupSideFriction] && mu_tuned_s_ < kMuTunedTime * p_.adapt_time_mu_s)
-      flags |= kFlagMuUntuned;
-    // mu_s is seen only while the string sticks: informational, the running
-    // estimates do not use it until the string stops.
-    if (!mu_s_seen_ && !frozen_[kGroupSideFriction] &&
-        (on_bottom_phase || mu_tuned_s_ >= kMuTunedTime * p_.adapt_time_mu_s))
-      flags |= kFlagMuSUnseen;
     if (flags & kFlagLockup) {  // re-initialise from the averaged measurements, hold adaptation
       warm_start(w_avg_, tau_avg_, rop, on_bottom, Level::Now);
       lost = true;
