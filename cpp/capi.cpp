@@ -26,17 +26,15 @@ struct drillcpp_case {
 };
 
 struct drillcpp_obs {
-  drillcpp_obs(const CaseSpec& s, const ObserverParams& p) : obs(s, p), warnings(obs.model().grid.warnings) {}
+  drillcpp_obs(const CaseSpec& s, const ObserverParams& p) : obs(s, p) {}
   Observer obs;
-  std::string warnings;
   mutable std::string err;
   bool failed = false;  // a non-finite estimate: refuses updates until reset
 };
 
 struct drillcpp_sim {
-  explicit drillcpp_sim(const CaseSpec& s) : sim(s), warnings(sim.grid().warnings) {}
+  explicit drillcpp_sim(const CaseSpec& s) : sim(s) {}
   Simulator sim;
-  std::string warnings;
   mutable std::string err;
   bool failed = false;  // a non-finite output: refuses steps until reset
 };
@@ -426,7 +424,7 @@ void drillcpp_sim_destroy(drillcpp_sim* s) { delete s; }
 
 const char* drillcpp_sim_errmsg(const drillcpp_sim* s) { return s ? s->err.c_str() : "simulator handle is NULL"; }
 
-const char* drillcpp_sim_warnings(const drillcpp_sim* s) { return s ? s->warnings.c_str() : ""; }
+const char* drillcpp_sim_warnings(const drillcpp_sim* s) { return s ? s->sim.grid().warnings.c_str() : ""; }
 
 int drillcpp_sim_reset(drillcpp_sim* s) {
   if (!s) return kNullHandle;
@@ -544,7 +542,7 @@ void drillcpp_obs_destroy(drillcpp_obs* o) { delete o; }
 
 const char* drillcpp_obs_errmsg(const drillcpp_obs* o) { return o ? o->err.c_str() : "observer handle is NULL"; }
 
-const char* drillcpp_obs_warnings(const drillcpp_obs* o) { return o ? o->warnings.c_str() : ""; }
+const char* drillcpp_obs_warnings(const drillcpp_obs* o) { return o ? o->obs.model().grid.warnings.c_str() : ""; }
 
 int drillcpp_obs_reset(drillcpp_obs* o) {
   if (!o) return kNullHandle;

@@ -388,9 +388,7 @@ Phase Observer::decide_phase(bool rotating, bool moving, bool on_bottom, double 
   return moving ? Phase::AxialMotion : Phase::OffBottomTuning;
 }
 
-void Observer::update(const double* meas, double* est) {
-  double m[kMeasColumns];
-  std::copy(meas, meas + kMeasColumns, m);
+void Observer::update(double* m, double* est) {
   const double t = m[kMeasTime];
   check_time(t, started_, t_last_, 0);
   const double rop = std::isfinite(m[kMeasRop]) ? m[kMeasRop] : 0.0;

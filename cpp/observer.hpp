@@ -95,7 +95,9 @@ class Observer {
   // InputError only for a refused time (check_time), before any state changes.
   // Work per call is bounded: a gap longer than dropout_gap_s runs at most
   // two round trips open loop, then the model's clock jumps to the sample.
-  void update(const double* meas, double* est);
+  // `m` is scratch of the caller: a spike sample is overwritten by the held
+  // values (no second copy of the row in the step path).
+  void update(double* m, double* est);
   // Refuses a time that is not finite, goes backwards from `prev` or jumps
   // beyond max_gap_s after it; `row` names the row in the message.
   void check_time(double t, bool has_prev, double prev, std::size_t row) const;
