@@ -5,7 +5,13 @@
 // Prints one JSON line per cell size: p50, p99, p99.9 and max in microseconds
 // over all samples, the realtime factor (sample interval / mean update time)
 // and the allocations counted during the updates (malloc interposed, as in
-// tests/cpp/test_no_alloc.cpp). Usage:
+// tests/cpp/test_no_alloc.cpp).
+// The machine's own jitter beside it: after each update the same loop times
+// a register-only computation (no memory, no calls) sized to the updates'
+// median, so both see the same interrupts, steal and neighbours; its
+// percentiles are the floor any code doing that much work per sample meets
+// on this machine ("platform_*"), and "excess_p999_us" is what the observer
+// adds above it. Usage:
 //   drillcpp_bench_observer CASE.toml [--samples N]     (default 100000)
 #include <drillcpp.h>
 
@@ -24,6 +30,40 @@ extern "C" void* __libc_malloc(size_t);
 extern "C" void* malloc(size_t n) {
   if (armed) ++allocations;
   return __libc_malloc(n);
+}
+
+// A register-only computation of `iters` dependent multiply-adds.
+static double spin(long iters) {
+  double x = 1.0;
+  for (long i = 0; i < iters; ++i) {
+    x = x * 1.0000001 + 1e-9;
+    asm volatile("" : "+x"(x));  // kept in a register, not folded
+  }
+  return x;
+}
+
+// Iterations of spin() whose median time is `us` microseconds.
+static long spin_iterations(double us) {
+  long it = 1000;
+  for (int round = 0; round < 20; ++round) {
+    std::vector<double> t(51);
+    for (double& v : t) {
+      const auto t0 = std::chrono::steady_clock::now();
+      spin(it);
+      v = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    }
+    std::nth_element(t.begin(), t.begin() + 25, t.end());
+    const long next = std::max(1L, static_cast<long>(static_cast<double>(it) * us / std::max(t[25], 1e-3)));
+    if (std::abs(next - it) <= it / 100) return next;
+    it = next;
+  }
+  return it;
+}
+
+static double percentile(std::vector<double> s, double q) {
+  const size_t k = std::min(s.size() - 1, static_cast<size_t>(q * static_cast<double>(s.size())));
+  std::nth_element(s.begin(), s.begin() + static_cast<long>(k), s.end());
+  return s[k];
 }
 
 static drillcpp_case* load(const char* path, double cell_size) {
@@ -68,36 +108,52 @@ int main(int argc, char** argv) {
   for (double h : {1.0, 2.5}) {
     drillcpp_case* c = load(argv[1], h);
     drillcpp_obs* o = nullptr;
+    double est[DRILLCPP_EST_COLUMNS];
+    // A pilot observer over the first samples sizes the platform loop.
     if (drillcpp_obs_create(c, &o) != DRILLCPP_OK) {
       std::fprintf(stderr, "bench_observer: %s\n", drillcpp_case_errmsg(c));
       return 1;
     }
+    const long pilot_n = std::min(n, 5000L);
+    std::vector<double> pilot(static_cast<size_t>(pilot_n));
+    for (long i = 0; i < pilot_n; ++i) {
+      const auto t0 = std::chrono::steady_clock::now();
+      drillcpp_obs_update(o, &meas[static_cast<size_t>(i) * DRILLCPP_MEAS_COLUMNS], DRILLCPP_MEAS_COLUMNS, est,
+                          DRILLCPP_EST_COLUMNS);
+      pilot[static_cast<size_t>(i)] = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    }
+    drillcpp_obs_destroy(o);
+    const long iters = spin_iterations(percentile(pilot, 0.5));
+    if (drillcpp_obs_create(c, &o) != DRILLCPP_OK) return 1;
     size_t nodes = 0;
     drillcpp_obs_nodes(o, &nodes);
-    std::vector<double> us(static_cast<size_t>(n));
-    double est[DRILLCPP_EST_COLUMNS];
+    std::vector<double> us(static_cast<size_t>(n)), floor_us(static_cast<size_t>(n));
+    double sink = 0;
     allocations = 0;
     armed = true;
     for (long i = 0; i < n; ++i) {
       const auto t0 = std::chrono::steady_clock::now();
       drillcpp_obs_update(o, &meas[static_cast<size_t>(i) * DRILLCPP_MEAS_COLUMNS], DRILLCPP_MEAS_COLUMNS, est,
                           DRILLCPP_EST_COLUMNS);
-      us[static_cast<size_t>(i)] = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+      const auto t1 = std::chrono::steady_clock::now();
+      sink += spin(iters);
+      const auto t2 = std::chrono::steady_clock::now();
+      us[static_cast<size_t>(i)] = std::chrono::duration<double, std::micro>(t1 - t0).count();
+      floor_us[static_cast<size_t>(i)] = std::chrono::duration<double, std::micro>(t2 - t1).count();
     }
     armed = false;
     double mean = 0;
     for (double u : us) mean += u / static_cast<double>(n);
-    std::vector<double> s = us;
-    auto pct = [&](double q) {
-      const size_t k = std::min(s.size() - 1, static_cast<size_t>(q * static_cast<double>(s.size())));
-      std::nth_element(s.begin(), s.begin() + static_cast<long>(k), s.end());
-      return s[k];
-    };
+    const double p999 = percentile(us, 0.999), floor_p999 = percentile(floor_us, 0.999);
     std::printf("{\"case\": \"paper_1750m\", \"impl\": \"observer_update\", \"cell_size_m\": %g, \"nodes\": %zu, "
                 "\"samples\": %ld, \"sample_hz\": 100, \"p50_us\": %.1f, \"p99_us\": %.1f, \"p999_us\": %.1f, "
-                "\"max_us\": %.1f, \"mean_us\": %.1f, \"realtime_factor\": %.1f, \"allocations\": %ld}\n",
-                h, nodes, n, pct(0.5), pct(0.99), pct(0.999), *std::max_element(us.begin(), us.end()), mean,
-                1e4 / mean, allocations.load());
+                "\"max_us\": %.1f, \"mean_us\": %.1f, \"realtime_factor\": %.1f, \"allocations\": %ld, "
+                "\"platform_p50_us\": %.1f, \"platform_p99_us\": %.1f, \"platform_p999_us\": %.1f, "
+                "\"platform_max_us\": %.1f, \"excess_p999_us\": %.1f}\n",
+                h, nodes, n, percentile(us, 0.5), percentile(us, 0.99), p999, *std::max_element(us.begin(), us.end()),
+                mean, 1e4 / mean, allocations.load(), percentile(floor_us, 0.5), percentile(floor_us, 0.99), floor_p999,
+                *std::max_element(floor_us.begin(), floor_us.end()), p999 - floor_p999);
+    if (sink == 0) std::printf("\n");  // keeps the loop's result alive
     drillcpp_obs_destroy(o);
     drillcpp_case_destroy(c);
   }

@@ -54,6 +54,7 @@ class Archive {
   }
   void io(std::vector<double>& v) { sized(v.data(), v.size()); }
   void io(Eigen::ArrayXd& a) { sized(a.data(), static_cast<std::size_t>(a.size())); }
+  void io(Eigen::Map<Eigen::ArrayXd> a) { sized(a.data(), static_cast<std::size_t>(a.size())); }
 
  private:
   // A length, then the values; reading refuses another length (other case).

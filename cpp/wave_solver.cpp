@@ -1,11 +1,40 @@
 #include "wave_solver.hpp"
 
 #include <cmath>
+#include <cstring>
 
 #include "errors.hpp"
 #include "junction.hpp"
 
 namespace drillcpp {
+
+namespace {
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define DRILLCPP_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define DRILLCPP_CLONES
+#endif
+
+// Sum of C over the nodes with |A + B| <= w2 (at rest), in kLanes partial
+// sums the compiler keeps in one vector register (a single running sum would
+// not vectorize without reassociating, which -ffast-math is not allowed to
+// do here); the order is fixed, so the result is the same on every run.
+constexpr long kLanes = 8;
+DRILLCPP_CLONES
+double rest_contact_kernel(long n, const double* __restrict A, const double* __restrict B,
+                           const double* __restrict C, double w2) {
+  double part[kLanes] = {};
+  long k = 0;
+  for (; k + kLanes <= n; k += kLanes)
+    for (long j = 0; j < kLanes; ++j) part[j] += std::abs(A[k + j] + B[k + j]) <= w2 ? C[k + j] : 0.0;
+  for (long j = 0; k < n; ++k, ++j) part[j] += std::abs(A[k] + B[k]) <= w2 ? C[k] : 0.0;
+  double sum = 0;
+  for (double p : part) sum += p;
+  return sum;
+}
+
+}  // namespace
 
 WaveCoefficients::WaveCoefficients(const std::vector<Section>& sections, const Grid& grid, double viscous_damping,
                                    double omega_c)
@@ -27,7 +56,7 @@ WaveCoefficients::WaveCoefficients(const std::vector<Section>& sections, const G
 
 WaveSolver::WaveSolver(std::shared_ptr<const WaveCoefficients> coefficients)
     : c_(std::move(coefficients)), n_(c_->nodes) {
-  a_.setZero(n_ + 1); b_.setZero(n_ + 1); a_next_.setZero(n_ + 1); b_next_.setZero(n_ + 1);
+  a_.setZero(n_ + 1 + kDrift); b_.setZero(n_ + 1 + kDrift);
   qa_.setZero(n_ + 2); qb_.setZero(n_ + 2);
   cap_.setZero(n_); contact_.setZero(n_);
 }
@@ -41,7 +70,7 @@ void WaveSolver::set_normal_force(const Eigen::ArrayXd& fn) {
 }
 
 double WaveSolver::contact_at_rest(double omega_c) const {
-  return ((alpha() + beta()).abs() <= 2.0 * omega_c).select(contact_, 0.0).sum();
+  return rest_contact_kernel(n_, A(), B(), contact_.data(), 2.0 * omega_c);
 }
 
 double WaveSolver::energy(double dt) const {
@@ -50,16 +79,10 @@ double WaveSolver::energy(double dt) const {
 
 void WaveSolver::reset() {
   coupling_phase_ = 0;
-  a_.setZero(); b_.setZero(); a_next_.setZero(); b_next_.setZero();
+  a_.setZero(); b_.setZero();
 }
 
 namespace {
-
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define DRILLCPP_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define DRILLCPP_CLONES
-#endif
 
 // The checkerboard (two-cell) component of P at nodes [2, n - 2): the second
 // difference c at k where it alternates in sign with both neighbours' (a
@@ -88,15 +111,15 @@ void uncheck_kernel(long n, double* __restrict P, const double* __restrict Q, do
   for (long k = 0; k < n; ++k) P[k] += g4 * (Q[k - 1] + Q[k + 1] - 2.0 * Q[k]);
 }
 
-// Coulomb inclusion (MODEL.md §4) and transport, one fused loop the compiler
-// vectorizes: below omega_c friction holds the node at rest up to mu_s; above
-// it acts at mu_k but never reverses the motion. Node k feeds alpha at k+1 and
-// beta at k-1 (B2[k] holds node k-1). Built for AVX-512, AVX2 and baseline x86-64 with
-// run-time dispatch; -fno-trapping-math (not -ffast-math) keeps NaN semantics.
+// Coulomb inclusion (MODEL.md §4), one fused loop the compiler vectorizes:
+// below omega_c friction holds the node at rest up to mu_s; above it acts at
+// mu_k but never reverses the motion. The source is added in place; moving
+// the origins afterwards is the transport (node k feeds alpha at k+1 and beta
+// at k-1). Built for AVX-512, AVX2 and baseline x86-64 with run-time
+// dispatch; -fno-trapping-math (not -ffast-math) keeps NaN semantics.
 DRILLCPP_CLONES
-void transport_kernel(long n, const double* __restrict A, const double* __restrict B, const double* __restrict C,
-                      double* __restrict A2, double* __restrict B2, double ev, double wc, double mu_s,
-                      double mu_k) {
+void source_kernel(long n, double* __restrict A, double* __restrict B, const double* __restrict C, double ev,
+                   double wc, double mu_s, double mu_k) {
   for (long k = 0; k < n; ++k) {
     const double w = 0.5 * (A[k] + B[k]);
     const double ws = ev * w;
@@ -107,8 +130,8 @@ void transport_kernel(long n, const double* __restrict A, const double* __restri
     const double cap = aw <= wc ? cs : ck;
     const double lo = ws > -cap ? ws : -cap;
     const double d = ws - w - (lo < cap ? lo : cap);
-    A2[k + 1] = A[k] + d;
-    B2[k] = B[k] + d;
+    A[k] += d;
+    B[k] += d;
   }
 }
 
@@ -119,26 +142,43 @@ void WaveSolver::source_and_transport(double mu_s, double mu_k, double junction_
     coupling_phase_ = 0;
     couple_sublattices();
   }
-  transport_kernel(n_, a_.data(), b_.data() + 1, cap_.data(), a_next_.data(), b_next_.data(), c_->visc_factor,
-                   c_->omega_c, mu_s, mu_k);
-  a_.swap(a_next_);  // pointer swaps, no allocation
-  b_.swap(b_next_);
+  if (oa_ == 0 || ob_ + n_ + 1 == b_.size()) recentre();
+  source_kernel(n_, A(), B(), cap_.data(), c_->visc_factor, c_->omega_c, mu_s, mu_k);
+  --oa_;  // the transport: alpha one node down, beta one node up
+  ++ob_;
   apply_junctions(junction_injection);
 }
 
+// Alpha's n + 1 values (its nodes and the slot after the bit) back to the
+// end of its buffer, beta's (the slot above the top and its nodes) back to
+// the start: the origins have kDrift steps to move again. Values, not
+// state, move: outputs do not depend on where the origins are.
+void WaveSolver::recentre() {
+  if (oa_ == 0) {
+    std::memmove(a_.data() + kDrift, a_.data(), static_cast<std::size_t>(n_ + 1) * sizeof(double));
+    oa_ = kDrift;
+  }
+  if (ob_ + n_ + 1 == b_.size()) {
+    std::memmove(b_.data(), b_.data() + ob_ - 1, static_cast<std::size_t>(n_ + 1) * sizeof(double));
+    ob_ = 1;
+  }
+}
+
 void WaveSolver::couple_sublattices() {
-  checkerboard_kernel(n_, a_.data(), qa_.data() + 1);
-  checkerboard_kernel(n_, b_.data() + 1, qb_.data() + 1);
+  checkerboard_kernel(n_, A(), qa_.data() + 1);
+  checkerboard_kernel(n_, B(), qb_.data() + 1);
   for (int k : c_->section_ends) qa_[k + 1] = qb_[k + 1] = 0.0;
-  uncheck_kernel(n_, a_.data(), qa_.data() + 1, 0.25 * kSublatticeCoupling);
-  uncheck_kernel(n_, b_.data() + 1, qb_.data() + 1, 0.25 * kSublatticeCoupling);
+  uncheck_kernel(n_, A(), qa_.data() + 1, 0.25 * kSublatticeCoupling);
+  uncheck_kernel(n_, B(), qb_.data() + 1, 0.25 * kSublatticeCoupling);
 }
 
 void WaveSolver::apply_junctions(double beta_injection) {
   for (const WaveCoefficients::Joint& j : c_->joints) {
-    const JunctionOut o = junction(j.Z, a_[j.above], b_[j.below + 1]);
-    b_[j.above + 1] = o.beta_a + beta_injection;
-    a_[j.below] = o.alpha_b;
+    double* a = A();
+    double* b = B();
+    const JunctionOut o = junction(j.Z, a[j.above], b[j.below]);
+    b[j.above] = o.beta_a + beta_injection;
+    a[j.below] = o.alpha_b;
   }
 }
 

@@ -69,10 +69,10 @@ class WaveSolver {
   // above a junction (observer gain P1 e); the simulator passes 0.
   void source_and_transport(double mu_s, double mu_k, double junction_injection = 0.0);
 
-  double beta_top() const { return b_[1]; }
-  void set_alpha_top(double a) { a_[0] = a; }
-  double alpha_bit() const { return a_[n_ - 1]; }
-  void set_beta_bit(double b) { b_[n_] = b; }
+  double beta_top() const { return B()[0]; }
+  void set_alpha_top(double a) { A()[0] = a; }
+  double alpha_bit() const { return A()[n_ - 1]; }
+  void set_beta_bit(double b) { B()[n_ - 1] = b; }
 
   int nodes() const { return static_cast<int>(n_); }
   double zeta_top() const { return c_->zeta[0]; }
@@ -80,20 +80,23 @@ class WaveSolver {
   const Eigen::ArrayXd& zeta_profile() const { return c_->zeta; }
   using ConstView = Eigen::Map<const Eigen::ArrayXd>;
   using View = Eigen::Map<Eigen::ArrayXd>;
-  ConstView alpha() const { return ConstView(a_.data(), n_); }
-  ConstView beta() const { return ConstView(b_.data() + 1, n_); }
+  ConstView alpha() const { return ConstView(A(), n_); }
+  ConstView beta() const { return ConstView(B(), n_); }
   // Writes omega or tau at every node into caller memory of nodes() doubles.
   void omega_profile(double* out) const;
   void tau_profile(double* out) const;
   // Direct state access (observer initialisation, tests).
-  View alpha_mut() { return View(a_.data(), n_); }
-  View beta_mut() { return View(b_.data() + 1, n_); }
+  View alpha_mut() { return View(A(), n_); }
+  View beta_mut() { return View(B(), n_); }
   // The run state for a checkpoint (cpp/checkpoint.hpp): alpha, beta and the
   // coupling's phase; the friction capacity follows from the normal force.
-  template <class A>
-  void serialize(A& a) {
-    a.io(a_);
-    a.io(b_);
+  // Each invariant is written as n + 1 values, its nodes and the slot the
+  // transport wrote last beyond them (alpha after the bit, beta above the
+  // top), the layout of format 1; where in its buffer it sits is not state.
+  template <class Ar>
+  void serialize(Ar& a) {
+    a.io(View(A(), n_ + 1));
+    a.io(View(B() - 1, n_ + 1));
     a.io(coupling_phase_);
   }
 
@@ -102,9 +105,22 @@ class WaveSolver {
   void couple_sublattices();  // the checkerboard components qa_, qb_
   std::shared_ptr<const WaveCoefficients> c_;
   Eigen::Index n_ = 0;
-  // n+1 values each, so the transport loop has no boundary branches: node k
-  // is a_[k] and b_[k + 1]; a_[n] and b_[0] are scratch.
-  Eigen::ArrayXd a_, b_, a_next_, b_next_;
+  // Transport in place (docs/NUMERICS.md "Memory layout"): node k of alpha
+  // is a_[oa_ + k] and of beta b_[ob_ + k]. A step adds the source to both
+  // where they are and then moves the origins, alpha's down one slot and
+  // beta's up one, which is the exact shift of the characteristic grid
+  // without copying. Each buffer has kDrift spare slots the origin moves
+  // through; when they are used up, recentre() moves the n + 1 values back
+  // (one copy every kDrift steps). Two arrays in the step instead of four
+  // keep the step's working set in L1 on long grids.
+  static constexpr Eigen::Index kDrift = 64;
+  double* A() { return a_.data() + oa_; }
+  const double* A() const { return a_.data() + oa_; }
+  double* B() { return b_.data() + ob_; }
+  const double* B() const { return b_.data() + ob_; }
+  void recentre();
+  Eigen::ArrayXd a_, b_;
+  Eigen::Index oa_ = kDrift, ob_ = 1;
   // Checkerboard component of alpha and beta (n+2 values: node k is q[k + 1],
   // the pads are always 0).
   Eigen::ArrayXd qa_, qb_;

@@ -168,6 +168,15 @@ MUTANTS = [
     # -- [bit] formations (MODEL.md §8 "Formations"; tests/test_formation.py)
     Mutant("cpp/bit.cpp", "e.a1 = bit_a1(p.radius, f.specific_energy);", "e.a1 = bit_a1(p.radius, p.specific_energy);",
            "formations: a layer keeps the bit's own specific energy in a1"),
+    # -- the in-place transport and the at-rest contact (issue 12, latency)
+    Mutant("cpp/wave_solver.cpp", "    oa_ = kDrift;", "    oa_ = kDrift - 1;",
+           "alpha recentred one slot off: the wave jumps a node every 64 steps"),
+    Mutant("cpp/wave_solver.cpp", "std::memmove(b_.data(), b_.data() + ob_ - 1,", "std::memmove(b_.data(), b_.data() + ob_,",
+           "beta recentred without its slot above the top"),
+    Mutant("cpp/wave_solver.cpp", "  for (long j = 0; k < n; ++k, ++j) part[j] +=", "  for (long j = 0; k < n - 1; ++k, ++j) part[j] +=",
+           "at-rest contact misses the last node (the kernel's tail)"),
+    Mutant("cpp/wave_solver.cpp", "part[j] += std::abs(A[k + j] + B[k + j]) <= w2 ?", "part[j] += std::abs(A[k + j] - B[k + j]) <= w2 ?",
+           "at-rest contact tested on the torque, not the speed"),
 ]
 
 

@@ -64,6 +64,24 @@ static void contact_weights() {
       ws.alpha_mut().setConstant(1.0);
       ws.beta_mut().setConstant(1.0);
       REQUIRE(ws.contact_at_rest(spec.omega_c) == 0.0);
+      // Some nodes at rest (every third, the last ones, and one exactly at
+      // omega_c, which counts as held): the sum over those nodes alone, node
+      // by node here against the core's vectorised kernel.
+      const int n = ws.nodes();
+      double some = 0;
+      Eigen::ArrayXd fn = m.nf.force();
+      for (int k = 0; k < n; ++k) {
+        const bool rest = k % 3 == 0 || k >= n - 2 || k == 1;
+        const double w = k == 1 ? spec.omega_c : rest ? -0.5 * spec.omega_c : 3.0 * spec.omega_c;
+        const double t = k == 1 ? 0.0 : 0.25 * k;  // tau != 0: the test is on omega = (alpha + beta) / 2 alone
+        ws.alpha_mut()[k] = w + t;
+        ws.beta_mut()[k] = w - t;
+        for (const Section& sec : m.sections)  // trapezoid weight: half at each section end
+          if (rest && k >= sec.first_node && k <= sec.last_node())
+            some += sec.r_o * fn[k] * (k == sec.first_node || k == sec.last_node() ? 0.5 : 1.0) * sec.dx;
+      }
+      REQUIRE(std::abs(ws.contact_at_rest(spec.omega_c) - some) <= 1e-12 * exact);
+      REQUIRE(ws.contact_at_rest(spec.omega_c) < 0.5 * exact);
     }
   }
 }
