@@ -42,28 +42,27 @@ static double spin(long iters) {
   return x;
 }
 
-// Iterations of spin() whose median time is `us` microseconds.
-static long spin_iterations(double us) {
-  long it = 1000;
-  for (int round = 0; round < 20; ++round) {
-    std::vector<double> t(51);
-    for (double& v : t) {
-      const auto t0 = std::chrono::steady_clock::now();
-      spin(it);
-      v = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-    }
-    std::nth_element(t.begin(), t.begin() + 25, t.end());
-    const long next = std::max(1L, static_cast<long>(static_cast<double>(it) * us / std::max(t[25], 1e-3)));
-    if (std::abs(next - it) <= it / 100) return next;
-    it = next;
-  }
-  return it;
-}
-
 static double percentile(std::vector<double> s, double q) {
   const size_t k = std::min(s.size() - 1, static_cast<size_t>(q * static_cast<double>(s.size())));
   std::nth_element(s.begin(), s.begin() + static_cast<long>(k), s.end());
   return s[k];
+}
+
+// The median of [first, last) using `scratch` (no allocation).
+static double median_of(const double* first, const double* last, std::vector<double>& scratch) {
+  scratch.assign(first, last);
+  const auto mid = scratch.begin() + (last - first) / 2;
+  std::nth_element(scratch.begin(), mid, scratch.end());
+  return *mid;
+}
+
+// The platform loop follows the updates: every kWindow samples its length
+// is rescaled to the median update of that window (the work per sample
+// changes with the phase of the log).
+constexpr long kWindow = 1000;
+static long rescale(long iters, const double* up, const double* sp, std::vector<double>& scratch) {
+  const double u = median_of(up, up + kWindow, scratch), s = median_of(sp, sp + kWindow, scratch);
+  return std::max(1L, static_cast<long>(static_cast<double>(iters) * u / std::max(s, 1e-3)));
 }
 
 static drillcpp_case* load(const char* path, double cell_size) {
@@ -109,21 +108,26 @@ int main(int argc, char** argv) {
     drillcpp_case* c = load(argv[1], h);
     drillcpp_obs* o = nullptr;
     double est[DRILLCPP_EST_COLUMNS];
-    // A pilot observer over the first samples sizes the platform loop.
+    // A pilot observer sizes the platform loop before the measurement, timed
+    // as in it (right after an update: the core's clock after the solver's
+    // vector code is part of what both see).
     if (drillcpp_obs_create(c, &o) != DRILLCPP_OK) {
       std::fprintf(stderr, "bench_observer: %s\n", drillcpp_case_errmsg(c));
       return 1;
     }
-    const long pilot_n = std::min(n, 5000L);
-    std::vector<double> pilot(static_cast<size_t>(pilot_n));
-    for (long i = 0; i < pilot_n; ++i) {
+    long iters = 1000;
+    std::vector<double> up(static_cast<size_t>(kWindow)), sp(static_cast<size_t>(kWindow)), scratch(up.size());
+    for (long i = 0; i < std::min(n, 5 * kWindow); ++i) {
       const auto t0 = std::chrono::steady_clock::now();
       drillcpp_obs_update(o, &meas[static_cast<size_t>(i) * DRILLCPP_MEAS_COLUMNS], DRILLCPP_MEAS_COLUMNS, est,
                           DRILLCPP_EST_COLUMNS);
-      pilot[static_cast<size_t>(i)] = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+      const auto t1 = std::chrono::steady_clock::now();
+      spin(iters);
+      up[static_cast<size_t>(i % kWindow)] = std::chrono::duration<double, std::micro>(t1 - t0).count();
+      sp[static_cast<size_t>(i % kWindow)] = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t1).count();
+      if ((i + 1) % kWindow == 0) iters = rescale(iters, up.data(), sp.data(), scratch);
     }
     drillcpp_obs_destroy(o);
-    const long iters = spin_iterations(percentile(pilot, 0.5));
     if (drillcpp_obs_create(c, &o) != DRILLCPP_OK) return 1;
     size_t nodes = 0;
     drillcpp_obs_nodes(o, &nodes);
@@ -140,6 +144,8 @@ int main(int argc, char** argv) {
       const auto t2 = std::chrono::steady_clock::now();
       us[static_cast<size_t>(i)] = std::chrono::duration<double, std::micro>(t1 - t0).count();
       floor_us[static_cast<size_t>(i)] = std::chrono::duration<double, std::micro>(t2 - t1).count();
+      if ((i + 1) % kWindow == 0)
+        iters = rescale(iters, &us[static_cast<size_t>(i + 1 - kWindow)], &floor_us[static_cast<size_t>(i + 1 - kWindow)], scratch);
     }
     armed = false;
     double mean = 0;
