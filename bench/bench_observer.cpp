@@ -1,11 +1,14 @@
 // Observer latency, the rig software's view (issue 12): per-sample
 // drillcpp_obs_update time at 100 Hz on the 1750 m case (cases/paper_1750m.toml)
-// at 1 m and 2.5 m cells, through the C ABI of the shared library. The truth
-// is the simulator on a coarse grid (10 m): off bottom, tagging, drilling.
-// Prints one JSON line per cell size: p50, p99, p99.9 and max in microseconds
-// over all samples, the realtime factor (sample interval / mean update time)
-// and the allocations counted during the updates (malloc interposed, as in
-// tests/cpp/test_no_alloc.cpp).
+// at 1 m and 2.5 m cells, through the C ABI of the shared library, called as
+// a live feed calls it: update (the latency: sample in, estimate out), then
+// drillcpp_obs_prepare before the next sample (the rest of the string, off
+// the critical path, timed apart). The truth is the simulator on a coarse
+// grid (10 m): off bottom, tagging, drilling. Prints one JSON line per cell
+// size: p50, p99, p99.9 and max of update in microseconds over all samples,
+// prepare's p50 and p99.9, the realtime factor (sample interval / mean of
+// update + prepare) and the allocations counted during both (malloc
+// interposed, as in tests/cpp/test_no_alloc.cpp).
 // The machine's own jitter beside it: after each update the same loop times
 // a register-only computation (no memory, no calls) sized to the updates'
 // median, so both see the same interrupts, steal and neighbours; its
@@ -123,6 +126,7 @@ int main(int argc, char** argv) {
                           DRILLCPP_EST_COLUMNS);
       const auto t1 = std::chrono::steady_clock::now();
       spin(iters);
+      drillcpp_obs_prepare(o);
       up[static_cast<size_t>(i % kWindow)] = std::chrono::duration<double, std::micro>(t1 - t0).count();
       sp[static_cast<size_t>(i % kWindow)] = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t1).count();
       if ((i + 1) % kWindow == 0) iters = rescale(iters, up.data(), sp.data(), scratch);
@@ -131,7 +135,7 @@ int main(int argc, char** argv) {
     if (drillcpp_obs_create(c, &o) != DRILLCPP_OK) return 1;
     size_t nodes = 0;
     drillcpp_obs_nodes(o, &nodes);
-    std::vector<double> us(static_cast<size_t>(n)), floor_us(static_cast<size_t>(n));
+    std::vector<double> us(static_cast<size_t>(n)), floor_us(static_cast<size_t>(n)), prep_us(static_cast<size_t>(n));
     double sink = 0;
     allocations = 0;
     armed = true;
@@ -142,23 +146,31 @@ int main(int argc, char** argv) {
       const auto t1 = std::chrono::steady_clock::now();
       sink += spin(iters);
       const auto t2 = std::chrono::steady_clock::now();
+      drillcpp_obs_prepare(o);
+      const auto t3 = std::chrono::steady_clock::now();
       us[static_cast<size_t>(i)] = std::chrono::duration<double, std::micro>(t1 - t0).count();
       floor_us[static_cast<size_t>(i)] = std::chrono::duration<double, std::micro>(t2 - t1).count();
+      prep_us[static_cast<size_t>(i)] = std::chrono::duration<double, std::micro>(t3 - t2).count();
       if ((i + 1) % kWindow == 0)
         iters = rescale(iters, &us[static_cast<size_t>(i + 1 - kWindow)], &floor_us[static_cast<size_t>(i + 1 - kWindow)], scratch);
     }
     armed = false;
-    double mean = 0;
-    for (double u : us) mean += u / static_cast<double>(n);
+    double mean = 0, work = 0;
+    for (size_t i = 0; i < us.size(); ++i) {
+      mean += us[i] / static_cast<double>(n);
+      work += (us[i] + prep_us[i]) / static_cast<double>(n);
+    }
     const double p999 = percentile(us, 0.999), floor_p999 = percentile(floor_us, 0.999);
     std::printf("{\"case\": \"paper_1750m\", \"impl\": \"observer_update\", \"cell_size_m\": %g, \"nodes\": %zu, "
                 "\"samples\": %ld, \"sample_hz\": 100, \"p50_us\": %.1f, \"p99_us\": %.1f, \"p999_us\": %.1f, "
                 "\"max_us\": %.1f, \"mean_us\": %.1f, \"realtime_factor\": %.1f, \"allocations\": %ld, "
                 "\"platform_p50_us\": %.1f, \"platform_p99_us\": %.1f, \"platform_p999_us\": %.1f, "
-                "\"platform_max_us\": %.1f, \"excess_p999_us\": %.1f}\n",
+                "\"platform_max_us\": %.1f, \"excess_p999_us\": %.1f, \"prepare_p50_us\": %.1f, "
+                "\"prepare_p999_us\": %.1f}\n",
                 h, nodes, n, percentile(us, 0.5), percentile(us, 0.99), p999, *std::max_element(us.begin(), us.end()),
-                mean, 1e4 / mean, allocations.load(), percentile(floor_us, 0.5), percentile(floor_us, 0.99), floor_p999,
-                *std::max_element(floor_us.begin(), floor_us.end()), p999 - floor_p999);
+                mean, 1e4 / work, allocations.load(), percentile(floor_us, 0.5), percentile(floor_us, 0.99), floor_p999,
+                *std::max_element(floor_us.begin(), floor_us.end()), p999 - floor_p999, percentile(prep_us, 0.5),
+                percentile(prep_us, 0.999));
     if (sink == 0) std::printf("\n");  // keeps the loop's result alive
     drillcpp_obs_destroy(o);
     drillcpp_case_destroy(c);

@@ -630,11 +630,10 @@ int drillcpp_obs_reset(drillcpp_obs* o) {
   return DRILLCPP_OK;
 }
 
-int drillcpp_obs_update(drillcpp_obs* o, const double* meas, size_t meas_cols, double* est, size_t est_cols) {
-  return drillcpp_obs_run(o, 1, meas, meas_cols, est, est_cols);
-}
-
-int drillcpp_obs_run(drillcpp_obs* o, size_t n, const double* meas, size_t meas_cols, double* est, size_t est_cols) {
+// n rows; `defer`: each update steps only the top and bit windows and leaves
+// the rest of the string for drillcpp_obs_prepare (the single-sample call).
+static int run_rows(drillcpp_obs* o, size_t n, const double* meas, size_t meas_cols, double* est, size_t est_cols,
+                    bool defer) {
   if (!o) return kNullHandle;
   if (n == 0) return DRILLCPP_OK;
   if (!meas || !est) return fail(o->err, DRILLCPP_ERR_NULL, "observer run: an array is NULL");
@@ -660,7 +659,7 @@ int drillcpp_obs_run(drillcpp_obs* o, size_t n, const double* meas, size_t meas_
     for (size_t i = 0; i < n; ++i) {
       const double* src = meas + i * meas_cols;
       for (size_t k = 0; k < kMeasColumns; ++k) m[k] = k < meas_cols ? src[k] : NAN;
-      o->obs.update(m, row);
+      o->obs.update(m, row, defer);
       put_row(row, kEstColumns, est + i * est_cols, est_cols);
       if (!finite_cols(row, {kEstTime, kEstOmegaTD, kEstOmegaBit, kEstTauBit, kEstBitAngle, kEstMuS, kEstMuK, kEstA1,
                              kEstA2, kEstError, kEstTauTop}))
@@ -668,6 +667,20 @@ int drillcpp_obs_run(drillcpp_obs* o, size_t n, const double* meas, size_t meas_
     }
     return DRILLCPP_OK;
   });
+}
+
+int drillcpp_obs_update(drillcpp_obs* o, const double* meas, size_t meas_cols, double* est, size_t est_cols) {
+  return run_rows(o, 1, meas, meas_cols, est, est_cols, true);
+}
+
+int drillcpp_obs_run(drillcpp_obs* o, size_t n, const double* meas, size_t meas_cols, double* est, size_t est_cols) {
+  return run_rows(o, n, meas, meas_cols, est, est_cols, false);
+}
+
+int drillcpp_obs_prepare(drillcpp_obs* o) {
+  if (!o) return kNullHandle;
+  o->obs.prepare();  // no allocation, nothing that throws
+  return DRILLCPP_OK;
 }
 
 int drillcpp_obs_freeze(drillcpp_obs* o, int group, int frozen) {
@@ -687,6 +700,9 @@ int drillcpp_obs_nodes(const drillcpp_obs* o, size_t* n) {
 
 int drillcpp_obs_profile(const drillcpp_obs* o, int which, double* out, size_t n) {
   if (!o) return kNullHandle;
+  // The whole string first if the last update was deferred: its state, not
+  // the observer's, changes representation (the handle was created non-const).
+  const_cast<Observer&>(o->obs).prepare();
   return write_profile(o->err, o->obs.model(), o->obs.data(), which, out, n);
 }
 

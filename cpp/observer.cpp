@@ -124,12 +124,26 @@ Observer::Observer(const CaseSpec& spec, const ObserverParams& p)
   open_loop_cap_ = static_cast<std::int64_t>(std::ceil(4.0 * model_->grid.travel_time / dt));
   recovery_steps_ = static_cast<std::int64_t>(std::ceil(6.0 * model_->grid.travel_time / dt));
   scratch_.setZero(model_->grid.nodes);
+  // The windows: exact at their real end (the top, the bit) for up to one
+  // sample's steps plus one (a late clock), against a front from the open
+  // end that moves one node a step and three per sub-lattice coupling.
+  const std::int64_t steps = model_->grid.steps_per_sample + 1;
+  const Eigen::Index len = static_cast<Eigen::Index>(steps + 3 * (steps / kSublatticeStride + 1) + 4);
+  if (2 * len < model_->grid.nodes) {
+    win_len_ = len;
+    window_steps_ = steps;
+    top_win_ = data_.solver.window(0, len);
+    bit_win_ = data_.solver.window(model_->grid.nodes - len, len);
+    for (auto* v : {&rec_mu_s_, &rec_mu_k_, &rec_inj_, &rec_a0_, &rec_bn_}) v->assign(static_cast<std::size_t>(steps), 0.0);
+  }
   setpoint_max_ = std::max(std::abs(spec_.setpoint.max_value()), std::abs(spec_.setpoint.min_value()));
   reset();
 }
 
 void Observer::reset() {
   data_.reset();
+  pending_ = 0;
+  held_fresh_ = false;
   anchor_t_ = 0;
   k_ = 0;
   started_ = lost_ = false;
@@ -206,6 +220,8 @@ void Observer::warm_start(double omega, double tau0, double rop, bool on_bottom,
   // Every node at the measured speed; the torque at each node is the string
   // load below it plus what the bit carries: on bottom the rest of the
   // measured top torque, off bottom nothing.
+  sync();
+  held_fresh_ = false;
   const double sgn = omega >= 0 ? 1.0 : -1.0;
   const double below = string_load(omega);
   const double tau_bit = on_bottom ? std::max(0.0, sgn * tau0 - below) : 0.0;
@@ -352,9 +368,10 @@ Phase Observer::decide_phase(bool rotating, bool moving, bool on_bottom, double 
   return moving ? Phase::AxialMotion : Phase::OffBottomTuning;
 }
 
-void Observer::update(double* m, double* est) {
+void Observer::update(double* m, double* est, bool defer) {
   const double t = m[kMeasTime];
   check_time(t, started_, t_last_, 0);
+  sync();  // the whole string first, if the last update left part of it
   const double rop = std::isfinite(m[kMeasRop]) ? m[kMeasRop] : 0.0;
   const double dtm = started_ ? t - t_last_ : 0.0;
   // A long interval is a dropout: the filters restart from this sample.
@@ -434,8 +451,16 @@ void Observer::update(double* m, double* est) {
     }
     rejoin_ = false;
   }
-  while (static_cast<double>(k_ + 1) * dt <= t - anchor_t_ + 0.5 * dt)
-    internal_step(valid, valid ? omega_f_ : omega_hold_, tau0_hold_, rop, on_bottom);
+  std::int64_t steps = 0;
+  while (static_cast<double>(k_ + steps + 1) * dt <= t - anchor_t_ + 0.5 * dt) ++steps;
+  refresh_held();
+  const bool windowed = defer && steps > 0 && steps <= window_steps_;
+  if (windowed) {
+    top_win_.load_window(data_.solver, 0);
+    bit_win_.load_window(data_.solver, model_->grid.nodes - win_len_);
+  }
+  for (std::int64_t i = 0; i < steps; ++i)
+    internal_step(valid, valid ? omega_f_ : omega_hold_, tau0_hold_, rop, on_bottom, windowed);
   if (valid) {
     omega_hold_ = omega_f_;
     have_speed_ = true;
@@ -454,7 +479,8 @@ void Observer::update(double* m, double* est) {
                         : (!valid || recovering_steps_ > 0 || (flags & kFlagsDegrading)) ? Health::Degraded
                                                                                          : Health::Ok;
   est[kEstTime] = t;
-  est[kEstOmegaTD] = 0.5 * (data_.solver.alpha()[0] + data_.solver.beta_top());
+  const WaveSolver& top = pending_ > 0 ? top_win_ : data_.solver;
+  est[kEstOmegaTD] = 0.5 * (top.alpha()[0] + top.beta_top());
   est[kEstOmegaBit] = bit_.omega;
   est[kEstTauBit] = bit_.tau;
   est[kEstBitAngle] = bit_.angle;
@@ -473,11 +499,46 @@ void Observer::update(double* m, double* est) {
   est[kEstMuExcited] = mu_s_excited_ ? 2.0 : mu_excited_ ? 1.0 : 0.0;
 }
 
-void Observer::internal_step(bool valid, double omega_m, double tau0, double rop, bool on_bottom) {
+void Observer::refresh_held() {
+  if (held_fresh_) return;
+  sync();
+  held_ = data_.solver.contact_at_rest(spec_.omega_c);
+  held_fresh_ = true;
+}
+
+// Replays the deferred steps on the whole string: the same source step with
+// the friction and injection each used, then the boundary values the
+// windows computed (a window's top or bit node is exact, so these are the
+// values the whole string would have had).
+void Observer::sync() {
+  if (pending_ == 0) return;
+  WaveSolver& ws = data_.solver;
+  for (std::int64_t i = 0; i < pending_; ++i) {
+    const auto s = static_cast<std::size_t>(i);
+    ws.source_and_transport(rec_mu_s_[s], rec_mu_k_[s], rec_inj_[s]);
+    ws.set_alpha_top(rec_a0_[s]);
+    ws.set_beta_bit(rec_bn_[s]);
+  }
+  pending_ = 0;
+  held_ = ws.contact_at_rest(spec_.omega_c);  // for the next sample, off its critical path
+  held_fresh_ = true;
+}
+
+void Observer::internal_step(bool valid, double omega_m, double tau0, double rop, bool on_bottom, bool windowed) {
   ++k_;
   const double dt = model_->grid.dt;
-  WaveSolver& ws = data_.solver;
-  ws.source_and_transport(mu_s_, mu_k_, valid ? p_.junction_gain * e_ : 0.0);
+  const double injection = valid ? p_.junction_gain * e_ : 0.0;
+  WaveSolver& ws = windowed ? top_win_ : data_.solver;  // the top end
+  WaveSolver& bs = windowed ? bit_win_ : data_.solver;  // the bit end
+  if (windowed) {
+    const auto s = static_cast<std::size_t>(pending_);
+    rec_mu_s_[s] = mu_s_, rec_mu_k_[s] = mu_k_, rec_inj_[s] = injection;
+    top_win_.source_and_transport(mu_s_, mu_k_, injection);
+    bit_win_.source_and_transport(mu_s_, mu_k_, injection);
+  } else {
+    data_.solver.source_and_transport(mu_s_, mu_k_, injection);
+    held_fresh_ = false;
+  }
   // The measured downgoing invariant omega + tau(0)/zeta, blended with the
   // speed-held boundary 2 omega - beta: the error reflects with -kappa.
   // Open loop (dropout): the top drive is held at the last measured speed,
@@ -490,7 +551,12 @@ void Observer::internal_step(bool valid, double omega_m, double tau0, double rop
   e_ = valid ? omega_m - top.omega() : 0.0;
   tau_top_ = top.torque(zeta0_);
   const double wc_bit = bit_omega_c();
-  bit_.step(ws, {a1_, a2_, wc_bit}, rop, on_bottom, dt);
+  bit_.step(bs, {a1_, a2_, wc_bit}, rop, on_bottom, dt);
+  if (windowed) {
+    const auto s = static_cast<std::size_t>(pending_++);
+    rec_a0_[s] = top.alpha;
+    rec_bn_[s] = bs.beta()[bs.nodes() - 1];
+  }
   // After a dropout the state first reconverges (the error leaves within a
   // few round trips) before the parameters adapt again.
   if (!valid) recovering_steps_ = recovery_steps_;
@@ -508,7 +574,7 @@ void Observer::internal_step(bool valid, double omega_m, double tau0, double rop
     // The gain is normalised by the contact still at rest (the part whose
     // friction mu_s sets), floored at 40% of the whole so it grows at most 2.5x.
     if (unstuck_steps_ * dt < 4.0 * model_->grid.travel_time) {
-      const double held = std::max(ws.contact_at_rest(spec_.omega_c), kHeldFloor * contact_);
+      const double held = std::max(held_, kHeldFloor * contact_);
       mu_s_ -= gain_mu_ * contact_ / held * dt * e_;
       mu_s_excited_ = mu_s_seen_ = true;
     }

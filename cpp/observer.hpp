@@ -77,7 +77,15 @@ class Observer {
   // two round trips open loop, then the model's clock jumps to the sample.
   // `m` is scratch of the caller: a spike sample is overwritten by the held
   // values (no second copy of the row in the step path).
-  void update(double* m, double* est);
+  // `defer`: step only the two windows the estimate needs (the top and the
+  // bit, docs/OBSERVER.md "Latency: two windows") and leave the rest of the
+  // string for prepare() or the next call. Outputs and state are the same to
+  // the bit either way.
+  void update(double* m, double* est, bool defer = false);
+  // Brings the whole string up to the last update (the work a deferred
+  // update left); nothing to do otherwise. No allocation.
+  void prepare() { sync(); }
+  bool deferred_pending() const { return pending_ > 0; }
   // Refuses a time that is not finite, goes backwards from `prev` or jumps
   // beyond max_gap_s after it; `row` names the row in the message.
   void check_time(double t, bool has_prev, double prev, std::size_t row) const;
@@ -85,8 +93,13 @@ class Observer {
   double last_time() const { return t_last_; }
   void freeze(int group, bool frozen) { frozen_[group] = frozen; }
   bool frozen(int group) const { return frozen_[group]; }
+  // The whole string's state (after prepare() when an update was deferred).
   const WaveSolver& solver() const { return data_.solver; }
-  WaveSolver& solver_mut() { return data_.solver; }
+  WaveSolver& solver_mut() {
+    sync();
+    held_fresh_ = false;
+    return data_.solver;
+  }
   const Model& model() const { return *model_; }
   const Data& data() const { return data_; }
   std::int64_t phase_changes() const { return log_count_; }
@@ -103,7 +116,13 @@ class Observer {
  private:
   void set_phase(Phase p, double t);
   Phase decide_phase(bool rotating, bool moving, bool on_bottom, double t);
-  void internal_step(bool valid, double omega_f, double tau0, double rop, bool on_bottom);
+  // One internal step of the whole string, or (windowed) of the two windows
+  // only, recording what sync() needs to bring the string after them.
+  void internal_step(bool valid, double omega_f, double tau0, double rop, bool on_bottom, bool windowed = false);
+  void sync();
+  // The contact still at rest at the start of this sample's steps (the mu_s
+  // law's normalisation), from the whole string.
+  void refresh_held();
   // Quasi-steady state from a measured speed and top torque (docs/OBSERVER.md
   // "Warm start"); allocates nothing.
   // What the warm start does with the bit law's level: at a join, set it from
@@ -155,6 +174,16 @@ class Observer {
   std::array<Event, kLogSize> events_{};
   std::int64_t event_count_ = 0;
   Eigen::ArrayXd scratch_;  // per node, for the warm start
+  // Deferred updates (docs/OBSERVER.md "Latency: two windows"): windows of
+  // win_len_ nodes at the top and at the bit, exact for up to window_steps_
+  // steps from a loaded state; per deferred step the friction, injection and
+  // the two boundary values, replayed on the whole string by sync().
+  WaveSolver top_win_, bit_win_;
+  Eigen::Index win_len_ = 0;
+  std::int64_t window_steps_ = 0, pending_ = 0;  // 0 window steps: no windows (a short grid)
+  std::vector<double> rec_mu_s_, rec_mu_k_, rec_inj_, rec_a0_, rec_bn_;
+  double held_ = 0;
+  bool held_fresh_ = false;
   double setpoint_max_ = 0;  // largest set point of the case's schedule, rad/s
   // health state
   bool need_init_ = true, rejoin_ = false, axial_info_ = false, was_on_bottom_ = false, mu_excited_ = false, have_speed_ = false;
@@ -173,6 +202,8 @@ class Observer {
 // through dropouts, spikes, a lock-up and on-bottom tuning to catch that).
 template <class A>
 void Observer::serialize(A& a) {
+  if (a.reading()) pending_ = 0, held_fresh_ = false;  // the whole string comes from the checkpoint
+  else sync();
   data_.serialize(a);
   a.io(anchor_t_), a.io(k_), a.io(started_), a.io(frozen_), a.io(lost_);
   a.io(t_last_), a.io(omega_f_), a.io(torque_f_), a.io(omega_d_), a.io(tau0_hold_), a.io(omega_hold_);

@@ -64,6 +64,34 @@ WaveSolver::WaveSolver(std::shared_ptr<const WaveCoefficients> coefficients)
 WaveSolver::WaveSolver(const std::vector<Section>& sections, const Grid& grid, double viscous_damping, double omega_c)
     : WaveSolver(std::make_shared<const WaveCoefficients>(sections, grid, viscous_damping, omega_c)) {}
 
+WaveSolver WaveSolver::window(Eigen::Index lo, Eigen::Index len) const {
+  auto w = std::make_shared<WaveCoefficients>();
+  const WaveCoefficients& c = *c_;
+  w->nodes = len;
+  w->visc_factor = c.visc_factor;
+  w->omega_c = c.omega_c;
+  w->zeta = c.zeta.segment(lo, len);
+  w->inv_inertia_dt = c.inv_inertia_dt.segment(lo, len);
+  w->r_o = c.r_o.segment(lo, len);
+  w->weight = c.weight.segment(lo, len);
+  for (int k : c.section_ends)
+    if (k >= lo && k < lo + len) w->section_ends.push_back(static_cast<int>(k - lo));
+  for (const WaveCoefficients::Joint& j : c.joints)
+    if (j.above >= lo && j.below < lo + len)
+      w->joints.push_back({static_cast<int>(j.above - lo), static_cast<int>(j.below - lo), j.Z});
+  WaveSolver s(std::move(w));
+  s.load_window(*this, lo);
+  return s;
+}
+
+void WaveSolver::load_window(const WaveSolver& full, Eigen::Index lo) {
+  alpha_mut() = full.alpha().segment(lo, n_);
+  beta_mut() = full.beta().segment(lo, n_);
+  cap_ = full.cap_.segment(lo, n_);
+  contact_ = full.contact_.segment(lo, n_);
+  coupling_phase_ = full.coupling_phase_;
+}
+
 void WaveSolver::set_normal_force(const Eigen::ArrayXd& fn) {
   cap_ = c_->r_o * fn * c_->inv_inertia_dt;
   contact_ = c_->r_o * fn * c_->weight;

@@ -52,6 +52,18 @@ class WaveSolver {
   // A solver with coefficients of its own.
   WaveSolver(const std::vector<Section>& sections, const Grid& grid, double viscous_damping, double omega_c);
 
+  // A solver on nodes [lo, lo + len) of this one's grid, with its own copy of
+  // those coefficients (the joints and section ends inside the range), for
+  // the observer's windows (docs/OBSERVER.md "Latency: two windows"). Its
+  // first and last nodes are open: what arrives there from outside is
+  // stale, so only nodes far enough from an open end are exact after a
+  // number of steps (one node per step, three per sub-lattice coupling).
+  // Allocates; build once.
+  WaveSolver window(Eigen::Index lo, Eigen::Index len) const;
+  // This window's state from `full`, the solver it was cut from at `lo`:
+  // alpha, beta, friction capacity and the coupling's phase. No allocation.
+  void load_window(const WaveSolver& full, Eigen::Index lo);
+
   // Static friction capacity per node from the normal force F_N (N/m):
   // the velocity change mu * cap_k that friction mu r_o F_N can cause in one step.
   void set_normal_force(const Eigen::ArrayXd& fn);

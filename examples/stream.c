@@ -4,7 +4,9 @@
  * line is read, and prints one estimate line per sample, flushed, so a pipe
  * (a rig's data feed, `tail -f`) sees it at once. Gaps and dropouts (empty
  * cells) are the observer's to handle; a refused sample (time backwards or
- * beyond the gap limit) is reported on stderr and skipped.
+ * beyond the gap limit) is reported on stderr and skipped. After each
+ * estimate is printed, drillcpp_obs_prepare does the part of the work the
+ * estimate did not need (ABI 1.5), off the sample's critical path.
  *
  *   ./stream [CASE.toml] < log.csv      default: cases/paper_1750m.toml
  *
@@ -117,6 +119,10 @@ int main(int argc, char** argv) {
            est[DRILLCPP_EST_TAU_BIT], est[DRILLCPP_EST_MU_STATIC], est[DRILLCPP_EST_MU_KINETIC], est[DRILLCPP_EST_A1],
            est[DRILLCPP_EST_A2], (int)est[DRILLCPP_EST_HEALTH], (int)est[DRILLCPP_EST_FLAGS]);
     fflush(stdout);
+    /* The estimate is out: now, while the next line is on its way, the rest
+     * of the string (the update stepped only its two ends), so the next
+     * update is quick. */
+    drillcpp_obs_prepare(o);
   }
   drillcpp_obs_destroy(o);
   drillcpp_case_destroy(c);

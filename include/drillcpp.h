@@ -447,13 +447,22 @@ DRILLCPP_API int drillcpp_obs_reset(drillcpp_obs* o);
  * optional columns are "not provided") in, one estimate row (est_cols
  * doubles, DRILLCPP_EST_*) out. A time that is not finite, goes backwards or
  * jumps forward by more than DRILLCPP_P_OBS_MAX_GAP is refused
- * (DRILLCPP_ERR_INVALID) and leaves the observer as it was. */
+ * (DRILLCPP_ERR_INVALID) and leaves the observer as it was.
+ * For a live feed (ABI 1.5): the estimate needs only the string near the
+ * top and near the bit, so update steps those two windows and leaves the
+ * rest of the string for drillcpp_obs_prepare; call that after using the
+ * estimate, before the next sample (update does it first otherwise).
+ * Estimates and state are identical to drillcpp_obs_run's to the bit. */
 DRILLCPP_API int drillcpp_obs_update(drillcpp_obs* o, const double* meas, size_t meas_cols, double* est,
                                      size_t est_cols);
 /* n rows in, n rows out; the times of all rows are checked before any row is
- * processed. */
+ * processed. Each row does its whole work (nothing is left to prepare). */
 DRILLCPP_API int drillcpp_obs_run(drillcpp_obs* o, size_t n, const double* meas, size_t meas_cols, double* est,
                                   size_t est_cols);
+/* The work the last drillcpp_obs_update left: the rest of the string brought
+ * to that sample's time. Nothing to do otherwise; allocates nothing; the
+ * next update's latency is then the windows' alone. (ABI 1.5) */
+DRILLCPP_API int drillcpp_obs_prepare(drillcpp_obs* o);
 /* Freezes (1) or releases (0) a parameter group (DRILLCPP_GROUP_*). */
 DRILLCPP_API int drillcpp_obs_freeze(drillcpp_obs* o, int group, int frozen);
 DRILLCPP_API int drillcpp_obs_nodes(const drillcpp_obs* o, size_t* n);

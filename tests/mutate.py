@@ -177,6 +177,21 @@ MUTANTS = [
            "at-rest contact misses the last node (the kernel's tail)"),
     Mutant("cpp/wave_solver.cpp", "part[j] += std::abs(A[k + j] + B[k + j]) <= w2 ?", "part[j] += std::abs(A[k + j] - B[k + j]) <= w2 ?",
            "at-rest contact tested on the torque, not the speed"),
+    # -- the deferred update: two windows, the rest replayed by prepare (issue 12, latency)
+    Mutant("cpp/observer.cpp", "static_cast<Eigen::Index>(steps + 3 * (steps / kSublatticeStride + 1) + 4);",
+           "static_cast<Eigen::Index>(steps + 2);",
+           "windows narrower than the front from their open end over a sample"),
+    Mutant("cpp/observer.cpp", "    ws.set_beta_bit(rec_bn_[s]);", "    (void)0;",
+           "prepare replays the steps without the bit's boundary value"),
+    Mutant("cpp/observer.cpp", "ws.source_and_transport(rec_mu_s_[s], rec_mu_k_[s], rec_inj_[s]);",
+           "ws.source_and_transport(rec_mu_s_[s], rec_mu_k_[s], 0.0);",
+           "prepare replays the steps without the junction injection"),
+    Mutant("cpp/observer.cpp", "const bool windowed = defer && steps > 0 && steps <= window_steps_;",
+           "const bool windowed = false && defer && steps > 0 && steps <= window_steps_;",
+           "the live update never defers (correct but as slow as before)"),
+    Mutant("cpp/observer.cpp", "    data_.solver.source_and_transport(mu_s_, mu_k_, injection);\n    held_fresh_ = false;",
+           "    data_.solver.source_and_transport(mu_s_, mu_k_, injection);",
+           "the contact at rest is not refreshed after whole-string steps"),
 ]
 
 

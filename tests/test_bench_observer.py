@@ -1,7 +1,8 @@
 """bench/bench_observer.cpp (issue 12 item 4) runs, through the installed
 library, and reports what `make bench` relies on: one line per cell size
-with the grid it measured, ordered percentiles, the platform loop beside
-them, and no allocation during the updates. No timing is asserted here
+with the grid it measured, ordered percentiles of update (the latency) and
+of prepare (the deferred rest of the string), the platform loop beside
+them, and no allocation during either. No timing is asserted here
 (timings belong to `make bench`); the allocation count is a property of the
 code, not of the machine."""
 import json
@@ -30,4 +31,6 @@ def test_bench_observer_lines(tmp_path):
         assert 0 < r["p50_us"] <= r["p99_us"] <= r["p999_us"] <= r["max_us"]
         assert 0 < r["platform_p50_us"] <= r["platform_p99_us"] <= r["platform_p999_us"] <= r["platform_max_us"]
         assert abs(r["excess_p999_us"] - (r["p999_us"] - r["platform_p999_us"])) <= 0.11
-        assert abs(r["realtime_factor"] - 1e4 / r["mean_us"]) <= 0.02 * r["realtime_factor"]
+        # the realtime factor counts update and prepare, the latency update alone
+        assert 0 < r["prepare_p50_us"] <= r["prepare_p999_us"]
+        assert r["realtime_factor"] < 1e4 / r["mean_us"]

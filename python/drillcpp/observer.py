@@ -48,9 +48,21 @@ class Observer(Handle):
         t [s], omega_td top-drive speed [rad/s], torque [N m] (surface or motor
         torque, by the case's [observer] input), rop block velocity [m/s, down
         positive], bit_depth and hole_depth [m MD], wob weight on bit [N],
-        on_bottom (0/1); NaN = not provided (NaN speed or torque: a dropout)."""
-        row = np.array([[t, omega_td, torque, rop, bit_depth, hole_depth, wob, on_bottom]], dtype=float)
-        return self.run(row)[0]
+        on_bottom (0/1); NaN = not provided (NaN speed or torque: a dropout).
+
+        A live feed's call (drillcpp_obs_update): it steps the string near the
+        top and the bit, which is all the estimate needs, and leaves the rest
+        for `prepare()` (or this call's successor). Rows are identical to
+        `run`'s to the bit."""
+        row = np.array([t, omega_td, torque, rop, bit_depth, hole_depth, wob, on_bottom], dtype=float)
+        out = out_array(None, 1, EST_COLUMNS, "observer update")
+        self._call("update", as_double_ptr(row), lib.DRILLCPP_MEAS_COLUMNS, as_double_ptr(out), lib.DRILLCPP_EST_COLUMNS)
+        return out[0]
+
+    def prepare(self) -> None:
+        """Does now the work the last `update` left (the rest of the string
+        brought to its time), so that the next `update` is quick; optional."""
+        self._call("prepare")
 
     @overload
     def run(self, meas: np.ndarray, out: None = None) -> Table: ...

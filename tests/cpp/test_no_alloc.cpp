@@ -138,15 +138,17 @@ int main() {
   int ph;
   armed = true;
   REQUIRE(drillcpp_obs_run(o, 1000, meas.data(), DRILLCPP_MEAS_COLUMNS, est.data(), DRILLCPP_EST_COLUMNS) == DRILLCPP_OK);
-  for (int i = 1000; i < 2000; ++i)
+  for (int i = 1000; i < 2000; ++i) {  // a live feed: update, then prepare (mostly) before the next sample
     REQUIRE(drillcpp_obs_update(o, &meas[i * DRILLCPP_MEAS_COLUMNS], DRILLCPP_MEAS_COLUMNS, &est[i * DRILLCPP_EST_COLUMNS], DRILLCPP_EST_COLUMNS) == DRILLCPP_OK);
+    if (i % 5) REQUIRE(drillcpp_obs_prepare(o) == DRILLCPP_OK);
+  }
   REQUIRE(drillcpp_obs_profile(o, DRILLCPP_PROF_OMEGA, oprof.data(), on) == DRILLCPP_OK);
   REQUIRE(drillcpp_obs_phase_count(o, &phases) == DRILLCPP_OK);
   REQUIRE(drillcpp_obs_phase_change(o, phases - 1, &pt, &ph) == DRILLCPP_OK);
   REQUIRE(drillcpp_obs_freeze(o, DRILLCPP_GROUP_BIT, 1) == DRILLCPP_OK);
   REQUIRE(drillcpp_obs_reset(o) == DRILLCPP_OK);
   armed = false;
-  std::printf("allocations during observer update/run/profile/reset: %ld\n", count.load());
+  std::printf("allocations during observer update/prepare/run/profile/reset: %ld\n", count.load());
   REQUIRE(count == 0);
   REQUIRE(est[1999 * DRILLCPP_EST_COLUMNS + DRILLCPP_EST_ON_BOTTOM] == 1.0);  // the on-bottom path ran
   REQUIRE(phases >= 3);

@@ -7,11 +7,13 @@
 //    string (trapezoid weights: half at the ends of every section).
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <random>
 #include <vector>
 
 #include "c_reference.h"
+#include "observer.hpp"
 #include "simulator.hpp"
 #include "wave_solver.hpp"
 
@@ -193,7 +195,96 @@ static void sublattice_coupling() {
   }
 }
 
+// A window cut from a solver (WaveSolver::window) agrees exactly with the
+// whole string, step after step, on the nodes the front from its open end
+// has not reached (one node a step, three per sub-lattice coupling), and
+// not beyond: the margin the observer's deferred update relies on.
+static void window_exactness() {
+  const CaseSpec spec = inclined_case(60, 900);
+  Model m = build_model(spec);
+  WaveSolver full(m.sections, m.grid, spec.viscous_damping, spec.omega_c);
+  full.set_normal_force(m.nf.force());
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const int n = full.nodes(), steps = 40, len = 80;
+  for (int k = 0; k < n; ++k) {  // moving, some nodes near rest
+    full.alpha_mut()[k] = 3.0 + u(rng) + (k % 7 == 0 ? -3.0 : 0.0);
+    full.beta_mut()[k] = 3.0 + u(rng) + (k % 7 == 0 ? -3.0 : 0.0);
+  }
+  for (int pre = 0; pre < 9; ++pre) full.source_and_transport(0.4, 0.3);  // a coupling falls inside the steps
+  WaveSolver top = full.window(0, len), bit = full.window(n - len, len);
+  int couplings = 0;
+  for (int s = 1; s <= steps; ++s) {
+    const double mu_s = 0.4 + 0.01 * u(rng), mu_k = 0.3 + 0.01 * u(rng), inj = 0.05 * u(rng);
+    if ((s + 9) % kSublatticeStride == 0) ++couplings;
+    full.source_and_transport(mu_s, mu_k, inj);
+    top.source_and_transport(mu_s, mu_k, inj);
+    bit.source_and_transport(mu_s, mu_k, inj);
+    const double a0 = 2.0 - full.beta_top(), bn = full.alpha_bit() - 0.1;  // any boundary, the same for both
+    full.set_alpha_top(a0), top.set_alpha_top(a0);
+    full.set_beta_bit(bn), bit.set_beta_bit(bn);
+    const int exact = len - 1 - s - 3 * couplings;  // nodes [0, exact) of the top window, the last `exact` of the bit's
+    for (int k = 0; k < exact; ++k) {
+      REQUIRE(top.alpha()[k] == full.alpha()[k] && top.beta()[k] == full.beta()[k]);
+      REQUIRE(bit.alpha()[len - 1 - k] == full.alpha()[n - 1 - k] && bit.beta()[len - 1 - k] == full.beta()[n - 1 - k]);
+    }
+  }
+  REQUIRE(couplings >= 2);
+  // Beyond the front the window is stale: the open end does differ.
+  REQUIRE(top.beta()[len - 2] != full.beta()[len - 2]);
+  REQUIRE(bit.alpha()[1] != full.alpha()[n - len + 1]);
+}
+
+// The observer's deferred update (Observer::update(..., defer = true)):
+// identical rows and state to the whole-string update, on a grid with a
+// junction inside each window; it really defers (deferred_pending) on a
+// nominal sample, not after a gap longer than the windows are exact for,
+// and not on a grid too short for two windows.
+static void deferred_observer() {
+  CaseSpec spec = inclined_case(60, 400);
+  spec.sections = {SectionSpec{"top", 30, 0.14, 0.1086, 79.3e9, 7850, 0.0841, 0, 0},
+                   SectionSpec{"dp", 1400, 0.127, 0.1086, 79.3e9, 7850, 0.0841, 0, 0},
+                   SectionSpec{"dc", 40, 0.1715, 0.0714, 79.3e9, 8100, 0.09, 0, 0}};
+  spec.grid = GridRequest{0, 1.0, 0.01};
+  const ObserverParams p;
+  Observer whole(spec, p), deferred(spec, p);
+  double m[kMeasColumns], ew[kEstColumns], ed[kEstColumns];
+  double t = 0;
+  int pending = 0;
+  for (int i = 0; i < 1500; ++i) {
+    t += i == 700 ? 0.2 : 0.01;  // a gap: more steps than a window is exact for
+    const double w = 6.0 + 0.8 * std::sin(2.1 * t) + (i > 1000 ? 2.0 * std::sin(9.0 * t) : 0.0);
+    const double tau = 9000 + 1500 * std::sin(1.3 * t);
+    const double row[kMeasColumns] = {t, i % 97 == 5 ? NAN : w, tau, NAN, NAN, NAN, NAN, NAN};
+    std::copy(row, row + kMeasColumns, m);
+    whole.update(m, ew, false);
+    std::copy(row, row + kMeasColumns, m);
+    deferred.update(m, ed, true);
+    if (deferred.deferred_pending()) ++pending;
+    REQUIRE(!(i == 700 && deferred.deferred_pending()));
+    for (int k = 0; k < kEstColumns; ++k) REQUIRE(std::memcmp(&ew[k], &ed[k], sizeof(double)) == 0);
+    if (i % 3 == 0) deferred.prepare();
+    if (i % 3 == 0) REQUIRE(!deferred.deferred_pending());
+  }
+  std::printf("deferred observer: %d of 1500 updates deferred, rows identical\n", pending);
+  REQUIRE(pending >= 1400);
+  deferred.prepare();
+  for (int k = 0; k < whole.solver().nodes(); ++k)
+    REQUIRE(whole.solver().alpha()[k] == deferred.solver().alpha()[k] &&
+            whole.solver().beta()[k] == deferred.solver().beta()[k]);
+  // A grid too short for two windows: every update does the whole string.
+  CaseSpec small = spec;
+  small.grid = GridRequest{60, 0, 0.5};  // 2 windows of a sample of steps would cover it
+  Observer o(small, p);
+  const double row[kMeasColumns] = {0.5, 6.0, 9000, NAN, NAN, NAN, NAN, NAN};
+  std::copy(row, row + kMeasColumns, m);
+  o.update(m, ed, true);
+  REQUIRE(!o.deferred_pending());
+}
+
 int main() {
+  window_exactness();
+  deferred_observer();
   sublattice_coupling();
   contact_weights();
   c_reference_kernel();
