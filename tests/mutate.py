@@ -64,8 +64,8 @@ MUTANTS = [
     Mutant("cpp/simulator.cpp", "bit_.step(data_.solver, bp, rop, axial_.on_bottom, dt);",
            "bit_.step(data_.solver, bp, rop, axial_.on_bottom, 1.005 * dt);",
            "simulator: 0.5% bias in the bit angle"),
-    Mutant("cpp/observer.cpp", "bit_.step(ws, {a1_, a2_, wc_bit}, rop, on_bottom, dt);",
-           "bit_.step(ws, {a1_, a2_, wc_bit}, rop, on_bottom, 1.005 * dt);",
+    Mutant("cpp/observer.cpp", "bit_.step(bs, {a1_, a2_, wc_bit}, rop, on_bottom, dt);",
+           "bit_.step(bs, {a1_, a2_, wc_bit}, rop, on_bottom, 1.005 * dt);",
            "observer: 0.5% bias in the bit angle"),
     # -- more of the core
     Mutant("cpp/junction.hpp", "return {((1.0 - Z) * alpha_a + 2.0 * Z * beta_b) * inv,",

@@ -11,6 +11,7 @@ import subprocess
 from pathlib import Path
 
 import drillcpp as dc
+from drillcpp._lib import library_path
 
 ROOT = Path(__file__).resolve().parents[1]
 PKG = Path(dc.__file__).parent
@@ -19,9 +20,9 @@ PKG = Path(dc.__file__).parent
 def test_bench_observer_lines(tmp_path):
     cxx = shutil.which("c++") or shutil.which("g++")
     exe = tmp_path / "bench_observer"
-    lib = next(PKG.glob("libdrillcpp*.so*"))
+    lib = library_path()  # the library the tests load ($DRILLCPP_LIBRARY: the mutation script's)
     subprocess.run([cxx, "-std=c++17", "-O2", f"-I{PKG}", str(ROOT / "bench" / "bench_observer.cpp"), str(lib),
-                    f"-Wl,-rpath,{PKG}", "-o", str(exe)], check=True)
+                    f"-Wl,-rpath,{Path(lib).parent}", "-o", str(exe)], check=True)
     out = subprocess.run([str(exe), str(ROOT / "cases" / "paper_1750m.toml"), "--samples", "3000"],
                          capture_output=True, text=True, timeout=300, check=True).stdout
     rows = [json.loads(line) for line in out.splitlines() if line.strip()]
