@@ -393,7 +393,7 @@ void Observer::update(double* m, double* est, bool defer) {
     on_bottom = m[kMeasBitDepth] >= m[kMeasHoleDepth] - 1e-3;
   if (on_bottom && !(phase_ == Phase::OnBottomSettling || phase_ == Phase::OnBottomTuning)) on_bottom_since_ = t;
   const double wob = (on_bottom && std::isfinite(m[kMeasWob])) ? std::max(0.0, m[kMeasWob]) : 0.0;
-  data_.apply_wob(wob);
+  if (data_.apply_wob(wob)) held_fresh_ = false;  // the contact at rest is the new force's
   if (was_on_bottom_ && !on_bottom) clear_regressor();  // the next drilling interval starts its own statistics
   was_on_bottom_ = on_bottom;
   bool rotating = false;

@@ -18,11 +18,12 @@ void Data::reset() {
   wob_ = 0;
 }
 
-void Data::apply_wob(double wob) {
-  if (!soft_string_ || wob == wob_) return;
+bool Data::apply_wob(double wob) {
+  if (!soft_string_ || wob == wob_) return false;
   nf.update(wob);
   solver.set_normal_force(nf.force());
   wob_ = wob;
+  return true;
 }
 
 }  // namespace drillcpp

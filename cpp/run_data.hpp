@@ -19,7 +19,7 @@ struct Data {
   // Soft string: the normal force (tension and F_N, O(N)) and the friction
   // capacity for this WOB, when it changed. Weight-only: F_N does not depend
   // on WOB, nothing to do.
-  void apply_wob(double wob);
+  bool apply_wob(double wob);  // true: the normal force changed
   // The state for a checkpoint: the WOB the normal force is at, the solver's
   // state; reading recomputes the normal force and capacity for that WOB.
   template <class A>

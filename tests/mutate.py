@@ -192,6 +192,8 @@ MUTANTS = [
     Mutant("cpp/observer.cpp", "    data_.solver.source_and_transport(mu_s_, mu_k_, injection);\n    held_fresh_ = false;",
            "    data_.solver.source_and_transport(mu_s_, mu_k_, injection);",
            "the contact at rest is not refreshed after whole-string steps"),
+    Mutant("cpp/observer.cpp", "  if (data_.apply_wob(wob)) held_fresh_ = false;", "  data_.apply_wob(wob);",
+           "the contact at rest is not refreshed when the WOB changes the normal force"),
 ]
 
 

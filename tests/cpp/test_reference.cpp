@@ -268,6 +268,57 @@ static void deferred_observer() {
   }
   std::printf("deferred observer: %d of 1500 updates deferred, rows identical\n", pending);
   REQUIRE(pending >= 1400);
+  // Soft-string contact and a WOB that changes it: on bottom at slow speed
+  // (the bit sticks), then off bottom at once, where the static-friction law
+  // runs with the contact at rest of the new normal force.
+  CaseSpec soft = spec;
+  soft.normal_force = NormalForceModel::SoftString;
+  soft.mud_density = 1200;
+  Observer ws(soft, p), ds(soft, p);
+  int mu_s_moves = 0;
+  double last_mu_s = NAN;
+  t = 0;
+  for (int i = 0; i < 2400; ++i) {
+    t += 0.01;
+    const bool on = (i / 400) % 2 == 1;  // off, on, off, on, off, on
+    const double w = 1.2 + 1.1 * std::sin(1.7 * t);
+    const double row[kMeasColumns] = {t, w, 6000 + 2500 * std::sin(1.1 * t), on ? 0.004 : 0.0, NAN, NAN,
+                                      on ? 30e3 + 15e3 * std::sin(0.9 * t) : 0.0, on ? 1.0 : 0.0};
+    std::copy(row, row + kMeasColumns, m);
+    ws.update(m, ew, false);
+    std::copy(row, row + kMeasColumns, m);
+    ds.update(m, ed, true);
+    if (i % 2) ds.prepare();
+    for (int k = 0; k < kEstColumns; ++k) REQUIRE(std::memcmp(&ew[k], &ed[k], sizeof(double)) == 0);
+    if (ew[kEstMuExcited] == 2.0 && ew[kEstMuS] != last_mu_s) ++mu_s_moves;
+    last_mu_s = ew[kEstMuS];
+  }
+  std::printf("deferred observer, soft string: mu_s adapted on %d rows, rows identical\n", mu_s_moves);
+  REQUIRE(mu_s_moves > 50);
+  // Lifted off bottom from rest in a curved hole: the normal force changes
+  // with the WOB in the very sample whose static-friction law needs the
+  // contact at rest (the whole string): it must be the new force's, also
+  // when the previous sample's prepare computed it with the old one.
+  CaseSpec bend = soft;
+  bend.survey_md = {0, 800, 3000};
+  bend.survey_inc = {0, 0, 70 * M_PI / 180};
+  bend.survey_azi = {0, 0, 0};
+  ObserverParams rest = p;
+  rest.start = ObsStart::Rest;
+  Observer wb(bend, rest), db(bend, rest);
+  for (int i = 0; i <= 36; ++i) {  // on bottom, the top turning up, lifted off before the wave reaches the bit
+    const double ramp = std::min(1.0, i / 30.0);
+    const bool on = i < 36;
+    const double row[kMeasColumns] = {0.01 * i, 0.9 * ramp, 1500 * ramp, 0.0, NAN, NAN, on ? 80e3 : 0.0, on ? 1.0 : 0.0};
+    std::copy(row, row + kMeasColumns, m);
+    wb.update(m, ew, false);
+    std::copy(row, row + kMeasColumns, m);
+    db.update(m, ed, true);
+    db.prepare();
+    for (int k = 0; k < kEstColumns; ++k) REQUIRE(std::memcmp(&ew[k], &ed[k], sizeof(double)) == 0);
+  }
+  std::printf("lift-off: phase %g mu_excited %g mu_s %.12g flags %g\n", ew[kEstPhase], ew[kEstMuExcited], ew[kEstMuS], ew[kEstFlags]);
+  REQUIRE(ew[kEstMuExcited] == 2.0 && ew[kEstMuS] != p.mu_static);  // the static law ran on the last row
   deferred.prepare();
   for (int k = 0; k < whole.solver().nodes(); ++k)
     REQUIRE(whole.solver().alpha()[k] == deferred.solver().alpha()[k] &&

@@ -421,6 +421,9 @@ struct Harness {
     if (huge || rows == 0) return;
     if (st == DRILLCPP_OK) {
       ++STAT(obs_ok);
+      // A live feed prepares after some updates, not all (no input byte
+      // spent: the corpus keeps its meaning).
+      if (!batch && (meas_cols & 1)) os(drillcpp_obs_prepare(o), "obs_prepare");
       STAT(obs_rows) += static_cast<long>(rows);
       check_rows(ep, rows, est_cols, DRILLCPP_EST_COLUMNS, kEstFinite, "obs_run");
       for (size_t i = 0; i < rows; ++i) {
@@ -621,6 +624,7 @@ void null_handles() {
   if (drillcpp_case_set(nullptr, 0, 1) != DRILLCPP_ERR_NULL) violation("case_set(NULL)", 0, "");
   if (drillcpp_sim_run(nullptr, 1, nullptr, 0, &d, 1) != DRILLCPP_ERR_NULL) violation("sim_run(NULL)", 0, "");
   if (drillcpp_obs_nodes(nullptr, &n) != DRILLCPP_ERR_NULL) violation("obs_nodes(NULL)", 0, "");
+  if (drillcpp_obs_prepare(nullptr) != DRILLCPP_ERR_NULL) violation("obs_prepare(NULL)", 0, "");
   if (!drillcpp_case_errmsg(nullptr)[0] || !drillcpp_sim_errmsg(nullptr)[0] || !drillcpp_obs_errmsg(nullptr)[0])
     violation("errmsg(NULL) is empty", 0, "");
   drillcpp_sim* s = reinterpret_cast<drillcpp_sim*>(1);
