@@ -6,9 +6,12 @@ them, and no allocation during either. No timing is asserted here
 (timings belong to `make bench`); the allocation count is a property of the
 code, not of the machine."""
 import json
+import os
 import shutil
 import subprocess
 from pathlib import Path
+
+import pytest
 
 import drillcpp as dc
 from drillcpp._lib import library_path
@@ -18,6 +21,8 @@ PKG = Path(dc.__file__).parent
 
 
 def test_bench_observer_lines(tmp_path):
+    if "asan" in os.environ.get("LD_PRELOAD", ""):  # make test-sanitize
+        pytest.skip("the bench counts allocations by defining malloc, which AddressSanitizer owns in this run")
     cxx = shutil.which("c++") or shutil.which("g++")
     exe = tmp_path / "bench_observer"
     lib = library_path()  # the library the tests load ($DRILLCPP_LIBRARY: the mutation script's)
