@@ -46,6 +46,7 @@ def _cases():
     short_ends.sections[0].length_m = 1705.0
     short_ends.sections[-1].length_m = 25.0      # collars: 25 m above the bit
     short_ends.sections.insert(0, dc.Section(name="top sub", length_m=20.0, od_m=0.15, id_m=0.09))
+    short_ends.observer.junction_gain = 0.2      # output injection at the junctions (replayed by prepare)
     coarse = paper.copy()
     coarse.numerics.cell_size_m = 10.0
     coarse.numerics.sample_s = 0.02

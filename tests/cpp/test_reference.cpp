@@ -246,7 +246,8 @@ static void deferred_observer() {
                    SectionSpec{"dp", 1400, 0.127, 0.1086, 79.3e9, 7850, 0.0841, 0, 0},
                    SectionSpec{"dc", 40, 0.1715, 0.0714, 79.3e9, 8100, 0.09, 0, 0}};
   spec.grid = GridRequest{0, 1.0, 0.01};
-  const ObserverParams p;
+  ObserverParams p;
+  p.junction_gain = 0.2;  // the output injection at the junctions (0 by default), which prepare replays too
   Observer whole(spec, p), deferred(spec, p);
   double m[kMeasColumns], ew[kEstColumns], ed[kEstColumns];
   double t = 0;
