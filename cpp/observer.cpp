@@ -135,6 +135,7 @@ Observer::Observer(const CaseSpec& spec, const ObserverParams& p)
     top_win_ = data_.solver.window(0, len);
     bit_win_ = data_.solver.window(model_->grid.nodes - len, len);
     for (auto* v : {&rec_mu_s_, &rec_mu_k_, &rec_inj_, &rec_a0_, &rec_bn_}) v->assign(static_cast<std::size_t>(steps), 0.0);
+    fn_win_.setZero(len);
   }
   setpoint_max_ = std::max(std::abs(spec_.setpoint.max_value()), std::abs(spec_.setpoint.min_value()));
   reset();
@@ -143,7 +144,7 @@ Observer::Observer(const CaseSpec& spec, const ObserverParams& p)
 void Observer::reset() {
   data_.reset();
   pending_ = 0;
-  held_fresh_ = false;
+  nf_pending_ = held_fresh_ = false;
   anchor_t_ = 0;
   k_ = 0;
   started_ = lost_ = false;
@@ -192,6 +193,7 @@ double Observer::string_load(double omega) {
   // Kinetic side friction and viscous drag carried at each node from below
   // (current estimates, trapezoid as contact_torque) into scratch_; returns
   // the whole string's.
+  sync();
   const Eigen::ArrayXd& fn = data_.nf.force();  // at the current WOB
   const double w = std::abs(omega);
   double below = 0;
@@ -393,7 +395,15 @@ void Observer::update(double* m, double* est, bool defer) {
     on_bottom = m[kMeasBitDepth] >= m[kMeasHoleDepth] - 1e-3;
   if (on_bottom && !(phase_ == Phase::OnBottomSettling || phase_ == Phase::OnBottomTuning)) on_bottom_since_ = t;
   const double wob = (on_bottom && std::isfinite(m[kMeasWob])) ? std::max(0.0, m[kMeasWob]) : 0.0;
-  if (data_.apply_wob(wob)) held_fresh_ = false;  // the contact at rest is the new force's
+  // A new WOB's normal force: on a live update it waits for prepare (the
+  // windows take theirs below); the contact at rest is the new force's.
+  if (defer && window_steps_ > 0 && data_.wob_changes(wob)) {
+    nf_pending_ = true;
+    wob_pending_ = wob;
+    held_fresh_ = false;
+  } else if (data_.apply_wob(wob)) {
+    held_fresh_ = false;
+  }
   if (was_on_bottom_ && !on_bottom) clear_regressor();  // the next drilling interval starts its own statistics
   was_on_bottom_ = on_bottom;
   bool rotating = false;
@@ -434,6 +444,7 @@ void Observer::update(double* m, double* est, bool defer) {
     // The interval was not observed: the model runs open loop at the last
     // speed for at most two round trips (bounded work), then its clock
     // jumps to this sample; adaptation then waits for the recovery hold.
+    sync();  // the open-loop steps run on the whole string, at this sample's normal force
     const double need = (t - anchor_t_) / dt + 0.5 - static_cast<double>(k_);
     const std::int64_t run = need < static_cast<double>(open_loop_cap_) ? static_cast<std::int64_t>(need) : open_loop_cap_;
     for (std::int64_t i = 0; i < run; ++i) internal_step(false, omega_hold_, tau0_hold_, rop, on_bottom);
@@ -453,11 +464,21 @@ void Observer::update(double* m, double* est, bool defer) {
   }
   std::int64_t steps = 0;
   while (static_cast<double>(k_ + steps + 1) * dt <= t - anchor_t_ + 0.5 * dt) ++steps;
-  refresh_held();
   const bool windowed = defer && steps > 0 && steps <= window_steps_;
+  if (!windowed) sync();  // the whole string at this sample's normal force
+  // The static-friction law's normalisation, only where that law can run
+  // (off bottom; the WOB, and so the normal force, is 0 there).
+  if (phase_ == Phase::OffBottomTuning) refresh_held();
   if (windowed) {
+    const Eigen::Index lo = model_->grid.nodes - win_len_;
     top_win_.load_window(data_.solver, 0);
-    bit_win_.load_window(data_.solver, model_->grid.nodes - win_len_);
+    bit_win_.load_window(data_.solver, lo);
+    if (nf_pending_) {  // the windows' friction at the new WOB, from their own nodes
+      data_.nf.force_range(wob_pending_, 0, win_len_, fn_win_.data());
+      top_win_.set_normal_force(fn_win_);
+      data_.nf.force_range(wob_pending_, lo, win_len_, fn_win_.data());
+      bit_win_.set_normal_force(fn_win_);
+    }
   }
   for (std::int64_t i = 0; i < steps; ++i)
     internal_step(valid, valid ? omega_f_ : omega_hold_, tau0_hold_, rop, on_bottom, windowed);
@@ -511,6 +532,10 @@ void Observer::refresh_held() {
 // windows computed (a window's top or bit node is exact, so these are the
 // values the whole string would have had).
 void Observer::sync() {
+  if (nf_pending_) {  // first the normal force the deferred steps were taken at
+    data_.apply_wob(wob_pending_);
+    nf_pending_ = held_fresh_ = false;
+  }
   if (pending_ == 0) return;
   WaveSolver& ws = data_.solver;
   for (std::int64_t i = 0; i < pending_; ++i) {

@@ -182,6 +182,11 @@ class Observer {
   Eigen::Index win_len_ = 0;
   std::int64_t window_steps_ = 0, pending_ = 0;  // 0 window steps: no windows (a short grid)
   std::vector<double> rec_mu_s_, rec_mu_k_, rec_inj_, rec_a0_, rec_bn_;
+  // A new WOB's normal force on the whole string (O(nodes)) waits for sync()
+  // too; the windows get theirs from their own nodes (fn_win_).
+  bool nf_pending_ = false;
+  double wob_pending_ = 0;
+  Eigen::ArrayXd fn_win_;
   double held_ = 0;
   bool held_fresh_ = false;
   double setpoint_max_ = 0;  // largest set point of the case's schedule, rad/s
@@ -202,7 +207,7 @@ class Observer {
 // through dropouts, spikes, a lock-up and on-bottom tuning to catch that).
 template <class A>
 void Observer::serialize(A& a) {
-  if (a.reading()) pending_ = 0, held_fresh_ = false;  // the whole string comes from the checkpoint
+  if (a.reading()) pending_ = 0, nf_pending_ = held_fresh_ = false;  // the whole string comes from the checkpoint
   else sync();
   data_.serialize(a);
   a.io(anchor_t_), a.io(k_), a.io(started_), a.io(frozen_), a.io(lost_);

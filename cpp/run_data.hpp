@@ -20,6 +20,7 @@ struct Data {
   // capacity for this WOB, when it changed. Weight-only: F_N does not depend
   // on WOB, nothing to do.
   bool apply_wob(double wob);  // true: the normal force changed
+  bool wob_changes(double wob) const { return soft_string_ && wob != wob_; }  // apply_wob(wob) would change it
   // The state for a checkpoint: the WOB the normal force is at, the solver's
   // state; reading recomputes the normal force and capacity for that WOB.
   template <class A>

@@ -70,7 +70,7 @@ NormalForce::NormalForce(const std::vector<Section>& sections, const Survey& sur
                          NormalForceModel model, double mud_density, double gravity)
     : model_(model) {
   const int n = sections.back().last_node() + 1;
-  md_.resize(n); wb_.resize(n); cos_inc_.resize(n); inc_.resize(n); fn_.resize(n); tension_.resize(n);
+  md_.resize(n); wb_.resize(n); cos_inc_.resize(n); inc_.resize(n); fn_.resize(n); tension_.resize(n); t0_.resize(n);
   gperp_.resize(n, 3); dt_.resize(n, 3);
   for (const Section& s : sections) {
     const double wb = gravity * s.A * (s.spec.density - mud_density);
@@ -88,26 +88,31 @@ NormalForce::NormalForce(const std::vector<Section>& sections, const Survey& sur
       }
     }
   }
+  t0_[n - 1] = 0.0;  // effective tension from the bit up: T(x) = int_x^L w_b cos(inc) - WOB
+  for (int k = n - 2; k >= 0; --k)
+    t0_[k] = t0_[k + 1] + 0.5 * (md_[k + 1] - md_[k]) * (wb_[k] * cos_inc_[k] + wb_[k + 1] * cos_inc_[k + 1]);
   update(0.0);
 }
 
 void NormalForce::update(double wob) {
-  const Eigen::Index n = md_.size();
-  // Effective tension from the bit up: T(x) = int_x^L w_b cos(inc) - WOB.
-  tension_[n - 1] = -wob;
-  for (Eigen::Index k = n - 2; k >= 0; --k) {
-    const double dl = md_[k + 1] - md_[k];
-    tension_[k] = tension_[k + 1] + 0.5 * dl * (wb_[k] * cos_inc_[k] + wb_[k + 1] * cos_inc_[k + 1]);
+  tension_ = t0_ - wob;
+  for (Eigen::Index k = 0; k < md_.size(); ++k) fn_[k] = force_at(k, wob);
+}
+
+void NormalForce::force_range(double wob, Eigen::Index lo, Eigen::Index len, double* out) const {
+  for (Eigen::Index j = 0; j < len; ++j) out[j] = force_at(lo + j, wob);
+}
+
+// |w_b g_perp + T dt/ds|: weight across the axis and the tension pulling the
+// string against the curve (soft string); weight alone when weight-only.
+double NormalForce::force_at(Eigen::Index k, double wob) const {
+  const double T = model_ == NormalForceModel::SoftString ? t0_[k] - wob : 0.0;
+  double s2 = 0;
+  for (int c = 0; c < 3; ++c) {
+    const double f = wb_[k] * gperp_(k, c) + T * dt_(k, c);
+    s2 += f * f;
   }
-  for (Eigen::Index k = 0; k < n; ++k) {
-    const double T = model_ == NormalForceModel::SoftString ? tension_[k] : 0.0;
-    double s2 = 0;
-    for (int c = 0; c < 3; ++c) {
-      const double f = wb_[k] * gperp_(k, c) + T * dt_(k, c);
-      s2 += f * f;
-    }
-    fn_[k] = std::sqrt(s2);
-  }
+  return std::sqrt(s2);
 }
 
 }  // namespace drillcpp

@@ -41,14 +41,20 @@ class NormalForce {
   NormalForce(const std::vector<Section>& sections, const Survey& survey, double md_top,
               NormalForceModel model, double mud_density, double gravity);
   void update(double wob);
+  // F_N at WOB `wob` on nodes [lo, lo + len) into `out`, this object left as
+  // it is (the observer's windows): the values update(wob) gives there.
+  void force_range(double wob, Eigen::Index lo, Eigen::Index len, double* out) const;
   const Eigen::ArrayXd& force() const { return fn_; }       // N/m per node
   const Eigen::ArrayXd& tension() const { return tension_; } // N per node
   const Eigen::ArrayXd& inclination() const { return inc_; } // rad per node
   const Eigen::ArrayXd& md() const { return md_; }
 
  private:
+  double force_at(Eigen::Index k, double wob) const;  // F_N at node k
   NormalForceModel model_ = NormalForceModel::WeightOnly;
-  Eigen::ArrayXd md_, wb_, cos_inc_, inc_, fn_, tension_;
+  // t0_: the effective tension at WOB 0, int_x^L w_b cos(inc) (trapezoid
+  // from the bit up); at a WOB the tension is t0_ - WOB, node by node.
+  Eigen::ArrayXd md_, wb_, cos_inc_, inc_, fn_, tension_, t0_;
   Eigen::Array<double, Eigen::Dynamic, 3> gperp_, dt_;  // weight direction normal to axis; dt/dMD
 };
 
