@@ -124,16 +124,32 @@ Observer::Observer(const CaseSpec& spec, const ObserverParams& p)
   open_loop_cap_ = static_cast<std::int64_t>(std::ceil(4.0 * model_->grid.travel_time / dt));
   recovery_steps_ = static_cast<std::int64_t>(std::ceil(6.0 * model_->grid.travel_time / dt));
   scratch_.setZero(model_->grid.nodes);
-  // The windows: exact at their real end (the top, the bit) for up to one
-  // sample's steps plus one (a late clock), against a front from the open
-  // end that moves one node a step and three per sub-lattice coupling.
+  // The windows (docs/OBSERVER.md "Latency: two windows"): exact at their
+  // real end (the top, the bit) for up to one sample's steps plus one (a
+  // late clock) against a front from the open end that moves one node a
+  // step, three per sub-lattice coupling and one more at each junction it
+  // crosses (a junction's outgoing value takes the incoming one of the node
+  // beyond). The junctions counted are those inside the window, so the
+  // length is found by growing it until it holds.
   const std::int64_t steps = model_->grid.steps_per_sample + 1;
-  const Eigen::Index len = static_cast<Eigen::Index>(steps + 3 * (steps / kSublatticeStride + 1) + 4);
-  if (2 * len < model_->grid.nodes) {
+  const int n = model_->grid.nodes;
+  auto joints_within = [&](Eigen::Index len) {
+    int top = 0, bit = 0;
+    for (const WaveCoefficients::Joint& j : model_->wave.joints) {
+      top += j.below < len;
+      bit += j.above >= n - len;
+    }
+    return std::max(top, bit);
+  };
+  const Eigen::Index base = steps + 3 * (steps / kSublatticeStride + 1) + 2;
+  Eigen::Index len = base, prev = -1;
+  while (len != prev && 2 * len < n) prev = len, len = base + joints_within(prev);
+  if (len == prev && 2 * len < n) {  // else a grid too short for two windows: no deferral
     win_len_ = len;
+    win_joints_ = joints_within(len);
     window_steps_ = steps;
     top_win_ = data_.solver.window(0, len);
-    bit_win_ = data_.solver.window(model_->grid.nodes - len, len);
+    bit_win_ = data_.solver.window(n - len, len);
     for (auto* v : {&rec_mu_s_, &rec_mu_k_, &rec_inj_, &rec_a0_, &rec_bn_}) v->assign(static_cast<std::size_t>(steps), 0.0);
     fn_win_.setZero(len);
   }
@@ -469,6 +485,7 @@ void Observer::update(double* m, double* est, bool defer) {
   // The static-friction law's normalisation, only where that law can run
   // (off bottom; the WOB, and so the normal force, is 0 there).
   if (phase_ == Phase::OffBottomTuning) refresh_held();
+  sample_steps_ = steps;
   if (windowed) {
     const Eigen::Index lo = model_->grid.nodes - win_len_;
     top_win_.load_window(data_.solver, 0);
@@ -558,8 +575,15 @@ void Observer::internal_step(bool valid, double omega_m, double tau0, double rop
   if (windowed) {
     const auto s = static_cast<std::size_t>(pending_);
     rec_mu_s_[s] = mu_s_, rec_mu_k_[s] = mu_k_, rec_inj_[s] = injection;
-    top_win_.source_and_transport(mu_s_, mu_k_, injection);
-    bit_win_.source_and_transport(mu_s_, mu_k_, injection);
+    // Step s of the sample (s = pending_ + 1) needs the source only where
+    // it can still reach the window's real end in the steps left, r = K - s:
+    // r nodes, three per coupling left, one per junction and two (the
+    // step's own shift and the boundary's read one node in).
+    const std::int64_t left = sample_steps_ - pending_ - 1;
+    const auto reach =
+        std::min<Eigen::Index>(win_len_, left + 3 * (left / kSublatticeStride + 1) + 2 + win_joints_);
+    top_win_.source_and_transport(mu_s_, mu_k_, injection, 0, reach);
+    bit_win_.source_and_transport(mu_s_, mu_k_, injection, win_len_ - reach);
   } else {
     data_.solver.source_and_transport(mu_s_, mu_k_, injection);
     held_fresh_ = false;

@@ -180,7 +180,9 @@ class Observer {
   // the two boundary values, replayed on the whole string by sync().
   WaveSolver top_win_, bit_win_;
   Eigen::Index win_len_ = 0;
+  int win_joints_ = 0;  // the most junctions inside either window
   std::int64_t window_steps_ = 0, pending_ = 0;  // 0 window steps: no windows (a short grid)
+  std::int64_t sample_steps_ = 0;                // internal steps of the sample being updated
   std::vector<double> rec_mu_s_, rec_mu_k_, rec_inj_, rec_a0_, rec_bn_;
   // A new WOB's normal force on the whole string (O(nodes)) waits for sync()
   // too; the windows get theirs from their own nodes (fn_win_).

@@ -165,13 +165,15 @@ void source_kernel(long n, double* __restrict A, double* __restrict B, const dou
 
 }  // namespace
 
-void WaveSolver::source_and_transport(double mu_s, double mu_k, double junction_injection) {
+void WaveSolver::source_and_transport(double mu_s, double mu_k, double junction_injection, Eigen::Index lo,
+                                      Eigen::Index hi) {
   if (++coupling_phase_ >= kSublatticeStride) {
     coupling_phase_ = 0;
     couple_sublattices();
   }
   if (oa_ == 0 || ob_ + n_ + 1 == b_.size()) recentre();
-  source_kernel(n_, A(), B(), cap_.data(), c_->visc_factor, c_->omega_c, mu_s, mu_k);
+  if (hi < 0) hi = n_;
+  source_kernel(hi - lo, A() + lo, B() + lo, cap_.data() + lo, c_->visc_factor, c_->omega_c, mu_s, mu_k);
   --oa_;  // the transport: alpha one node down, beta one node up
   ++ob_;
   apply_junctions(junction_injection);

@@ -79,7 +79,10 @@ class WaveSolver {
   // top node and beta at the bit node are stale until the caller's boundary
   // conditions set them. `junction_injection` is added to every outgoing beta
   // above a junction (observer gain P1 e); the simulator passes 0.
-  void source_and_transport(double mu_s, double mu_k, double junction_injection = 0.0);
+  // The source acts on nodes [lo, hi) only (hi < 0: to the last node): a
+  // window skips the nodes its open end has already made stale.
+  void source_and_transport(double mu_s, double mu_k, double junction_injection = 0.0, Eigen::Index lo = 0,
+                            Eigen::Index hi = -1);
 
   double beta_top() const { return B()[0]; }
   void set_alpha_top(double a) { A()[0] = a; }

@@ -200,7 +200,14 @@ static void sublattice_coupling() {
 // has not reached (one node a step, three per sub-lattice coupling), and
 // not beyond: the margin the observer's deferred update relies on.
 static void window_exactness() {
-  const CaseSpec spec = inclined_case(60, 900);
+  CaseSpec spec = inclined_case(60, 900);
+  // Short sections at both ends: junctions inside both windows, each lets
+  // the front jump one node further once.
+  // (in the front's path: 50 and 30 nodes from the ends of 80-node windows)
+  spec.sections.insert(spec.sections.begin(), SectionSpec{"sub", 50, 0.16, 0.09, 79.3e9, 7850, 0, 0, 0});
+  spec.sections.push_back(SectionSpec{"mwd", 20, 0.18, 0.08, 79.3e9, 7850, 0, 0, 0});
+  spec.sections.push_back(SectionSpec{"motor", 30, 0.17, 0.06, 79.3e9, 7850, 0, 0, 0});
+  spec.grid = GridRequest{0, 1.0, 0.01};
   Model m = build_model(spec);
   WaveSolver full(m.sections, m.grid, spec.viscous_damping, spec.omega_c);
   full.set_normal_force(m.nf.force());
@@ -213,6 +220,13 @@ static void window_exactness() {
   }
   for (int pre = 0; pre < 9; ++pre) full.source_and_transport(0.4, 0.3);  // a coupling falls inside the steps
   WaveSolver top = full.window(0, len), bit = full.window(n - len, len);
+  int joints = 0;  // inside either window (at most)
+  {
+    int jt = 0, jb = 0;
+    for (const WaveCoefficients::Joint& j : m.wave.joints) jt += j.below < len, jb += j.above >= n - len;
+    joints = std::max(jt, jb);
+  }
+  REQUIRE(joints >= 2);
   int couplings = 0;
   for (int s = 1; s <= steps; ++s) {
     const double mu_s = 0.4 + 0.01 * u(rng), mu_k = 0.3 + 0.01 * u(rng), inj = 0.05 * u(rng);
@@ -223,7 +237,7 @@ static void window_exactness() {
     const double a0 = 2.0 - full.beta_top(), bn = full.alpha_bit() - 0.1;  // any boundary, the same for both
     full.set_alpha_top(a0), top.set_alpha_top(a0);
     full.set_beta_bit(bn), bit.set_beta_bit(bn);
-    const int exact = len - 1 - s - 3 * couplings;  // nodes [0, exact) of the top window, the last `exact` of the bit's
+    const int exact = len - s - 3 * couplings - joints;  // [0, exact) of the top window, the last `exact` of the bit's
     for (int k = 0; k < exact; ++k) {
       REQUIRE(top.alpha()[k] == full.alpha()[k] && top.beta()[k] == full.beta()[k]);
       REQUIRE(bit.alpha()[len - 1 - k] == full.alpha()[n - 1 - k] && bit.beta()[len - 1 - k] == full.beta()[n - 1 - k]);
@@ -242,9 +256,17 @@ static void window_exactness() {
 // and not on a grid too short for two windows.
 static void deferred_observer() {
   CaseSpec spec = inclined_case(60, 400);
-  spec.sections = {SectionSpec{"top", 30, 0.14, 0.1086, 79.3e9, 7850, 0.0841, 0, 0},
+  // Short sections at both ends, as a real top sub and BHA have: several
+  // junctions inside each window (each lets a value jump one node further
+  // in a step, which the windows' margins must count).
+  spec.sections = {SectionSpec{"saver sub", 6, 0.16, 0.09, 79.3e9, 7850, 0, 0, 0},
+                   SectionSpec{"top", 9, 0.14, 0.1086, 79.3e9, 7850, 0.0841, 0, 0},
                    SectionSpec{"dp", 1400, 0.127, 0.1086, 79.3e9, 7850, 0.0841, 0, 0},
-                   SectionSpec{"dc", 40, 0.1715, 0.0714, 79.3e9, 8100, 0.09, 0, 0}};
+                   SectionSpec{"hwdp", 9, 0.127, 0.0762, 79.3e9, 7850, 0.0841, 0, 0},
+                   SectionSpec{"jar", 7, 0.165, 0.07, 79.3e9, 7850, 0, 0, 0},
+                   SectionSpec{"dc", 9, 0.1715, 0.0714, 79.3e9, 8100, 0.09, 0, 0},
+                   SectionSpec{"mwd", 8, 0.18, 0.08, 79.3e9, 7850, 0, 0, 0},
+                   SectionSpec{"motor", 10, 0.17, 0.06, 79.3e9, 7850, 0, 0, 0}};
   spec.grid = GridRequest{0, 1.0, 0.01};
   ObserverParams p;
   p.junction_gain = 0.2;  // the output injection at the junctions (0 by default), which prepare replays too
@@ -272,7 +294,8 @@ static void deferred_observer() {
   // Soft-string contact and a WOB that changes it: on bottom at slow speed
   // (the bit sticks), then off bottom at once, where the static-friction law
   // runs with the contact at rest of the new normal force.
-  CaseSpec soft = spec;
+  CaseSpec soft = inclined_case(60, 400);
+  soft.grid = GridRequest{0, 1.0, 0.01};
   soft.normal_force = NormalForceModel::SoftString;
   soft.mud_density = 1200;
   Observer ws(soft, p), ds(soft, p);
@@ -325,7 +348,7 @@ static void deferred_observer() {
     REQUIRE(whole.solver().alpha()[k] == deferred.solver().alpha()[k] &&
             whole.solver().beta()[k] == deferred.solver().beta()[k]);
   // A grid too short for two windows: every update does the whole string.
-  CaseSpec small = spec;
+  CaseSpec small = inclined_case(60, 60);
   small.grid = GridRequest{60, 0, 0.5};  // 2 windows of a sample of steps would cover it
   Observer o(small, p);
   const double row[kMeasColumns] = {0.5, 6.0, 9000, NAN, NAN, NAN, NAN, NAN};
