@@ -141,9 +141,11 @@ Observer::Observer(const CaseSpec& spec, const ObserverParams& p)
     }
     return std::max(top, bit);
   };
+  constexpr Eigen::Index kLanes = 8;  // doubles in an AVX-512 vector
   const Eigen::Index base = steps + 3 * (steps / kSublatticeStride + 1) + 2;
-  Eigen::Index len = base, prev = -1;
-  while (len != prev && 2 * len < n) prev = len, len = base + joints_within(prev);
+  auto whole = [](Eigen::Index k) { return (k + kLanes - 1) / kLanes * kLanes; };  // no scalar tail in the source loop
+  Eigen::Index len = whole(base), prev = -1;
+  while (len != prev && 2 * len < n) prev = len, len = whole(base + joints_within(prev));
   if (len == prev && 2 * len < n) {  // else a grid too short for two windows: no deferral
     win_len_ = len;
     win_joints_ = joints_within(len);
@@ -580,8 +582,8 @@ void Observer::internal_step(bool valid, double omega_m, double tau0, double rop
     // r nodes, three per coupling left, one per junction and two (the
     // step's own shift and the boundary's read one node in).
     const std::int64_t left = sample_steps_ - pending_ - 1;
-    const auto reach =
-        std::min<Eigen::Index>(win_len_, left + 3 * (left / kSublatticeStride + 1) + 2 + win_joints_);
+    const Eigen::Index need = left + 3 * (left / kSublatticeStride + 1) + 2 + win_joints_;
+    const auto reach = std::min<Eigen::Index>(win_len_, (need + 7) / 8 * 8);  // whole AVX-512 vectors
     top_win_.source_and_transport(mu_s_, mu_k_, injection, 0, reach);
     bit_win_.source_and_transport(mu_s_, mu_k_, injection, win_len_ - reach);
   } else {
