@@ -77,7 +77,9 @@ def test_soft_string_normal_force_3d(wob):
         sim.step()  # on bottom from the start: WOB applies
         x, fn, T = sim.profile("x"), sim.profile("normal_force"), sim.profile("tension")
     fn_ref, T_ref = independent_normal_force(x, wob)
-    assert np.allclose(T, T_ref, rtol=1e-4, atol=5.0)
+    # the same trapezoid from the bit up on the same tangents: equal to rounding
+    # (measured 6e-11 N on 4e5 N; the rectangle rule is off by tens of N)
+    assert np.allclose(T, T_ref, rtol=1e-9, atol=1e-6)
     # away from stations (where the curvature jumps) the two agree closely
     away = np.min(np.abs(x[:, None] - MD[None, :]), axis=1) > 2.0
     assert np.allclose(fn[away], fn_ref[away], rtol=2e-3, atol=0.5)
