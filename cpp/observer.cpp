@@ -124,13 +124,10 @@ Observer::Observer(const CaseSpec& spec, const ObserverParams& p)
   open_loop_cap_ = static_cast<std::int64_t>(std::ceil(4.0 * model_->grid.travel_time / dt));
   recovery_steps_ = static_cast<std::int64_t>(std::ceil(6.0 * model_->grid.travel_time / dt));
   scratch_.setZero(model_->grid.nodes);
-  // The windows (docs/OBSERVER.md "Latency: two windows"): exact at their
-  // real end (the top, the bit) for up to one sample's steps plus one (a
-  // late clock) against a front from the open end that moves one node a
-  // step, three per sub-lattice coupling and one more at each junction it
-  // crosses (a junction's outgoing value takes the incoming one of the node
-  // beyond). The junctions counted are those inside the window, so the
-  // length is found by growing it until it holds.
+  // The windows (docs/OBSERVER.md "Latency: two windows"): as many nodes as
+  // the end node's values depend on over one sample's steps plus one (a
+  // late clock), window_reach(K); J, the junctions inside the window, is
+  // part of it, so the length is found by growing it until it holds.
   const std::int64_t steps = model_->grid.steps_per_sample + 1;
   const int n = model_->grid.nodes;
   auto joints_within = [&](Eigen::Index len) {
@@ -141,11 +138,8 @@ Observer::Observer(const CaseSpec& spec, const ObserverParams& p)
     }
     return std::max(top, bit);
   };
-  constexpr Eigen::Index kLanes = 8;  // doubles in an AVX-512 vector
-  const Eigen::Index base = steps + 3 * (steps / kSublatticeStride + 1) + 2;
-  auto whole = [](Eigen::Index k) { return (k + kLanes - 1) / kLanes * kLanes; };  // no scalar tail in the source loop
-  Eigen::Index len = whole(base), prev = -1;
-  while (len != prev && 2 * len < n) prev = len, len = whole(base + joints_within(prev));
+  Eigen::Index len = window_reach(steps, 0), prev = -1;
+  while (len != prev && 2 * len < n) prev = len, len = window_reach(steps, joints_within(prev));
   if (len == prev && 2 * len < n) {  // else a grid too short for two windows: no deferral
     win_len_ = len;
     win_joints_ = joints_within(len);
@@ -539,6 +533,17 @@ void Observer::update(double* m, double* est, bool defer) {
   est[kEstMuExcited] = mu_s_excited_ ? 2.0 : mu_excited_ ? 1.0 : 0.0;
 }
 
+// The nodes next to a window's real end (the top, the bit) that its values
+// depend on over `left` more steps: one a step, three per sub-lattice
+// coupling (its stencil), one per junction (a junction's outgoing value
+// takes the incoming one of the node beyond) and two (the step's own
+// shift, and the boundary reading one node in). In whole 8-double vectors,
+// so the source loop has no scalar tail.
+Eigen::Index Observer::window_reach(std::int64_t left, int joints) {
+  const Eigen::Index k = left + 3 * (left / kSublatticeStride + 1) + 2 + joints;
+  return (k + 7) / 8 * 8;
+}
+
 void Observer::refresh_held() {
   if (held_fresh_) return;
   sync();
@@ -578,12 +583,9 @@ void Observer::internal_step(bool valid, double omega_m, double tau0, double rop
     const auto s = static_cast<std::size_t>(pending_);
     rec_mu_s_[s] = mu_s_, rec_mu_k_[s] = mu_k_, rec_inj_[s] = injection;
     // Step s of the sample (s = pending_ + 1) needs the source only where
-    // it can still reach the window's real end in the steps left, r = K - s:
-    // r nodes, three per coupling left, one per junction and two (the
-    // step's own shift and the boundary's read one node in).
+    // it can still reach the window's real end in the K - s steps left.
     const std::int64_t left = sample_steps_ - pending_ - 1;
-    const Eigen::Index need = left + 3 * (left / kSublatticeStride + 1) + 2 + win_joints_;
-    const auto reach = std::min<Eigen::Index>(win_len_, (need + 7) / 8 * 8);  // whole AVX-512 vectors
+    const auto reach = std::min<Eigen::Index>(win_len_, window_reach(left, win_joints_));
     top_win_.source_and_transport(mu_s_, mu_k_, injection, 0, reach);
     bit_win_.source_and_transport(mu_s_, mu_k_, injection, win_len_ - reach);
   } else {

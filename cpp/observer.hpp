@@ -120,6 +120,7 @@ class Observer {
   // only, recording what sync() needs to bring the string after them.
   void internal_step(bool valid, double omega_f, double tau0, double rop, bool on_bottom, bool windowed = false);
   void sync();
+  static Eigen::Index window_reach(std::int64_t left, int joints);
   // The contact still at rest at the start of this sample's steps (the mu_s
   // law's normalisation), from the whole string.
   void refresh_held();

@@ -266,6 +266,15 @@ static void deferred_observer() {
                    SectionSpec{"jar", 7, 0.165, 0.07, 79.3e9, 7850, 0, 0, 0},
                    SectionSpec{"dc", 9, 0.1715, 0.0714, 79.3e9, 8100, 0.09, 0, 0},
                    SectionSpec{"mwd", 8, 0.18, 0.08, 79.3e9, 7850, 0, 0, 0},
+                   SectionSpec{"stab", 3, 0.2, 0.07, 79.3e9, 7850, 0, 0, 0},
+                   SectionSpec{"sub", 4, 0.16, 0.07, 79.3e9, 7850, 0, 0, 0},
+                   SectionSpec{"stab2", 3, 0.21, 0.07, 79.3e9, 7850, 0, 0, 0},
+                   SectionSpec{"sub2", 4, 0.15, 0.06, 79.3e9, 7850, 0, 0, 0},
+                   SectionSpec{"x1", 2, 0.19, 0.07, 79.3e9, 7850, 0, 0, 0},
+                   SectionSpec{"x2", 2, 0.14, 0.07, 79.3e9, 7850, 0, 0, 0},
+                   SectionSpec{"x3", 2, 0.2, 0.06, 79.3e9, 7850, 0, 0, 0},
+                   SectionSpec{"x4", 2, 0.15, 0.07, 79.3e9, 7850, 0, 0, 0},
+                   SectionSpec{"x5", 2, 0.21, 0.06, 79.3e9, 7850, 0, 0, 0},
                    SectionSpec{"motor", 10, 0.17, 0.06, 79.3e9, 7850, 0, 0, 0}};
   spec.grid = GridRequest{0, 1.0, 0.01};
   ObserverParams p;
