@@ -200,9 +200,8 @@ MUTANTS = [
     Mutant("cpp/observer.cpp", "    data_.solver.source_and_transport(mu_s_, mu_k_, injection);\n    held_fresh_ = false;",
            "    data_.solver.source_and_transport(mu_s_, mu_k_, injection);",
            "the contact at rest is not refreshed after whole-string steps"),
-    Mutant("cpp/observer.cpp", "  } else if (data_.apply_wob(wob)) {\n    held_fresh_ = false;\n  }",
-           "  } else if (data_.apply_wob(wob)) {\n  }",
-           "the contact at rest is not refreshed when the WOB changes the normal force"),
+    Mutant("cpp/observer.cpp", "    wob_pending_ = wob;\n    held_fresh_ = false;", "    wob_pending_ = wob;",
+           "a live update keeps the contact at rest of the old WOB's normal force"),
 ]
 
 
