@@ -68,6 +68,30 @@ static long rescale(long iters, const double* up, const double* sp, std::vector<
   return std::max(1L, static_cast<long>(static_cast<double>(iters) * u / std::max(s, 1e-3)));
 }
 
+// The first n samples through `o` as a live feed calls it: update (timed
+// into us), the platform loop (floor_us), prepare (prep_us); every kWindow
+// samples the platform loop is rescaled. Returns its last length.
+static long samples(drillcpp_obs* o, const std::vector<double>& meas, long n, long iters, std::vector<double>& us,
+                    std::vector<double>& floor_us, std::vector<double>& prep_us, std::vector<double>& scratch,
+                    double& sink) {
+  double est[DRILLCPP_EST_COLUMNS];
+  for (long i = 0; i < n; ++i) {
+    const auto k = static_cast<size_t>(i);
+    const auto t0 = std::chrono::steady_clock::now();
+    drillcpp_obs_update(o, &meas[k * DRILLCPP_MEAS_COLUMNS], DRILLCPP_MEAS_COLUMNS, est, DRILLCPP_EST_COLUMNS);
+    const auto t1 = std::chrono::steady_clock::now();
+    sink += spin(iters);
+    const auto t2 = std::chrono::steady_clock::now();
+    drillcpp_obs_prepare(o);
+    const auto t3 = std::chrono::steady_clock::now();
+    us[k] = std::chrono::duration<double, std::micro>(t1 - t0).count();
+    floor_us[k] = std::chrono::duration<double, std::micro>(t2 - t1).count();
+    prep_us[k] = std::chrono::duration<double, std::micro>(t3 - t2).count();
+    if ((i + 1) % kWindow == 0) iters = rescale(iters, &us[k + 1 - kWindow], &floor_us[k + 1 - kWindow], scratch);
+  }
+  return iters;
+}
+
 static drillcpp_case* load(const char* path, double cell_size) {
   drillcpp_case* c = nullptr;
   if (drillcpp_case_load_file(path, &c) != DRILLCPP_OK) {
@@ -110,50 +134,25 @@ int main(int argc, char** argv) {
   for (double h : {1.0, 2.5}) {
     drillcpp_case* c = load(argv[1], h);
     drillcpp_obs* o = nullptr;
-    double est[DRILLCPP_EST_COLUMNS];
     // A pilot observer sizes the platform loop before the measurement, timed
     // as in it (right after an update: the core's clock after the solver's
     // vector code is part of what both see).
+    std::vector<double> us(static_cast<size_t>(n)), floor_us(us.size()), prep_us(us.size()), scratch;
+    scratch.reserve(static_cast<size_t>(kWindow));
+    double sink = 0;
+    long iters = 1000;
     if (drillcpp_obs_create(c, &o) != DRILLCPP_OK) {
       std::fprintf(stderr, "bench_observer: %s\n", drillcpp_case_errmsg(c));
       return 1;
     }
-    long iters = 1000;
-    std::vector<double> up(static_cast<size_t>(kWindow)), sp(static_cast<size_t>(kWindow)), scratch(up.size());
-    for (long i = 0; i < std::min(n, 5 * kWindow); ++i) {
-      const auto t0 = std::chrono::steady_clock::now();
-      drillcpp_obs_update(o, &meas[static_cast<size_t>(i) * DRILLCPP_MEAS_COLUMNS], DRILLCPP_MEAS_COLUMNS, est,
-                          DRILLCPP_EST_COLUMNS);
-      const auto t1 = std::chrono::steady_clock::now();
-      spin(iters);
-      drillcpp_obs_prepare(o);
-      up[static_cast<size_t>(i % kWindow)] = std::chrono::duration<double, std::micro>(t1 - t0).count();
-      sp[static_cast<size_t>(i % kWindow)] = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t1).count();
-      if ((i + 1) % kWindow == 0) iters = rescale(iters, up.data(), sp.data(), scratch);
-    }
+    iters = samples(o, meas, std::min(n, 5 * kWindow), iters, us, floor_us, prep_us, scratch, sink);
     drillcpp_obs_destroy(o);
     if (drillcpp_obs_create(c, &o) != DRILLCPP_OK) return 1;
     size_t nodes = 0;
     drillcpp_obs_nodes(o, &nodes);
-    std::vector<double> us(static_cast<size_t>(n)), floor_us(static_cast<size_t>(n)), prep_us(static_cast<size_t>(n));
-    double sink = 0;
     allocations = 0;
     armed = true;
-    for (long i = 0; i < n; ++i) {
-      const auto t0 = std::chrono::steady_clock::now();
-      drillcpp_obs_update(o, &meas[static_cast<size_t>(i) * DRILLCPP_MEAS_COLUMNS], DRILLCPP_MEAS_COLUMNS, est,
-                          DRILLCPP_EST_COLUMNS);
-      const auto t1 = std::chrono::steady_clock::now();
-      sink += spin(iters);
-      const auto t2 = std::chrono::steady_clock::now();
-      drillcpp_obs_prepare(o);
-      const auto t3 = std::chrono::steady_clock::now();
-      us[static_cast<size_t>(i)] = std::chrono::duration<double, std::micro>(t1 - t0).count();
-      floor_us[static_cast<size_t>(i)] = std::chrono::duration<double, std::micro>(t2 - t1).count();
-      prep_us[static_cast<size_t>(i)] = std::chrono::duration<double, std::micro>(t3 - t2).count();
-      if ((i + 1) % kWindow == 0)
-        iters = rescale(iters, &us[static_cast<size_t>(i + 1 - kWindow)], &floor_us[static_cast<size_t>(i + 1 - kWindow)], scratch);
-    }
+    samples(o, meas, n, iters, us, floor_us, prep_us, scratch, sink);
     armed = false;
     double mean = 0, work = 0;
     for (size_t i = 0; i < us.size(); ++i) {
