@@ -569,8 +569,10 @@ void Observer::sync() {
     ws.set_beta_bit(rec_bn_[s]);
   }
   pending_ = 0;
-  held_ = ws.contact_at_rest(spec_.omega_c);  // for the next sample, off its critical path
-  held_fresh_ = true;
+  held_fresh_ = false;
+  // Where the static-friction law runs, the next sample's normalisation now,
+  // off its critical path.
+  if (phase_ == Phase::OffBottomTuning) refresh_held();
 }
 
 void Observer::internal_step(bool valid, double omega_m, double tau0, double rop, bool on_bottom, bool windowed) {
