@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import drillcpp as dc
+from drillcpp import lib
 
 from test_checkpoint import CASES
 
@@ -50,13 +51,20 @@ def _cases():
     coarse = paper.copy()
     coarse.numerics.cell_size_m = 10.0
     coarse.numerics.sample_s = 0.02
-    return {"1 m": (fine, 60.0), "short BHA at 1 m": (short_ends, 60.0), "10 m, 50 Hz": (coarse, 70.0)}
+    return {"1 m": (fine, 60.0), "short BHA at 1 m": (short_ends, 60.0), "10 m, 50 Hz": (coarse, 70.0),
+            "joined while drilling, 1 m": (fine, 60.0)}
 
 
 @pytest.mark.parametrize("name", list(_cases()))
 def test_update_with_or_without_prepare_equals_run(name):
     case, seconds = _cases()[name]
     meas = _log(case, seconds)
+    if name.startswith("joined"):
+        # joined in progress on bottom (a warm start, the bit level from the
+        # first second's mean, which reads the whole string's load mid-sample),
+        # with the torque logged in kN m for a while (a unit slip)
+        meas = np.ascontiguousarray(meas[len(meas) * 3 // 4:])
+        meas[200:260, 2] *= 1e-3
     rng = np.random.default_rng(3)
     with dc.Observer(case) as batch, dc.Observer(case) as live, dc.Observer(case) as lazy:
         whole = np.asarray(batch.run(meas)).copy()
@@ -80,7 +88,13 @@ def test_update_with_or_without_prepare_equals_run(name):
         assert live.phase_log() == batch.phase_log()
         assert live.save() == batch.save() == lazy.save()
         on = whole[:, dc.EST_COLUMNS.index("on_bottom")]
-        assert (on == 1).any() and (on == 0).any()     # both ends of the log were observed
+        if name.startswith("joined"):
+            flags = whole[:, dc.EST_COLUMNS.index("flags")].astype(int)
+            assert on.all() and flags[0] & lib.DRILLCPP_FLAG_WARM_START
+            # the sudden slip is first refused as spikes (held values), then runs as data
+            assert (flags[200:260] & (lib.DRILLCPP_FLAG_SPIKE | lib.DRILLCPP_FLAG_TORQUE_SCALE)).any()
+        else:
+            assert (on == 1).any() and (on == 0).any()     # both ends of the log were observed
 
 
 def test_profile_and_set_state_see_the_whole_string():
