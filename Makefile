@@ -9,7 +9,7 @@ APT_PKGS := libeigen3-dev libtomlplusplus-dev pkg-config g++ gcc make
 PIP_PKGS := meson-python meson ninja numpy cffi tomli-w pint lasio defusedxml matplotlib pytest wellpathpy scipy distributed
 export PATH := $(abspath $(VENV))/bin:$(PATH)
 
-.PHONY: demo test bench robustness setup sysdeps clean fuzz fuzz-build fuzz-case-load test-sanitize
+.PHONY: demo test test-v3 bench robustness setup sysdeps clean fuzz fuzz-build fuzz-case-load test-sanitize
 
 sysdeps:
 	@missing=""; \
@@ -41,6 +41,26 @@ demo: setup
 test: setup $(BUILD)/c/build.ninja
 	meson test -C $(BUILD)/c --print-errorlogs
 	$(VPY) -m pytest -q tests
+	$(MAKE) --no-print-directory test-v3
+
+# The whole core built for x86-64-v3 (AVX2, FMA) without clones, so the AVX2
+# code runs on every test machine that can run it, AVX-512 ones included: the
+# C++ tests and the physics tests of pytest against that library. Skipped,
+# with a line saying so, on a CPU without x86-64-v3 (asked of the baseline
+# build's kernel test, which checks the CPU before running any AVX2 code).
+V3_BUILD := $(BUILD)/v3
+$(V3_BUILD)/build.ninja: | sysdeps $(VENV)/.stamp
+	meson setup $(V3_BUILD) --buildtype=release -Dclones=false -Dcpu_level=x86-64-v3
+
+test-v3: setup $(BUILD)/c/build.ninja $(V3_BUILD)/build.ninja
+	meson compile -C $(BUILD)/c test_kernels_x86-64-v3
+	@$(BUILD)/c/test_kernels_x86-64-v3 >/dev/null; rc=$$?; \
+	if [ $$rc -eq 77 ]; then echo "test-v3: this CPU cannot run x86-64-v3; skipped"; exit 0; fi; \
+	set -e; meson compile -C $(V3_BUILD); \
+	meson test -C $(V3_BUILD) --suite cpp --print-errorlogs; \
+	DRILLCPP_LIBRARY=$(abspath $(V3_BUILD))/libdrillcpp.so DRILLCPP_HEADER=$(abspath include/drillcpp.h) \
+	DRILLCPP_VERSION_HEADER=$(abspath $(V3_BUILD))/include/drillcpp_version.h \
+	  $(VPY) -m pytest -q -m physics tests
 
 bench: setup $(BUILD)/c/build.ninja
 	meson compile -C $(BUILD)/c drillcpp_bench drillcpp_bench_observer

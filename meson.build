@@ -15,6 +15,7 @@ core_sources = files(
   'cpp/schedule.cpp',
   'cpp/geometry.cpp',
   'cpp/survey.cpp',
+  'cpp/kernels.cpp',
   'cpp/wave_solver.cpp',
   'cpp/top_drive.cpp',
   'cpp/bit.cpp',
@@ -34,6 +35,18 @@ abi_major = meson.project_version().split('.')[0]
 # are used); no -ffast-math: NaN and infinity checks on inputs must survive.
 # -ffp-contract=off: the AVX-512, AVX2 and baseline clones give identical results.
 core_args = ['-O3', '-fno-trapping-math', '-ffp-contract=off']
+# The kernels (cpp/kernels.cpp) are target_clones for AVX-512, AVX2 and the
+# x86-64 baseline unless clones=false; cpu_level sets -march for the whole
+# build (`make test` builds clones=false cpu_level=x86-64-v3 in build/v3 and
+# runs the C++ and physics tests on it: docs/TESTING.md "Every instruction set").
+if not get_option('clones')
+  core_args += ['-DDRILLCPP_NO_CLONES']
+endif
+# -march for every target, not the core alone: Eigen's alignment (16 or 32
+# bytes) must agree between the core and the code that frees its arrays.
+if get_option('cpu_level') != ''
+  add_project_arguments('-march=' + get_option('cpu_level'), language: ['c', 'cpp'])
+endif
 
 if python_build
   py = import('python').find_installation(pure: false)
@@ -145,6 +158,19 @@ else
   t_ref = executable('test_reference', 'tests/cpp/test_reference.cpp', dependencies: [core_dep],
     link_with: c_ref, include_directories: include_directories('bench'))
   test('reference', t_ref, suite: 'cpp')
+  # Each instruction-set level's kernels alone against the scalar reference
+  # (exit 77, a skip, where this CPU lacks the level), and the clones as the
+  # dispatcher picks them.
+  kernel_args = ['-O3', '-fno-trapping-math', '-ffp-contract=off', '-DDRILLCPP_NO_CLONES']
+  kernel_test_args = ['-O1', '-fno-tree-vectorize', '-ffp-contract=off']
+  test('kernels_dispatched', executable('test_kernels_dispatched', 'tests/cpp/test_kernels.cpp',
+    dependencies: [core_dep], cpp_args: kernel_test_args), suite: 'cpp')
+  foreach level : ['x86-64', 'x86-64-v2', 'x86-64-v3', 'x86-64-v4']
+    klib = static_library('kernels_' + level, 'cpp/kernels.cpp', cpp_args: kernel_args + ['-march=' + level])
+    test('kernels_' + level, executable('test_kernels_' + level, 'tests/cpp/test_kernels.cpp',
+      link_with: klib, include_directories: include_directories('cpp'),
+      cpp_args: kernel_test_args + ['-DKERNEL_LEVEL="' + level + '"']), suite: 'cpp')
+  endforeach
   bench_exe = executable('drillcpp_bench', 'bench/bench.cpp',
     dependencies: [core_dep], link_with: c_ref, cpp_args: ['-O3'])
   benchmark('bench', bench_exe)

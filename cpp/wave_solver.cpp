@@ -5,36 +5,10 @@
 
 #include "errors.hpp"
 #include "junction.hpp"
+#include "kernels.hpp"
 
 namespace drillcpp {
 
-namespace {
-
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define DRILLCPP_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define DRILLCPP_CLONES
-#endif
-
-// Sum of C over the nodes with |A + B| <= w2 (at rest), in kLanes partial
-// sums the compiler keeps in one vector register (a single running sum would
-// not vectorize without reassociating, which -ffast-math is not allowed to
-// do here); the order is fixed, so the result is the same on every run.
-constexpr long kLanes = 8;
-DRILLCPP_CLONES
-double rest_contact_kernel(long n, const double* __restrict A, const double* __restrict B,
-                           const double* __restrict C, double w2) {
-  double part[kLanes] = {};
-  long k = 0;
-  for (; k + kLanes <= n; k += kLanes)
-    for (long j = 0; j < kLanes; ++j) part[j] += std::abs(A[k + j] + B[k + j]) <= w2 ? C[k + j] : 0.0;
-  for (long j = 0; k < n; ++k, ++j) part[j] += std::abs(A[k] + B[k]) <= w2 ? C[k] : 0.0;
-  double sum = 0;
-  for (double p : part) sum += p;
-  return sum;
-}
-
-}  // namespace
 
 WaveCoefficients::WaveCoefficients(const std::vector<Section>& sections, const Grid& grid, double viscous_damping,
                                    double omega_c)
@@ -98,7 +72,7 @@ void WaveSolver::set_normal_force(const Eigen::ArrayXd& fn) {
 }
 
 double WaveSolver::contact_at_rest(double omega_c) const {
-  return rest_contact_kernel(n_, A(), B(), contact_.data(), 2.0 * omega_c);
+  return kernels::rest_contact(n_, A(), B(), contact_.data(), 2.0 * omega_c);
 }
 
 double WaveSolver::energy(double dt) const {
@@ -110,60 +84,6 @@ void WaveSolver::reset() {
   a_.setZero(); b_.setZero();
 }
 
-namespace {
-
-// The checkerboard (two-cell) component of P at nodes [2, n - 2): the second
-// difference c at k where it alternates in sign with both neighbours' (a
-// node-to-node zigzag), reduced to the smallest of |c_k|, |c_k-1|, |c_k+1|,
-// and 0 wherever c does not alternate (any smooth or monotone profile, a
-// kink, a front). Q[k] = -c/4 is then the zigzag amplitude at k.
-DRILLCPP_CLONES
-void checkerboard_kernel(long n, const double* __restrict P, double* __restrict Q) {
-  for (long k = 2; k < n - 2; ++k) {
-    const double cm = P[k - 2] + P[k] - 2.0 * P[k - 1];
-    const double c0 = P[k - 1] + P[k + 1] - 2.0 * P[k];
-    const double cp = P[k] + P[k + 2] - 2.0 * P[k + 1];
-    const double nmax = cm > cp ? -cm : -cp;  // -max(cm, cp)
-    const double nmin = cm < cp ? -cm : -cp;  // -min(cm, cp)
-    const double lo = c0 < nmax ? c0 : nmax;  // min(c0, -cm, -cp)
-    const double hi = c0 > nmin ? c0 : nmin;  // max(c0, -cm, -cp)
-    Q[k] = -0.25 * ((lo > 0.0 ? lo : 0.0) + (hi < 0.0 ? hi : 0.0));
-  }
-}
-
-// P[k] += g4 [1 -2 1] Q at every node: the flux form conserves the sum of P
-// over each section (Q is 0 at the two nodes at each end); Q is read at k - 1
-// and k + 1 (padded).
-DRILLCPP_CLONES
-void uncheck_kernel(long n, double* __restrict P, const double* __restrict Q, double g4) {
-  for (long k = 0; k < n; ++k) P[k] += g4 * (Q[k - 1] + Q[k + 1] - 2.0 * Q[k]);
-}
-
-// Coulomb inclusion (MODEL.md §4), one fused loop the compiler vectorizes:
-// below omega_c friction holds the node at rest up to mu_s; above it acts at
-// mu_k but never reverses the motion. The source is added in place; moving
-// the origins afterwards is the transport (node k feeds alpha at k+1 and beta
-// at k-1). Built for AVX-512, AVX2 and baseline x86-64 with run-time
-// dispatch; -fno-trapping-math (not -ffast-math) keeps NaN semantics.
-DRILLCPP_CLONES
-void source_kernel(long n, double* __restrict A, double* __restrict B, const double* __restrict C, double ev,
-                   double wc, double mu_s, double mu_k) {
-  for (long k = 0; k < n; ++k) {
-    const double w = 0.5 * (A[k] + B[k]);
-    const double ws = ev * w;
-    const double aw = std::abs(ws);
-    const double cs = mu_s * C[k];
-    const double km = mu_k * C[k];
-    const double ck = km < aw ? km : aw;
-    const double cap = aw <= wc ? cs : ck;
-    const double lo = ws > -cap ? ws : -cap;
-    const double d = ws - w - (lo < cap ? lo : cap);
-    A[k] += d;
-    B[k] += d;
-  }
-}
-
-}  // namespace
 
 void WaveSolver::source_and_transport(double mu_s, double mu_k, double junction_injection, Eigen::Index lo,
                                       Eigen::Index hi) {
@@ -173,7 +93,7 @@ void WaveSolver::source_and_transport(double mu_s, double mu_k, double junction_
   }
   if (oa_ == 0 || ob_ + n_ + 1 == b_.size()) recentre();
   if (hi < 0) hi = n_;
-  source_kernel(hi - lo, A() + lo, B() + lo, cap_.data() + lo, c_->visc_factor, c_->omega_c, mu_s, mu_k);
+  kernels::source(hi - lo, A() + lo, B() + lo, cap_.data() + lo, c_->visc_factor, c_->omega_c, mu_s, mu_k);
   --oa_;  // the transport: alpha one node down, beta one node up
   ++ob_;
   apply_junctions(junction_injection);
@@ -195,11 +115,11 @@ void WaveSolver::recentre() {
 }
 
 void WaveSolver::couple_sublattices() {
-  checkerboard_kernel(n_, A(), qa_.data() + 1);
-  checkerboard_kernel(n_, B(), qb_.data() + 1);
+  kernels::checkerboard(n_, A(), qa_.data() + 1);
+  kernels::checkerboard(n_, B(), qb_.data() + 1);
   for (int k : c_->section_ends) qa_[k + 1] = qb_[k + 1] = 0.0;
-  uncheck_kernel(n_, A(), qa_.data() + 1, 0.25 * kSublatticeCoupling);
-  uncheck_kernel(n_, B(), qb_.data() + 1, 0.25 * kSublatticeCoupling);
+  kernels::uncheck(n_, A(), qa_.data() + 1, 0.25 * kSublatticeCoupling);
+  kernels::uncheck(n_, B(), qb_.data() + 1, 0.25 * kSublatticeCoupling);
 }
 
 void WaveSolver::apply_junctions(double beta_injection) {

@@ -37,3 +37,20 @@ def vertical_survey(length):
 @pytest.fixture
 def wellb():
     return well_b_case()
+
+
+# The physics tests (analytic answers, independent implementations, conservation,
+# published numbers): `make test` also runs these against a library built
+# without clones for -march=x86-64-v3 (`pytest -m physics`, docs/TESTING.md
+# "Every instruction set"), so the AVX2 code is exercised on any test machine.
+PHYSICS_MODULES = {
+    "test_transport", "test_convergence", "test_references", "test_lumped_reference", "test_survey",
+    "test_bit", "test_axial", "test_modes_static", "test_controllers", "test_observer", "test_live_update",
+    "test_paper_scenario", "test_physics_mutants", "test_checkpoint", "test_observer_drift",
+}
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if item.module is not None and item.module.__name__.rsplit(".", 1)[-1] in PHYSICS_MODULES:
+            item.add_marker(pytest.mark.physics)

@@ -43,7 +43,7 @@ class Mutant:
 
 MUTANTS = [
     # -- the seven the physics tests were written for
-    Mutant("cpp/wave_solver.cpp", "const double d = ws - w - (lo < cap ? lo : cap);",
+    Mutant("cpp/kernels.cpp", "const double d = ws - w - (lo < cap ? lo : cap);",
            "const double d = ws - w - (aw <= wc ? (lo < cap ? lo : cap) : (ws > 0 ? km : -km));",
            "kinetic friction applied in full: can reverse a node"),
     Mutant("cpp/wave_solver.cpp", "weight[s.first_node] = weight[s.last_node()] = 0.5 * s.dx;",
@@ -117,7 +117,7 @@ MUTANTS = [
            "torque_neg_s_ = (judge && (w >= 0 ? -tau0 : tau0) < -0.2 * sliding)", "torque sign check inverted"),
     Mutant("cpp/wave_solver.cpp", "    couple_sublattices();", "    (void)0;",
            "sub-lattice coupling never applied"),
-    Mutant("cpp/wave_solver.cpp", "P[k] += g4 * (Q[k - 1] + Q[k + 1] - 2.0 * Q[k]);", "P[k] -= 2.0 * g4 * Q[k];",
+    Mutant("cpp/kernels.cpp", "P[k] += g4 * (Q[k - 1] + Q[k + 1] - 2.0 * Q[k]);", "P[k] -= 2.0 * g4 * Q[k];",
            "sub-lattice coupling not in flux form (does not conserve)"),
     Mutant("cpp/observer.cpp", "if (resid_s_ > kResidualTime) f |= kFlagResidual;", "(void)resid_s_;",
            "model mismatch (residual) never flagged"),
@@ -173,9 +173,9 @@ MUTANTS = [
            "alpha recentred one slot off: the wave jumps a node every 64 steps"),
     Mutant("cpp/wave_solver.cpp", "std::memmove(b_.data(), b_.data() + ob_ - 1,", "std::memmove(b_.data(), b_.data() + ob_,",
            "beta recentred without its slot above the top"),
-    Mutant("cpp/wave_solver.cpp", "  for (long j = 0; k < n; ++k, ++j) part[j] +=", "  for (long j = 0; k < n - 1; ++k, ++j) part[j] +=",
+    Mutant("cpp/kernels.cpp", "for (; k < n; ++k) tail +=", "for (; k < n - 1; ++k) tail +=",
            "at-rest contact misses the last node (the kernel's tail)"),
-    Mutant("cpp/wave_solver.cpp", "part[j] += std::abs(A[k + j] + B[k + j]) <= w2 ?", "part[j] += std::abs(A[k + j] - B[k + j]) <= w2 ?",
+    Mutant("cpp/kernels.cpp", "const double held = std::abs(A[k + j] + B[k + j]) <= w2", "const double held = std::abs(A[k + j] - B[k + j]) <= w2",
            "at-rest contact tested on the torque, not the speed"),
     # -- the deferred update: two windows, the rest replayed by prepare (issue 12, latency)
     Mutant("cpp/observer.cpp", "left + 3 * (left / kSublatticeStride + 1) + 2 + joints;",
