@@ -1,5 +1,5 @@
 project('drillcpp', ['c', 'cpp'],
-  version: '1.5.0',  # the one version source: header macros, drillcpp_version_*(), wheel, soname
+  version: '1.6.0',  # the one version source: header macros, drillcpp_version_*(), wheel, soname
   license: 'MIT',
   meson_version: '>=1.1',
   default_options: ['cpp_std=c++17', 'c_std=c99', 'buildtype=release', 'warning_level=2', 'b_ndebug=if-release'])
@@ -130,6 +130,10 @@ else
   t_noalloc = executable('test_no_alloc', 'tests/cpp/test_no_alloc.cpp',
     dependencies: [drillcpp_dep, eigen], cpp_args: ['-O2'])
   test('no_alloc', t_noalloc, suite: 'cpp')
+  # Checkpoints under corruption: the C ABI's load, and the core's serialize
+  # to map the payload's fields (tests/cpp/test_checkpoint.cpp).
+  t_ckpt = executable('test_checkpoint', 'tests/cpp/test_checkpoint.cpp', dependencies: [core_dep, drillcpp_dep])
+  test('checkpoint', t_ckpt, workdir: meson.project_source_root(), suite: 'cpp')
   t_threads = executable('test_threads', 'tests/cpp/test_threads.cpp',
     dependencies: [drillcpp_dep, threads])
   test('threads', t_threads, suite: 'cpp')

@@ -82,8 +82,12 @@ struct drillcpp_case {
 };
 
 struct drillcpp_obs {
-  drillcpp_obs(const CaseSpec& s, const ObserverParams& p) : obs(s, p) {}
+  drillcpp_obs(const CaseSpec& s, const ObserverParams& p) : obs(s, p), restoring(obs) {}
   Observer obs;
+  // drillcpp_obs_load reads into this copy and only then copies it over obs
+  // (a refused checkpoint leaves obs as it was); both have the same sizes,
+  // so the copies allocate nothing.
+  Observer restoring;
   mutable std::string err;
   bool failed = false;  // a non-finite estimate: refuses updates until reset
 };
@@ -780,6 +784,8 @@ int drillcpp_obs_save(const drillcpp_obs* o, void* buf, size_t size, size_t* wri
     std::memcpy(bytes, &h, sizeof h);
     Archive out(Archive::kWrite, bytes + sizeof h, size - sizeof h);
     obs.serialize(out);
+    h.checksum = checkpoint_checksum(bytes, need);
+    std::memcpy(bytes, &h, sizeof h);
     return DRILLCPP_OK;
   });
 }
@@ -792,6 +798,9 @@ int drillcpp_obs_load(drillcpp_obs* o, const void* buf, size_t size) {
     if (size < sizeof h) throw InputError("load: " + std::to_string(size) + " bytes is not a drillcpp checkpoint");
     std::memcpy(&h, buf, sizeof h);
     if (std::memcmp(h.magic, mine.magic, sizeof h.magic) != 0) throw InputError("load: not a drillcpp checkpoint");
+    if (h.format == 1)
+      throw InputError("load: checkpoint format 1 (drillcpp 1.5 or older, no checksum); this library reads format " +
+                       std::to_string(mine.format) + ": start the observer afresh and save a new checkpoint");
     if (h.format != mine.format || h.double_size != mine.double_size || h.endian != mine.endian)
       throw InputError("load: checkpoint format " + std::to_string(h.format) +
                        " from another build or machine (this library reads format " + std::to_string(mine.format) + ")");
@@ -804,11 +813,16 @@ int drillcpp_obs_load(drillcpp_obs* o, const void* buf, size_t size) {
     if (h.payload != size - sizeof h)
       throw InputError("load: the checkpoint is " + std::to_string(size) + " bytes, its header says " +
                        std::to_string(h.payload + sizeof h) + " (truncated or padded)");
-    Observer restored = o->obs;  // a failure below leaves o as it was
-    Archive in(Archive::kRead, const_cast<unsigned char*>(static_cast<const unsigned char*>(buf)) + sizeof h,
-               size - sizeof h);
-    restored.serialize(in);
-    o->obs = std::move(restored);
+    const auto* bytes = static_cast<const unsigned char*>(buf);
+    if (checkpoint_checksum(bytes, size) != h.checksum)
+      throw InputError("load: the checkpoint's checksum does not match its bytes (corrupted in storage or transfer)");
+    o->restoring = o->obs;  // a failure below leaves o->obs as it was
+    Archive in(Archive::kRead, const_cast<unsigned char*>(bytes) + sizeof h, size - sizeof h);
+    o->restoring.serialize(in);
+    if (in.used() != h.payload)
+      throw InputError("load: the checkpoint has " + std::to_string(h.payload - in.used()) +
+                       " bytes after the state (corrupted)");
+    o->obs = o->restoring;
     o->failed = false;
     return DRILLCPP_OK;
   });

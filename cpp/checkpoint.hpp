@@ -1,13 +1,19 @@
 // Checkpoints of a run's state (drillcpp_obs_save / drillcpp_obs_load): a
 // versioned byte format. A header (magic, format version, library ABI, the
-// fingerprint of the case, payload size) then the state, field by field,
-// little-endian as the machine stores doubles (a checkpoint is for the same
-// build family on the same machine architecture; the header refuses others).
+// fingerprint of the case, payload size, checksum) then the state, field by
+// field, little-endian as the machine stores doubles (a checkpoint is for the
+// same build family on the same machine architecture; the header refuses
+// others). The checksum (FNV-1a, 64 bits, over the header with its checksum
+// field zero and the payload) catches any changed byte: each step of FNV-1a
+// is invertible, so two inputs that differ in one byte never hash alike.
+// Reading also range-checks every bool, count and index, so a checkpoint
+// whose checksum was recomputed over bad values is refused too.
 // One `serialize(Archive&)` per class lists its state once: the same code
 // measures, writes and reads, so the three cannot disagree.
 #pragma once
 #include <Eigen/Core>
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <string>
@@ -48,6 +54,21 @@ class Archive {
     static_assert(std::is_arithmetic_v<T> || std::is_enum_v<T>, "io() takes scalars; list a struct's fields");
     bytes(&v, sizeof(T));
   }
+  // A bool is one byte that must read 0 or 1 (any other is undefined as a bool).
+  void io(bool& v) {
+    unsigned char b = v ? 1 : 0;
+    bytes(&b, 1);
+    if (mode_ == kRead && b > 1) throw InputError("checkpoint: a flag reads " + std::to_string(b) + " (corrupted)");
+    v = b == 1;
+  }
+  // A count or index read back must lie in [lo, hi]; `what` names it.
+  template <class T>
+  void io_in(T& v, T lo, T hi, const char* what) {
+    io(v);
+    if (mode_ == kRead && !(v >= lo && v <= hi))
+      throw InputError(std::string("checkpoint: ") + what + " = " + std::to_string(v) + " outside [" +
+                       std::to_string(lo) + ", " + std::to_string(hi) + "] (corrupted)");
+  }
   template <class T, std::size_t N>
   void io(T (&a)[N]) {
     for (T& x : a) io(x);
@@ -78,15 +99,28 @@ class Archive {
 };
 
 // The header every checkpoint starts with.
-struct CheckpointHeader {  // 48 bytes, no padding
+struct CheckpointHeader {  // 56 bytes, no padding
   char magic[8] = {'D', 'R', 'I', 'L', 'L', 'C', 'K', 'P'};
-  std::uint32_t format = 1;                  // this layout
+  std::uint32_t format = 2;                  // this layout (2: the checksum; 1 had none, drillcpp <= 1.5)
   std::uint32_t abi_major = 0, abi_minor = 0;  // the library that wrote it
   std::uint32_t double_size = sizeof(double), endian = 0x01020304, reserved = 0;  // no padding bytes
   std::uint64_t fingerprint = 0;             // of the case and observer settings
   std::uint64_t payload = 0;                 // bytes after the header
+  std::uint64_t checksum = 0;                // checkpoint_checksum of the whole checkpoint
 };
 
-static_assert(sizeof(CheckpointHeader) == 48, "the checkpoint header has no padding");
+static_assert(sizeof(CheckpointHeader) == 56, "the checkpoint header has no padding");
+
+// FNV-1a over a whole checkpoint (header and payload, `size` bytes), its
+// header's checksum field taken as zero.
+inline std::uint64_t checkpoint_checksum(const unsigned char* buf, std::size_t size) {
+  constexpr std::size_t at = offsetof(CheckpointHeader, checksum);
+  Fingerprint f;
+  f.add(buf, at);
+  const std::uint64_t zero = 0;
+  f.add(&zero, sizeof zero);
+  f.add(buf + at + sizeof zero, size - at - sizeof zero);
+  return f.h;
+}
 
 }  // namespace drillcpp

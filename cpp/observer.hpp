@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -205,6 +206,14 @@ class Observer {
   double level_t_ = 0, level_tau_ = 0, level_w_ = 0;  // their time, integral of tau0, of omega
 };
 
+// A phase read back must be one of the enum's values.
+template <class A>
+void io_phase(A& a, Phase& p) {
+  int v = static_cast<int>(p);
+  a.io_in(v, static_cast<int>(Phase::Idle), static_cast<int>(Phase::OnBottomTuning), "phase");
+  p = static_cast<Phase>(v);
+}
+
 // Every member after model_ that a run changes is listed here once (a
 // member left out would make a restored run differ: the checkpoint test runs
 // through dropouts, spikes, a lock-up and on-bottom tuning to catch that).
@@ -212,21 +221,26 @@ template <class A>
 void Observer::serialize(A& a) {
   if (a.reading()) pending_ = 0, nf_pending_ = held_fresh_ = false;  // the whole string comes from the checkpoint
   else sync();
+  constexpr std::int64_t kBig = std::int64_t(1) << 62;  // beyond any count a run reaches
   data_.serialize(a);
-  a.io(anchor_t_), a.io(k_), a.io(started_), a.io(frozen_), a.io(lost_);
+  a.io(anchor_t_), a.io_in(k_, std::int64_t(0), kBig, "k_"), a.io(started_), a.io(frozen_), a.io(lost_);
   a.io(t_last_), a.io(omega_f_), a.io(torque_f_), a.io(omega_d_), a.io(tau0_hold_), a.io(omega_hold_);
   a.io(mu_s_), a.io(mu_k_), a.io(a1_), a.io(a2_), a.io(bit_.omega), a.io(bit_.tau), a.io(bit_.angle);
   a.io(e_), a.io(tau_top_), a.io(axial_.bit_depth), a.io(axial_.hole_depth), a.io(axial_.on_bottom);
-  a.io(phase_), a.io(on_bottom_since_), a.io(a1_excited_), a.io(unstuck_steps_), a.io(recovering_steps_);
-  a.io(delayed_phi_), a.io(ring_pos_), a.io(phi_mean_), a.io(phi_var_), a.io(phi_count_);
-  for (PhaseChange& c : log_) a.io(c.time), a.io(c.phase);
+  io_phase(a, phase_), a.io(on_bottom_since_), a.io(a1_excited_);
+  a.io_in(unstuck_steps_, std::int64_t(0), kBig, "unstuck_steps_");
+  a.io_in(recovering_steps_, std::int64_t(0), recovery_steps_, "recovering_steps_");
+  a.io(delayed_phi_), a.io_in(ring_pos_, std::size_t(0), delayed_phi_.size() - 1, "ring_pos_");
+  a.io(phi_mean_), a.io(phi_var_), a.io_in(phi_count_, std::int64_t(0), kBig, "phi_count_");
+  for (PhaseChange& c : log_) a.io(c.time), io_phase(a, c.phase);
   for (Event& e : events_) a.io(e.time), a.io(e.code);
-  a.io(log_count_), a.io(event_count_);
+  a.io_in(log_count_, std::int64_t(0), kBig, "log_count_"), a.io_in(event_count_, std::int64_t(0), kBig, "event_count_");
   a.io(need_init_), a.io(rejoin_), a.io(axial_info_), a.io(was_on_bottom_), a.io(mu_excited_), a.io(have_speed_);
   a.io(mu_s_excited_), a.io(mu_s_seen_), a.io(flags_);
   a.io(stuck_s_), a.io(e_avg_), a.io(w_avg_), a.io(w_dev_), a.io(tau_avg_), a.io(dead_s_), a.io(dead_tmin_);
   a.io(dead_tmax_), a.io(last_raw_omega_), a.io(torque_low_s_), a.io(torque_neg_s_), a.io(err_s_);
-  a.io(dev_tau_), a.io(dev_w_), a.io(mu_tuned_s_), a.io(e_lp_), a.io(e_ms_), a.io(resid_s_), a.io(spikes_);
+  a.io(dev_tau_), a.io(dev_w_), a.io(mu_tuned_s_), a.io(e_lp_), a.io(e_ms_), a.io(resid_s_);
+  a.io_in(spikes_, 0, std::numeric_limits<int>::max(), "spikes_");
   a.io(level_pending_), a.io(level_t_), a.io(level_tau_), a.io(level_w_);
 }
 

@@ -112,7 +112,7 @@ class WaveSolver {
   void serialize(Ar& a) {
     a.io(View(A(), n_ + 1));
     a.io(View(B() - 1, n_ + 1));
-    a.io(coupling_phase_);
+    a.io_in(coupling_phase_, 0, kSublatticeStride - 1, "coupling_phase_");
   }
 
  private:

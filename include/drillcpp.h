@@ -9,8 +9,8 @@
  *   A failing *_create writes its message into the case handle it was given.
  * - No exception, abort or longjmp crosses this interface.
  * - Allocation happens only in drillcpp_case_* calls and in *_create. The
- *   step, run, update, profile, set_state and getter calls never allocate
- *   (a failing call may, to store its message).
+ *   step, run, update, prepare, profile, set_state, save, load and getter
+ *   calls never allocate (a failing call may, to store its message).
  * - There is no global mutable state. A handle must be used by one thread at
  *   a time; independent handles may run in parallel threads.
  * - All quantities are SI: m, s, rad, rad/s, N, N m, kg, Pa. No exception.
@@ -487,8 +487,12 @@ DRILLCPP_API const char* drillcpp_obs_warnings(const drillcpp_obs* o);
  * drillcpp_obs_load restores a checkpoint into an observer built from the
  * same case and settings by a library of the same ABI; anything else (another
  * case, version, machine, a truncated buffer) is refused with a message and
- * leaves the observer unchanged. Continuing from a checkpoint gives outputs
- * bit-identical to the uninterrupted run. The buffer stays the caller's. */
+ * leaves the observer unchanged; so is any changed byte (a checksum covers
+ * the whole checkpoint) and any count or index out of range. Continuing from
+ * a checkpoint gives outputs bit-identical to the uninterrupted run. Neither
+ * call allocates on success (the handle keeps a spare state to read into).
+ * The buffer stays the caller's. Format 2 since ABI 1.6 (format 1, without
+ * the checksum, is refused with a message saying so). */
 DRILLCPP_API int drillcpp_obs_save(const drillcpp_obs* o, void* buf, size_t size, size_t* written);
 /* Scalar information about an observer (ABI 1.2). */
 #define DRILLCPP_OBS_INFO_STARTED 0   /* 1 once a sample was accepted (since create, reset or load) */

@@ -1,4 +1,4 @@
-// Proves that step, run, profile and info calls allocate nothing. Every
+// Proves that step, run, profile, info, save and load calls allocate nothing. Every
 // allocation is counted while `armed` is set:
 // - normally by interposing malloc and friends (the executable's definitions
 //   win over libc's for the shared library too);
@@ -145,10 +145,21 @@ int main() {
   REQUIRE(drillcpp_obs_profile(o, DRILLCPP_PROF_OMEGA, oprof.data(), on) == DRILLCPP_OK);
   REQUIRE(drillcpp_obs_phase_count(o, &phases) == DRILLCPP_OK);
   REQUIRE(drillcpp_obs_phase_change(o, phases - 1, &pt, &ph) == DRILLCPP_OK);
+  armed = false;
+  // A checkpoint saved, then loaded back in the middle of the run (the
+  // buffer is the caller's, sized by a query beforehand).
+  size_t ck_size = 0, ck_written = 0;
+  REQUIRE(drillcpp_obs_save(o, nullptr, 0, &ck_size) == DRILLCPP_OK);
+  std::vector<unsigned char> ck(ck_size);
+  armed = true;
+  REQUIRE(drillcpp_obs_save(o, ck.data(), ck.size(), &ck_written) == DRILLCPP_OK);
+  const long before_load = count.load();
+  REQUIRE(drillcpp_obs_load(o, ck.data(), ck.size()) == DRILLCPP_OK);
+  std::printf("allocations during one checkpoint load: %ld\n", count.load() - before_load);
   REQUIRE(drillcpp_obs_freeze(o, DRILLCPP_GROUP_BIT, 1) == DRILLCPP_OK);
   REQUIRE(drillcpp_obs_reset(o) == DRILLCPP_OK);
   armed = false;
-  std::printf("allocations during observer update/prepare/run/profile/reset: %ld\n", count.load());
+  std::printf("allocations during observer update/prepare/run/profile/save/load/reset: %ld\n", count.load());
   REQUIRE(count == 0);
   REQUIRE(est[1999 * DRILLCPP_EST_COLUMNS + DRILLCPP_EST_ON_BOTTOM] == 1.0);  // the on-bottom path ran
   REQUIRE(phases >= 3);
