@@ -134,6 +134,12 @@ else
   # to map the payload's fields (tests/cpp/test_checkpoint.cpp).
   t_ckpt = executable('test_checkpoint', 'tests/cpp/test_checkpoint.cpp', dependencies: [core_dep, drillcpp_dep])
   test('checkpoint', t_ckpt, workdir: meson.project_source_root(), suite: 'cpp')
+  # Every error path with malloc failing: a status, never an exception out of
+  # the C ABI (interposes malloc, so not under a sanitizer's allocator).
+  if get_option('b_sanitize') == 'none'
+    test('nomem', executable('test_nomem', 'tests/cpp/test_nomem.cpp', dependencies: [drillcpp_dep, eigen],
+      cpp_args: ['-O2']), suite: 'cpp')
+  endif
   t_threads = executable('test_threads', 'tests/cpp/test_threads.cpp',
     dependencies: [drillcpp_dep, threads])
   test('threads', t_threads, suite: 'cpp')

@@ -1,5 +1,10 @@
 // The C ABI layer: handles, status codes, per-handle messages, and the single
-// try/catch boundary per call so that no exception reaches C.
+// try/catch boundary per call so that no exception reaches C: every entry
+// point that can throw (a message built on an error path allocates, so can
+// throw std::bad_alloc; the core throws InputError) runs inside guarded();
+// the rest (version, status and key-table lookups, destroy, errmsg) neither
+// allocate nor throw. tests/cpp/test_nomem.cpp calls every error path with
+// malloc failing.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -167,17 +172,19 @@ int refuse_failed(std::string& err) {
 template <class Get>
 int log_entry(const drillcpp_obs* o, const char* what, size_t i, double* time, int* code, Get get) {
   if (!o) return kNullHandle;
-  if (!time || !code) return fail(o->err, DRILLCPP_ERR_NULL, std::string(what) + ": an output pointer is NULL");
-  double t;
-  int c;
-  const size_t count = static_cast<size_t>(get(o->obs, -1, t, c));
-  const size_t kept = std::min<size_t>(count, Observer::kLogSize);
-  if (i < count - kept || i >= count)
-    return fail(o->err, DRILLCPP_ERR_INVALID, std::string(what) + ": index " + std::to_string(i) +
-                                                  " is not kept (count " + std::to_string(count) +
-                                                  ", the last " + std::to_string(Observer::kLogSize) + " are kept)");
-  get(o->obs, static_cast<std::int64_t>(i), *time, *code);
-  return DRILLCPP_OK;
+  return guarded(&o->err, [&] {
+    if (!time || !code) return fail(o->err, DRILLCPP_ERR_NULL, std::string(what) + ": an output pointer is NULL");
+    double t;
+    int c;
+    const size_t count = static_cast<size_t>(get(o->obs, -1, t, c));
+    const size_t kept = std::min<size_t>(count, Observer::kLogSize);
+    if (i < count - kept || i >= count)
+      return fail(o->err, DRILLCPP_ERR_INVALID, std::string(what) + ": index " + std::to_string(i) +
+                                                    " is not kept (count " + std::to_string(count) +
+                                                    ", the last " + std::to_string(Observer::kLogSize) + " are kept)");
+    get(o->obs, static_cast<std::int64_t>(i), *time, *code);
+    return DRILLCPP_OK;
+  });
 }
 
 // Builds a handle from the case; a failure leaves *out NULL and the message in the case.
@@ -185,8 +192,8 @@ template <class H, class... Args>
 int create(drillcpp_case* c, H** out, const Args*... args) {
   if (out) *out = nullptr;  // on every failure *out is NULL
   if (!c) return kNullHandle;
-  if (!out) return fail(c->err, DRILLCPP_ERR_NULL, "create: the output handle pointer is NULL");
   return guarded(&c->err, [&] {
+    if (!out) return fail(c->err, DRILLCPP_ERR_NULL, "create: the output handle pointer is NULL");
     *out = new H(*args...);
     return DRILLCPP_OK;
   });
@@ -347,26 +354,32 @@ int drillcpp_case_set_section(drillcpp_case* c, size_t i, int p, double v) {
 
 int drillcpp_case_get_section(const drillcpp_case* c, size_t i, int p, double* v) {
   if (!c) return kNullHandle;
-  if (!v) return fail(c->err, DRILLCPP_ERR_NULL, "get_section: value pointer is NULL");
-  if (i >= c->spec.sections.size())
-    return fail(c->err, DRILLCPP_ERR_INVALID, "section index " + std::to_string(i) + " does not exist");
-  if (!find_row(kSection, p))
-    return fail(c->err, DRILLCPP_ERR_INVALID, "unknown section parameter id " + std::to_string(p));
-  *v = section_value(c->spec.sections[i], p);
-  return DRILLCPP_OK;
+  return guarded(&c->err, [&] {
+    if (!v) return fail(c->err, DRILLCPP_ERR_NULL, "get_section: value pointer is NULL");
+    if (i >= c->spec.sections.size())
+      return fail(c->err, DRILLCPP_ERR_INVALID, "section index " + std::to_string(i) + " does not exist");
+    if (!find_row(kSection, p))
+      return fail(c->err, DRILLCPP_ERR_INVALID, "unknown section parameter id " + std::to_string(p));
+    *v = section_value(c->spec.sections[i], p);
+    return DRILLCPP_OK;
+  });
 }
 
 int drillcpp_case_section_count(const drillcpp_case* c, size_t* n) {
   if (!c) return kNullHandle;
-  if (!n) return fail(c->err, DRILLCPP_ERR_NULL, "section_count: n is NULL");
-  *n = c->spec.sections.size();
-  return DRILLCPP_OK;
+  return guarded(&c->err, [&] {
+    if (!n) return fail(c->err, DRILLCPP_ERR_NULL, "section_count: n is NULL");
+    *n = c->spec.sections.size();
+    return DRILLCPP_OK;
+  });
 }
 
 int drillcpp_case_clear_sections(drillcpp_case* c) {
   if (!c) return kNullHandle;
-  c->spec.sections.clear();
-  return DRILLCPP_OK;
+  return guarded(&c->err, [&] {
+    c->spec.sections.clear();
+    return DRILLCPP_OK;
+  });
 }
 
 int drillcpp_case_set_survey(drillcpp_case* c, size_t n, const double* md, const double* inc, const double* azi) {
@@ -397,15 +410,17 @@ int drillcpp_case_set_survey_file(drillcpp_case* c, const char* path) {
 
 int drillcpp_case_get_survey(const drillcpp_case* c, size_t cap, double* md, double* inc, double* azi, size_t* n) {
   if (!c) return kNullHandle;
-  if (!n) return fail(c->err, DRILLCPP_ERR_NULL, "get_survey: n is NULL");
-  *n = c->spec.survey_md.size();
-  if (!md && !inc && !azi) return DRILLCPP_OK;
-  if (!md || !inc || !azi) return fail(c->err, DRILLCPP_ERR_NULL, "get_survey: give all three arrays or none");
-  const size_t k = std::min(cap, *n);
-  std::copy_n(c->spec.survey_md.begin(), k, md);
-  std::copy_n(c->spec.survey_inc.begin(), k, inc);
-  std::copy_n(c->spec.survey_azi.begin(), k, azi);
-  return DRILLCPP_OK;
+  return guarded(&c->err, [&] {
+    if (!n) return fail(c->err, DRILLCPP_ERR_NULL, "get_survey: n is NULL");
+    *n = c->spec.survey_md.size();
+    if (!md && !inc && !azi) return DRILLCPP_OK;
+    if (!md || !inc || !azi) return fail(c->err, DRILLCPP_ERR_NULL, "get_survey: give all three arrays or none");
+    const size_t k = std::min(cap, *n);
+    std::copy_n(c->spec.survey_md.begin(), k, md);
+    std::copy_n(c->spec.survey_inc.begin(), k, inc);
+    std::copy_n(c->spec.survey_azi.begin(), k, azi);
+    return DRILLCPP_OK;
+  });
 }
 
 int drillcpp_case_set_formations(drillcpp_case* c, size_t n, const double* top, const double* eps,
@@ -425,17 +440,19 @@ int drillcpp_case_set_formations(drillcpp_case* c, size_t n, const double* top, 
 int drillcpp_case_get_formations(const drillcpp_case* c, size_t cap, double* top, double* eps, double* sigma,
                                  size_t* n) {
   if (!c) return kNullHandle;
-  if (!n) return fail(c->err, DRILLCPP_ERR_NULL, "get_formations: n is NULL");
-  *n = c->spec.formations.size();
-  if (!top && !eps && !sigma) return DRILLCPP_OK;
-  if (!top || !eps || !sigma) return fail(c->err, DRILLCPP_ERR_NULL, "get_formations: give all three arrays or none");
-  const size_t k = std::min(cap, *n);
-  for (size_t i = 0; i < k; ++i) {
-    top[i] = c->spec.formations[i].top_md;
-    eps[i] = c->spec.formations[i].specific_energy;
-    sigma[i] = c->spec.formations[i].contact_stress;
-  }
-  return DRILLCPP_OK;
+  return guarded(&c->err, [&] {
+    if (!n) return fail(c->err, DRILLCPP_ERR_NULL, "get_formations: n is NULL");
+    *n = c->spec.formations.size();
+    if (!top && !eps && !sigma) return DRILLCPP_OK;
+    if (!top || !eps || !sigma) return fail(c->err, DRILLCPP_ERR_NULL, "get_formations: give all three arrays or none");
+    const size_t k = std::min(cap, *n);
+    for (size_t i = 0; i < k; ++i) {
+      top[i] = c->spec.formations[i].top_md;
+      eps[i] = c->spec.formations[i].specific_energy;
+      sigma[i] = c->spec.formations[i].contact_stress;
+    }
+    return DRILLCPP_OK;
+  });
 }
 
 int drillcpp_case_set(drillcpp_case* c, int p, double v) {
@@ -452,10 +469,12 @@ int drillcpp_case_set(drillcpp_case* c, int p, double v) {
 
 int drillcpp_case_get(const drillcpp_case* c, int p, double* v) {
   if (!c) return kNullHandle;
-  if (!v) return fail(c->err, DRILLCPP_ERR_NULL, "case_get: value pointer is NULL");
-  if (!find_row(kCase, p)) return fail(c->err, DRILLCPP_ERR_INVALID, "unknown case parameter id " + std::to_string(p));
-  *v = get_param(c->spec, c->obs, p);
-  return DRILLCPP_OK;
+  return guarded(&c->err, [&] {
+    if (!v) return fail(c->err, DRILLCPP_ERR_NULL, "case_get: value pointer is NULL");
+    if (!find_row(kCase, p)) return fail(c->err, DRILLCPP_ERR_INVALID, "unknown case parameter id " + std::to_string(p));
+    *v = get_param(c->spec, c->obs, p);
+    return DRILLCPP_OK;
+  });
 }
 
 int drillcpp_case_set_schedule(drillcpp_case* c, int which, size_t n, const double* t, const double* v) {
@@ -478,9 +497,15 @@ int drillcpp_case_set_schedule(drillcpp_case* c, int which, size_t n, const doub
 }
 
 int drillcpp_bit_params(double radius, double eps, double mu_gamma, double l, double sigma, double* a1, double* a2) {
-  if (!a1 || !a2) return DRILLCPP_ERR_NULL;
+  return drillcpp_bit_params_msg(radius, eps, mu_gamma, l, sigma, a1, a2, nullptr, 0);
+}
+
+int drillcpp_bit_params_msg(double radius, double eps, double mu_gamma, double l, double sigma, double* a1,
+                            double* a2, char* msg, size_t msg_size) {
+  if (msg && msg_size) msg[0] = '\0';
   std::string err;
-  return guarded(&err, [&] {
+  const int st = guarded(&err, [&] {
+    if (!a1 || !a2) return fail(err, DRILLCPP_ERR_NULL, "bit_params: a1 or a2 is NULL");
     require_positive("bit.radius_m", radius);
     require_positive("bit.specific_energy_Pa", eps);
     require_nonnegative("bit.mu_gamma", mu_gamma);
@@ -490,6 +515,12 @@ int drillcpp_bit_params(double radius, double eps, double mu_gamma, double l, do
     *a2 = bit_a2(radius, mu_gamma, 1.0, l, sigma);
     return DRILLCPP_OK;
   });
+  if (st != DRILLCPP_OK && msg && msg_size) {  // truncated to the caller's buffer, always terminated
+    const size_t k = std::min(err.size(), msg_size - 1);
+    std::memcpy(msg, err.data(), k);
+    msg[k] = '\0';
+  }
+  return st;
 }
 
 int drillcpp_sim_create(drillcpp_case* c, drillcpp_sim** out) { return create(c, out, c ? &c->spec : nullptr); }
@@ -502,9 +533,11 @@ const char* drillcpp_sim_warnings(const drillcpp_sim* s) { return s ? s->sim.gri
 
 int drillcpp_sim_reset(drillcpp_sim* s) {
   if (!s) return kNullHandle;
-  s->sim.reset();
-  s->failed = false;
-  return DRILLCPP_OK;
+  return guarded(&s->err, [&] {
+    s->sim.reset();
+    s->failed = false;
+    return DRILLCPP_OK;
+  });
 }
 
 int drillcpp_sim_step(drillcpp_sim* s, double* out, size_t out_cols) {
@@ -513,49 +546,53 @@ int drillcpp_sim_step(drillcpp_sim* s, double* out, size_t out_cols) {
 
 int drillcpp_sim_run(drillcpp_sim* s, size_t n, const double* in, size_t in_cols, double* out, size_t out_cols) {
   if (!s) return kNullHandle;
-  if (n == 0) return DRILLCPP_OK;
-  if (!out) return fail(s->err, DRILLCPP_ERR_NULL, "run: output array is NULL");
-  if (out_cols == 0) return fail(s->err, DRILLCPP_ERR_INVALID, "run: out_cols must be >= 1 (pass DRILLCPP_SIM_COLUMNS)");
-  if (in && in_cols == 0) return fail(s->err, DRILLCPP_ERR_INVALID, "run: in_cols must be >= 1 with an input array");
-  if (n > SIZE_MAX / out_cols || (in && n > SIZE_MAX / in_cols))
-    return fail(s->err, DRILLCPP_ERR_INVALID, "run: n rows overflow the address space");
-  if (s->failed) return refuse_failed(s->err);
-  const size_t used = std::min<size_t>(in_cols, DRILLCPP_SIM_INPUTS);
-  if (in) {
-    static const char* names[] = {"command", "rop_m_s", "wob_N"};
-    for (size_t i = 0; i < n; ++i)
-      for (size_t col = 0; col < used; ++col) {
-        const double v = in[i * in_cols + col];
-        if (!std::isfinite(v) || (col == DRILLCPP_IN_WOB && v < 0) || (col == DRILLCPP_IN_ROP && std::abs(v) > 1)) {
-          // Error path only: building the message may allocate.
-          return fail(s->err, DRILLCPP_ERR_INVALID,
-                      "run: inputs[" + std::to_string(i) + "]." + names[col] + " = " + fmt_num(v) +
-                          (std::isfinite(v) ? (col == DRILLCPP_IN_ROP ? " m/s is beyond 1 m/s (3600 m/h): a unit mistake?"
-                                                                      : " N must be >= 0")
-                                            : " is not finite"));
-        }
-      }
-  }
-  double row[kSimColumns];
-  double inputs[kSimInputs];
-  for (size_t i = 0; i < n; ++i) {
+  return guarded(&s->err, [&] {
+    if (n == 0) return DRILLCPP_OK;
+    if (!out) return fail(s->err, DRILLCPP_ERR_NULL, "run: output array is NULL");
+    if (out_cols == 0) return fail(s->err, DRILLCPP_ERR_INVALID, "run: out_cols must be >= 1 (pass DRILLCPP_SIM_COLUMNS)");
+    if (in && in_cols == 0) return fail(s->err, DRILLCPP_ERR_INVALID, "run: in_cols must be >= 1 with an input array");
+    if (n > SIZE_MAX / out_cols || (in && n > SIZE_MAX / in_cols))
+      return fail(s->err, DRILLCPP_ERR_INVALID, "run: n rows overflow the address space");
+    if (s->failed) return refuse_failed(s->err);
+    const size_t used = std::min<size_t>(in_cols, DRILLCPP_SIM_INPUTS);
     if (in) {
-      for (size_t col = 0; col < kSimInputs; ++col) inputs[col] = col < used ? in[i * in_cols + col] : NAN;
+      static const char* names[] = {"command", "rop_m_s", "wob_N"};
+      for (size_t i = 0; i < n; ++i)
+        for (size_t col = 0; col < used; ++col) {
+          const double v = in[i * in_cols + col];
+          if (!std::isfinite(v) || (col == DRILLCPP_IN_WOB && v < 0) || (col == DRILLCPP_IN_ROP && std::abs(v) > 1)) {
+            // Error path only: building the message may allocate.
+            return fail(s->err, DRILLCPP_ERR_INVALID,
+                        "run: inputs[" + std::to_string(i) + "]." + names[col] + " = " + fmt_num(v) +
+                            (std::isfinite(v) ? (col == DRILLCPP_IN_ROP ? " m/s is beyond 1 m/s (3600 m/h): a unit mistake?"
+                                                                        : " N must be >= 0")
+                                              : " is not finite"));
+          }
+        }
     }
-    s->sim.step(in ? inputs : nullptr, row);
-    put_row(row, kSimColumns, out + i * out_cols, out_cols);
-    if (!finite_cols(row, {kColTime, kColOmegaTD, kColTauMotor, kColTauTop, kColOmegaBit, kColTauBit, kColRop,
-                           kColBitDepth, kColBitAngle, kColWob, kColVBit, kColHookLoad}))
-      return numeric_failure(s->err, s->failed, row[kColTime], out, i, n, out_cols);
-  }
-  return DRILLCPP_OK;
+    double row[kSimColumns];
+    double inputs[kSimInputs];
+    for (size_t i = 0; i < n; ++i) {
+      if (in) {
+        for (size_t col = 0; col < kSimInputs; ++col) inputs[col] = col < used ? in[i * in_cols + col] : NAN;
+      }
+      s->sim.step(in ? inputs : nullptr, row);
+      put_row(row, kSimColumns, out + i * out_cols, out_cols);
+      if (!finite_cols(row, {kColTime, kColOmegaTD, kColTauMotor, kColTauTop, kColOmegaBit, kColTauBit, kColRop,
+                             kColBitDepth, kColBitAngle, kColWob, kColVBit, kColHookLoad}))
+        return numeric_failure(s->err, s->failed, row[kColTime], out, i, n, out_cols);
+    }
+    return DRILLCPP_OK;
+  });
 }
 
 int drillcpp_sim_nodes(const drillcpp_sim* s, size_t* n) {
   if (!s) return kNullHandle;
-  if (!n) return fail(s->err, DRILLCPP_ERR_NULL, "nodes: n is NULL");
-  *n = static_cast<size_t>(s->sim.grid().nodes);
-  return DRILLCPP_OK;
+  return guarded(&s->err, [&] {
+    if (!n) return fail(s->err, DRILLCPP_ERR_NULL, "nodes: n is NULL");
+    *n = static_cast<size_t>(s->sim.grid().nodes);
+    return DRILLCPP_OK;
+  });
 }
 
 namespace {
@@ -584,37 +621,41 @@ int write_profile(std::string& err, const Model& m, const Data& d, int which, do
 
 int drillcpp_sim_profile(const drillcpp_sim* s, int which, double* out, size_t n) {
   if (!s) return kNullHandle;
-  return write_profile(s->err, s->sim.model(), s->sim.data(), which, out, n);
+  return guarded(&s->err, [&] {
+    return write_profile(s->err, s->sim.model(), s->sim.data(), which, out, n);
+  });
 }
 
 int drillcpp_sim_info(const drillcpp_sim* s, int which, double* v) {
   if (!s) return kNullHandle;
-  if (!v) return fail(s->err, DRILLCPP_ERR_NULL, "info: value pointer is NULL");
-  const Grid& g = s->sim.grid();
-  switch (which) {
-    case DRILLCPP_INFO_DT: *v = g.dt; break;
-    case DRILLCPP_INFO_STEPS_PER_SAMPLE: *v = static_cast<double>(g.steps_per_sample); break;
-    case DRILLCPP_INFO_NODES: *v = g.nodes; break;
-    case DRILLCPP_INFO_CELLS: *v = g.nodes - static_cast<double>(s->sim.sections().size()); break;
-    case DRILLCPP_INFO_TRAVEL_TIME: *v = g.travel_time; break;
-    case DRILLCPP_INFO_TIME: *v = s->sim.time(); break;
-    case DRILLCPP_INFO_LENGTH: *v = g.length; break;
-    case DRILLCPP_INFO_BREAKOFF_TORQUE: *v = s->sim.static_analysis().breakoff_torque; break;
-    case DRILLCPP_INFO_SLIDING_TORQUE: *v = s->sim.static_analysis().sliding_torque; break;
-    case DRILLCPP_INFO_TWIST: *v = s->sim.static_analysis().twist; break;
-    case DRILLCPP_INFO_SECTIONS: *v = static_cast<double>(s->sim.sections().size()); break;
-    case DRILLCPP_INFO_AXIAL_NODES: *v = s->sim.model().axial_grid.nodes; break;
-    case DRILLCPP_INFO_AXIAL_TRAVEL_TIME: *v = s->sim.model().axial_grid.travel_time; break;
-    case DRILLCPP_INFO_AXIAL_GRID_TIME:
-      *v = (s->sim.model().axial_grid.nodes - static_cast<double>(s->sim.model().axial_sections.size())) * g.dt;
-      break;
-    case DRILLCPP_INFO_AXIAL_ENERGY: *v = s->sim.axial_energy(); break;
-    case DRILLCPP_INFO_STATIC_HOOK_LOAD: *v = s->sim.model().static_hook_load; break;
-    case DRILLCPP_INFO_FIRST_MODE: *v = first_mode_omega(s->sim.sections()); break;
-    case DRILLCPP_INFO_TD_IMPEDANCE: *v = s->sim.top_drive().impedance(); break;
-    default: return fail(s->err, DRILLCPP_ERR_INVALID, "info: unknown info id");
-  }
-  return DRILLCPP_OK;
+  return guarded(&s->err, [&] {
+    if (!v) return fail(s->err, DRILLCPP_ERR_NULL, "info: value pointer is NULL");
+    const Grid& g = s->sim.grid();
+    switch (which) {
+      case DRILLCPP_INFO_DT: *v = g.dt; break;
+      case DRILLCPP_INFO_STEPS_PER_SAMPLE: *v = static_cast<double>(g.steps_per_sample); break;
+      case DRILLCPP_INFO_NODES: *v = g.nodes; break;
+      case DRILLCPP_INFO_CELLS: *v = g.nodes - static_cast<double>(s->sim.sections().size()); break;
+      case DRILLCPP_INFO_TRAVEL_TIME: *v = g.travel_time; break;
+      case DRILLCPP_INFO_TIME: *v = s->sim.time(); break;
+      case DRILLCPP_INFO_LENGTH: *v = g.length; break;
+      case DRILLCPP_INFO_BREAKOFF_TORQUE: *v = s->sim.static_analysis().breakoff_torque; break;
+      case DRILLCPP_INFO_SLIDING_TORQUE: *v = s->sim.static_analysis().sliding_torque; break;
+      case DRILLCPP_INFO_TWIST: *v = s->sim.static_analysis().twist; break;
+      case DRILLCPP_INFO_SECTIONS: *v = static_cast<double>(s->sim.sections().size()); break;
+      case DRILLCPP_INFO_AXIAL_NODES: *v = s->sim.model().axial_grid.nodes; break;
+      case DRILLCPP_INFO_AXIAL_TRAVEL_TIME: *v = s->sim.model().axial_grid.travel_time; break;
+      case DRILLCPP_INFO_AXIAL_GRID_TIME:
+        *v = (s->sim.model().axial_grid.nodes - static_cast<double>(s->sim.model().axial_sections.size())) * g.dt;
+        break;
+      case DRILLCPP_INFO_AXIAL_ENERGY: *v = s->sim.axial_energy(); break;
+      case DRILLCPP_INFO_STATIC_HOOK_LOAD: *v = s->sim.model().static_hook_load; break;
+      case DRILLCPP_INFO_FIRST_MODE: *v = first_mode_omega(s->sim.sections()); break;
+      case DRILLCPP_INFO_TD_IMPEDANCE: *v = s->sim.top_drive().impedance(); break;
+      default: return fail(s->err, DRILLCPP_ERR_INVALID, "info: unknown info id");
+    }
+    return DRILLCPP_OK;
+  });
 }
 
 int drillcpp_obs_create(drillcpp_case* c, drillcpp_obs** out) {
@@ -629,9 +670,11 @@ const char* drillcpp_obs_warnings(const drillcpp_obs* o) { return o ? o->obs.mod
 
 int drillcpp_obs_reset(drillcpp_obs* o) {
   if (!o) return kNullHandle;
-  o->obs.reset();
-  o->failed = false;
-  return DRILLCPP_OK;
+  return guarded(&o->err, [&] {
+    o->obs.reset();
+    o->failed = false;
+    return DRILLCPP_OK;
+  });
 }
 
 // n rows; `defer`: each update steps only the top and bit windows and leaves
@@ -639,37 +682,39 @@ int drillcpp_obs_reset(drillcpp_obs* o) {
 static int run_rows(drillcpp_obs* o, size_t n, const double* meas, size_t meas_cols, double* est, size_t est_cols,
                     bool defer) {
   if (!o) return kNullHandle;
-  if (n == 0) return DRILLCPP_OK;
-  if (!meas || !est) return fail(o->err, DRILLCPP_ERR_NULL, "observer run: an array is NULL");
-  if (meas_cols < 3)
-    return fail(o->err, DRILLCPP_ERR_INVALID,
-                "observer run: meas_cols = " + std::to_string(meas_cols) + " but a row needs at least t, speed, torque");
-  if (est_cols == 0) return fail(o->err, DRILLCPP_ERR_INVALID, "observer run: est_cols must be >= 1");
-  if (n > SIZE_MAX / meas_cols || n > SIZE_MAX / est_cols)
-    return fail(o->err, DRILLCPP_ERR_INVALID, "observer run: n rows overflow the address space");
-  if (o->failed) return refuse_failed(o->err);
-  // Every time first, so a bad batch changes nothing. The checks allocate
-  // nothing unless they fail (the message).
   return guarded(&o->err, [&] {
-    bool has_prev = o->obs.started();
-    double prev = o->obs.last_time();
-    for (size_t i = 0; i < n; ++i) {
-      const double t = meas[i * meas_cols + DRILLCPP_MEAS_TIME];
-      o->obs.check_time(t, has_prev, prev, i);
-      has_prev = true;
-      prev = t;
+    if (n == 0) return DRILLCPP_OK;
+    if (!meas || !est) return fail(o->err, DRILLCPP_ERR_NULL, "observer run: an array is NULL");
+    if (meas_cols < 3)
+      return fail(o->err, DRILLCPP_ERR_INVALID,
+                  "observer run: meas_cols = " + std::to_string(meas_cols) + " but a row needs at least t, speed, torque");
+    if (est_cols == 0) return fail(o->err, DRILLCPP_ERR_INVALID, "observer run: est_cols must be >= 1");
+    if (n > SIZE_MAX / meas_cols || n > SIZE_MAX / est_cols)
+      return fail(o->err, DRILLCPP_ERR_INVALID, "observer run: n rows overflow the address space");
+    if (o->failed) return refuse_failed(o->err);
+    // Every time first, so a bad batch changes nothing. The checks allocate
+    // nothing unless they fail (the message).
+    {
+      bool has_prev = o->obs.started();
+      double prev = o->obs.last_time();
+      for (size_t i = 0; i < n; ++i) {
+        const double t = meas[i * meas_cols + DRILLCPP_MEAS_TIME];
+        o->obs.check_time(t, has_prev, prev, i);
+        has_prev = true;
+        prev = t;
+      }
+      double m[kMeasColumns], row[kEstColumns];
+      for (size_t i = 0; i < n; ++i) {
+        const double* src = meas + i * meas_cols;
+        for (size_t k = 0; k < kMeasColumns; ++k) m[k] = k < meas_cols ? src[k] : NAN;
+        o->obs.update(m, row, defer);
+        put_row(row, kEstColumns, est + i * est_cols, est_cols);
+        if (!finite_cols(row, {kEstTime, kEstOmegaTD, kEstOmegaBit, kEstTauBit, kEstBitAngle, kEstMuS, kEstMuK, kEstA1,
+                               kEstA2, kEstError, kEstTauTop}))
+          return numeric_failure(o->err, o->failed, row[kEstTime], est, i, n, est_cols);
+      }
+      return DRILLCPP_OK;
     }
-    double m[kMeasColumns], row[kEstColumns];
-    for (size_t i = 0; i < n; ++i) {
-      const double* src = meas + i * meas_cols;
-      for (size_t k = 0; k < kMeasColumns; ++k) m[k] = k < meas_cols ? src[k] : NAN;
-      o->obs.update(m, row, defer);
-      put_row(row, kEstColumns, est + i * est_cols, est_cols);
-      if (!finite_cols(row, {kEstTime, kEstOmegaTD, kEstOmegaBit, kEstTauBit, kEstBitAngle, kEstMuS, kEstMuK, kEstA1,
-                             kEstA2, kEstError, kEstTauTop}))
-        return numeric_failure(o->err, o->failed, row[kEstTime], est, i, n, est_cols);
-    }
-    return DRILLCPP_OK;
   });
 }
 
@@ -683,55 +728,67 @@ int drillcpp_obs_run(drillcpp_obs* o, size_t n, const double* meas, size_t meas_
 
 int drillcpp_obs_prepare(drillcpp_obs* o) {
   if (!o) return kNullHandle;
-  o->obs.prepare();  // no allocation, nothing that throws
-  return DRILLCPP_OK;
+  return guarded(&o->err, [&] {
+    o->obs.prepare();  // no allocation, nothing that throws
+    return DRILLCPP_OK;
+  });
 }
 
 int drillcpp_obs_freeze(drillcpp_obs* o, int group, int frozen) {
   if (!o) return kNullHandle;
-  if (group != DRILLCPP_GROUP_SIDE_FRICTION && group != DRILLCPP_GROUP_BIT)
-    return fail(o->err, DRILLCPP_ERR_INVALID, "freeze: unknown parameter group");
-  o->obs.freeze(group, frozen != 0);
-  return DRILLCPP_OK;
+  return guarded(&o->err, [&] {
+    if (group != DRILLCPP_GROUP_SIDE_FRICTION && group != DRILLCPP_GROUP_BIT)
+      return fail(o->err, DRILLCPP_ERR_INVALID, "freeze: unknown parameter group");
+    o->obs.freeze(group, frozen != 0);
+    return DRILLCPP_OK;
+  });
 }
 
 int drillcpp_obs_nodes(const drillcpp_obs* o, size_t* n) {
   if (!o) return kNullHandle;
-  if (!n) return fail(o->err, DRILLCPP_ERR_NULL, "nodes: n is NULL");
-  *n = static_cast<size_t>(o->obs.model().grid.nodes);
-  return DRILLCPP_OK;
+  return guarded(&o->err, [&] {
+    if (!n) return fail(o->err, DRILLCPP_ERR_NULL, "nodes: n is NULL");
+    *n = static_cast<size_t>(o->obs.model().grid.nodes);
+    return DRILLCPP_OK;
+  });
 }
 
 int drillcpp_obs_profile(const drillcpp_obs* o, int which, double* out, size_t n) {
   if (!o) return kNullHandle;
-  // The whole string first if the last update was deferred: its state, not
-  // the observer's, changes representation (the handle was created non-const).
-  const_cast<Observer&>(o->obs).prepare();
-  return write_profile(o->err, o->obs.model(), o->obs.data(), which, out, n);
+  return guarded(&o->err, [&] {
+    // The whole string first if the last update was deferred: its state, not
+    // the observer's, changes representation (the handle was created non-const).
+    const_cast<Observer&>(o->obs).prepare();
+    return write_profile(o->err, o->obs.model(), o->obs.data(), which, out, n);
+  });
 }
 
 int drillcpp_obs_set_state(drillcpp_obs* o, const double* omega, const double* tau, size_t n) {
   if (!o) return kNullHandle;
-  if (!omega || !tau) return fail(o->err, DRILLCPP_ERR_NULL, "set_state: an array is NULL");
-  const WaveSolver& w = o->obs.solver();
-  if (n != static_cast<size_t>(w.nodes()))
-    return fail(o->err, DRILLCPP_ERR_INVALID, "set_state: n must equal the node count (drillcpp_obs_nodes)");
-  for (size_t k = 0; k < n; ++k)
-    if (!std::isfinite(omega[k]) || !std::isfinite(tau[k]))
-      return fail(o->err, DRILLCPP_ERR_INVALID, "set_state: omega and tau must be finite");
-  Eigen::Map<const Eigen::ArrayXd> om(omega, n), ta(tau, n);
-  WaveSolver& ws = o->obs.solver_mut();
-  // alpha = omega + tau/zeta, beta = omega - tau/zeta (no temporaries)
-  ws.alpha_mut() = om + ta / ws.zeta_profile();
-  ws.beta_mut() = om - ta / ws.zeta_profile();
-  return DRILLCPP_OK;
+  return guarded(&o->err, [&] {
+    if (!omega || !tau) return fail(o->err, DRILLCPP_ERR_NULL, "set_state: an array is NULL");
+    const WaveSolver& w = o->obs.solver();
+    if (n != static_cast<size_t>(w.nodes()))
+      return fail(o->err, DRILLCPP_ERR_INVALID, "set_state: n must equal the node count (drillcpp_obs_nodes)");
+    for (size_t k = 0; k < n; ++k)
+      if (!std::isfinite(omega[k]) || !std::isfinite(tau[k]))
+        return fail(o->err, DRILLCPP_ERR_INVALID, "set_state: omega and tau must be finite");
+    Eigen::Map<const Eigen::ArrayXd> om(omega, n), ta(tau, n);
+    WaveSolver& ws = o->obs.solver_mut();
+    // alpha = omega + tau/zeta, beta = omega - tau/zeta (no temporaries)
+    ws.alpha_mut() = om + ta / ws.zeta_profile();
+    ws.beta_mut() = om - ta / ws.zeta_profile();
+    return DRILLCPP_OK;
+  });
 }
 
 int drillcpp_obs_event_count(const drillcpp_obs* o, size_t* n) {
   if (!o) return kNullHandle;
-  if (!n) return fail(o->err, DRILLCPP_ERR_NULL, "event_count: n is NULL");
-  *n = static_cast<size_t>(o->obs.event_count());
-  return DRILLCPP_OK;
+  return guarded(&o->err, [&] {
+    if (!n) return fail(o->err, DRILLCPP_ERR_NULL, "event_count: n is NULL");
+    *n = static_cast<size_t>(o->obs.event_count());
+    return DRILLCPP_OK;
+  });
 }
 
 int drillcpp_obs_event(const drillcpp_obs* o, size_t i, double* time, int* code) {
@@ -747,9 +804,11 @@ const char* drillcpp_event_string(int code) { return flag_description(code); }
 
 int drillcpp_obs_phase_count(const drillcpp_obs* o, size_t* n) {
   if (!o) return kNullHandle;
-  if (!n) return fail(o->err, DRILLCPP_ERR_NULL, "phase_count: n is NULL");
-  *n = static_cast<size_t>(o->obs.phase_changes());
-  return DRILLCPP_OK;
+  return guarded(&o->err, [&] {
+    if (!n) return fail(o->err, DRILLCPP_ERR_NULL, "phase_count: n is NULL");
+    *n = static_cast<size_t>(o->obs.phase_changes());
+    return DRILLCPP_OK;
+  });
 }
 
 int drillcpp_obs_phase_change(const drillcpp_obs* o, size_t i, double* time, int* phase) {
@@ -830,14 +889,16 @@ int drillcpp_obs_load(drillcpp_obs* o, const void* buf, size_t size) {
 
 int drillcpp_obs_info(const drillcpp_obs* o, int which, double* v) {
   if (!o) return kNullHandle;
-  if (!v) return fail(o->err, DRILLCPP_ERR_NULL, "obs_info: value pointer is NULL");
-  switch (which) {
-    case DRILLCPP_OBS_INFO_STARTED: *v = o->obs.started() ? 1.0 : 0.0; break;
-    case DRILLCPP_OBS_INFO_LAST_TIME: *v = o->obs.started() ? o->obs.last_time() : NAN; break;
-    case DRILLCPP_OBS_INFO_DT: *v = o->obs.model().grid.dt; break;
-    default: return fail(o->err, DRILLCPP_ERR_INVALID, "obs_info: unknown info id " + std::to_string(which));
-  }
-  return DRILLCPP_OK;
+  return guarded(&o->err, [&] {
+    if (!v) return fail(o->err, DRILLCPP_ERR_NULL, "obs_info: value pointer is NULL");
+    switch (which) {
+      case DRILLCPP_OBS_INFO_STARTED: *v = o->obs.started() ? 1.0 : 0.0; break;
+      case DRILLCPP_OBS_INFO_LAST_TIME: *v = o->obs.started() ? o->obs.last_time() : NAN; break;
+      case DRILLCPP_OBS_INFO_DT: *v = o->obs.model().grid.dt; break;
+      default: return fail(o->err, DRILLCPP_ERR_INVALID, "obs_info: unknown info id " + std::to_string(which));
+    }
+    return DRILLCPP_OK;
+  });
 }
 
 }  // extern "C"

@@ -407,6 +407,15 @@ DRILLCPP_API int drillcpp_key_value(size_t i, int what, double* value);
  * a1 = pi a^2 eps [N], a2 = mu gamma a^2 l sigma [N m]. */
 DRILLCPP_API int drillcpp_bit_params(double radius, double specific_energy, double mu_gamma, double wear_flat,
                                      double contact_stress, double* a1, double* a2);
+/* As drillcpp_bit_params, with the message of a refusal (the field, its value
+ * and the rule) written into the caller's buffer msg of msg_size bytes,
+ * truncated and always NUL-terminated; "" on success. msg may be NULL.
+ * (ABI 1.6) Calls without a handle have no handle to keep a message: the
+ * key-table calls (drillcpp_param_info, drillcpp_key_*) fail only for an
+ * unknown id or selector (DRILLCPP_ERR_INVALID) or a NULL pointer
+ * (DRILLCPP_ERR_NULL), which their status says in full. */
+DRILLCPP_API int drillcpp_bit_params_msg(double radius, double specific_energy, double mu_gamma, double wear_flat,
+                                         double contact_stress, double* a1, double* a2, char* msg, size_t msg_size);
 
 /* ---- Simulator ---- */
 /* Validates the case and builds a simulator at rest (allocates). On failure

@@ -36,6 +36,19 @@ def test_bit_coefficients_helper_model_numbers():
     assert case.bit.coefficients() == (a1, a2)
 
 
+@pytest.mark.parametrize("args,field,value", [
+    ((-0.108, 60e6, 0.6, 0.011, 60e6), "bit.radius_m", "-0.108"),
+    ((0.108, 0.0, 0.6, 0.011, 60e6), "bit.specific_energy_Pa", "0"),
+    ((0.108, 60e6, 0.6, float("nan"), 60e6), "bit.wear_flat_m", "nan"),
+])
+def test_bit_coefficients_refusal_is_the_libraries_message(args, field, value):
+    # The message comes from the C library (drillcpp_bit_params_msg), naming
+    # the field and the value, not a paraphrase of the rules written in Python.
+    with pytest.raises(dc.CaseError) as e:
+        dc.bit_coefficients(*args)
+    assert field in str(e.value) and value in str(e.value).lower()
+
+
 def test_steady_drilling_torque_balance():
     case = drilling_case(kt=0.3)  # damped enough to settle on bottom (0.1 gives bit stick-slip)
     with dc.Simulator(case) as sim:

@@ -280,10 +280,11 @@ def bit_coefficients(radius_m, specific_energy_Pa, mu_gamma, wear_flat_m, contac
     (docs/MODEL.md §8: a1 = pi a^2 eps, a2 = mu_gamma a^2 l sigma)."""
     a1 = ffi.new("double *")
     a2 = ffi.new("double *")
-    st = lib.drillcpp_bit_params(float(radius_m), float(specific_energy_Pa), float(mu_gamma), float(wear_flat_m),
-                                 float(contact_stress_Pa), a1, a2)
+    msg = ffi.new("char[]", 512)
+    st = lib.drillcpp_bit_params_msg(float(radius_m), float(specific_energy_Pa), float(mu_gamma), float(wear_flat_m),
+                                     float(contact_stress_Pa), a1, a2, msg, len(msg))
     if st != lib.DRILLCPP_OK:
-        raise CaseError("bit: physical parameters must be finite, radius and specific energy > 0, others >= 0", st)
+        raise CaseError(ffi.string(msg).decode("utf-8", "replace"), st)
     return a1[0], a2[0]
 
 
