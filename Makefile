@@ -113,11 +113,18 @@ $(FUZZ_DIR)/fuzz_case_load: tests/fuzz/fuzz_case_load.cpp tests/fuzz/fuzz_contra
 	$(FUZZ_CXX) $(FUZZ_FLAGS) $(FUZZ_CASE_LOAD_DEFS) $$(pkg-config --cflags eigen3) tests/fuzz/fuzz_case_load.cpp \
 	  $(CORE_SRC) -o $@
 
+# Checkpoints (drillcpp_obs_load): raw, mutated and resealed checkpoints.
+$(FUZZ_DIR)/fuzz_checkpoint: tests/fuzz/fuzz_checkpoint.cpp tests/fuzz/fuzz_contract.hpp $(CORE_SRC) $(wildcard cpp/*.hpp) \
+  include/drillcpp.h | $(BUILD)/c/build.ninja
+	meson compile -C $(BUILD)/c  # generates drillcpp_version.h
+	mkdir -p $(FUZZ_DIR)
+	$(FUZZ_CXX) $(FUZZ_FLAGS) -Icpp $$(pkg-config --cflags eigen3) tests/fuzz/fuzz_checkpoint.cpp $(CORE_SRC) -o $@
+
 $(FUZZ_DIR)/case_load.dict: tests/fuzz/case_load_dict.py cpp/params.def | setup
 	mkdir -p $(FUZZ_DIR)
 	$(VPY) tests/fuzz/case_load_dict.py > $@
 
-fuzz-build: setup fuzz-sysdeps $(FUZZ_DIR)/fuzz_abi $(FUZZ_DIR)/fuzz_case_load $(FUZZ_DIR)/case_load.dict
+fuzz-build: setup fuzz-sysdeps $(FUZZ_DIR)/fuzz_abi $(FUZZ_DIR)/fuzz_case_load $(FUZZ_DIR)/fuzz_checkpoint $(FUZZ_DIR)/case_load.dict
 
 # One harness alone: `make fuzz-case-load FUZZ_SECONDS=300`. Run from the
 # source root (a seed reads tests/data/stations.csv); soft findings (messages
@@ -138,13 +145,18 @@ fuzz-case-load: setup fuzz-sysdeps $(FUZZ_DIR)/fuzz_case_load $(FUZZ_DIR)/case_l
 # and fails the target after all four have run.
 fuzz: fuzz-build
 	@mkdir -p $(FUZZ_DIR)/corpus-abi $(FUZZ_DIR)/corpus-case $(FUZZ_DIR)/corpus-log $(FUZZ_DIR)/corpus-case_load \
-	  tests/fuzz/crashes/abi tests/fuzz/crashes/case tests/fuzz/crashes/log tests/fuzz/crashes/case_load; \
+	  $(FUZZ_DIR)/corpus-checkpoint tests/fuzz/crashes/checkpoint tests/fuzz/crashes/abi tests/fuzz/crashes/case tests/fuzz/crashes/log tests/fuzz/crashes/case_load; \
 	rc=0; \
 	echo "== fuzz_abi ($(FUZZ_SECONDS) s)"; \
 	$(FUZZ_DIR)/fuzz_abi -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
 	  -artifact_prefix=tests/fuzz/crashes/abi/ $(FUZZ_DIR)/corpus-abi tests/fuzz/corpus/abi \
 	  > $(FUZZ_DIR)/fuzz_abi.log 2>&1 || rc=1; \
 	grep -E '^(Done|stat::number_of_executed_units|stat::average_exec_per_sec)|SUMMARY|ERROR' $(FUZZ_DIR)/fuzz_abi.log; \
+	echo "== fuzz_checkpoint ($(FUZZ_SECONDS) s)"; \
+	$(FUZZ_DIR)/fuzz_checkpoint -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+	  -artifact_prefix=tests/fuzz/crashes/checkpoint/ $(FUZZ_DIR)/corpus-checkpoint tests/fuzz/corpus/checkpoint \
+	  > $(FUZZ_DIR)/fuzz_checkpoint.log 2>&1 || rc=1; \
+	grep -E '^(Done|stat::number_of_executed_units|stat::average_exec_per_sec)|SUMMARY|ERROR|violation' $(FUZZ_DIR)/fuzz_checkpoint.log; \
 	echo "== fuzz_case_load ($(FUZZ_SECONDS) s)"; \
 	$(FUZZ_CASE_LOAD) > $(FUZZ_DIR)/fuzz_case_load.log 2>&1 || rc=1; \
 	grep -E '^(Done|stat::number_of_executed_units|stat::average_exec_per_sec)|soft finding|SUMMARY|ERROR|violation' \

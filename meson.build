@@ -161,6 +161,11 @@ else
   test('fuzz_case_load_replay', t_fuzz_case, args: ['tests/fuzz/corpus/case_load', 'tests/fuzz/crashes/case_load',
     'tests/fuzz/corpus/case', 'tests/fuzz/crashes/case'], workdir: meson.project_source_root(), suite: 'cpp',
     timeout: 300)
+  # The checkpoint harness the same way (tests/fuzz/fuzz_checkpoint.cpp).
+  t_fuzz_ckpt = executable('fuzz_checkpoint_replay', 'tests/fuzz/fuzz_checkpoint.cpp', 'tests/fuzz/replay_main.cpp',
+    dependencies: [drillcpp_dep, core_dep])
+  test('fuzz_checkpoint_replay', t_fuzz_ckpt, args: [meson.project_source_root() / 'tests/fuzz/corpus/checkpoint',
+    meson.project_source_root() / 'tests/fuzz/crashes/checkpoint'], suite: 'cpp', timeout: 300)
   test('pkgconfig', find_program('tests/cpp/test_pkgconfig.sh'),
     args: [meson.project_source_root(), meson.project_build_root()], suite: 'c', timeout: 300)
   c_ref = static_library('c_reference', 'bench/c_reference.c', c_args: ['-O3', '-fno-trapping-math'])
