@@ -139,3 +139,55 @@ def test_cli_state_file_continues_a_restarted_estimate_bit_identically(tmp_path)
     bad = subprocess.run([sys.executable, "-m", "drillcpp", "estimate", case, "--data", str(full), "-o",
                           str(tmp_path / "d.csv"), "--state", str(state)], capture_output=True, text=True)
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "not a drillcpp checkpoint" in bad.stderr
+
+
+def test_one_bit_flip_at_each_of_1000_spread_offsets_is_refused(scenario):
+    """Issue 22 item 1: a checkpoint resumes exactly or is refused. Format 2
+    carries a checksum over all of it (FNV-1a: a changed byte always changes
+    the sum), so each of 1000 single-bit flips spread over header and payload
+    is refused, and the refusals leave the observer as it was (its next rows
+    equal those of an observer that never saw them, bit for bit)."""
+    case, meas = scenario
+    with dc.Observer(case) as a:
+        a.run(meas[:1000])
+        state = a.save()
+        after = np.asarray(a.run(meas[1000:1100])).copy()
+    n = len(state)
+    offsets = np.unique(np.linspace(0, n - 1, 1000).astype(int))
+    refused = 0
+    with dc.Observer(case) as b:
+        b.load(state)
+        for k, at in enumerate(offsets):
+            bad = bytearray(state)
+            bad[at] ^= 1 << (k % 8)
+            with pytest.raises(dc.DrillcppError):
+                b.load(bytes(bad))
+            refused += 1
+        assert np.array_equal(np.asarray(b.run(meas[1000:1100])), after, equal_nan=True)
+    assert refused == len(offsets) >= 990
+
+
+def test_cli_refuses_a_corrupted_state_file_in_one_line(tmp_path):
+    """A state file with one flipped bit in its payload (before format 2, a flip
+    in ring_pos_ made `drillcpp estimate --state` die with SIGSEGV): exit 2 and
+    one line naming the state file and the checksum."""
+    import subprocess
+    import sys
+    root = Path(__file__).resolve().parents[1]
+    case = str(root / "cases" / "paper_1750m.toml")
+    log = root / "examples" / "data" / "paper_1750m_si.csv"
+    state = tmp_path / "obs.state"
+    first = subprocess.run([sys.executable, "-m", "drillcpp", "estimate", case, "--data", str(log), "-o",
+                            str(tmp_path / "a.csv"), "--state", str(state)], capture_output=True, text=True, timeout=300)
+    assert first.returncode == 0, first.stderr
+    data = bytearray(state.read_bytes())
+    for at in (len(data) // 3, len(data) - 200):  # inside the string's state, and among the counters at the end
+        bad = bytearray(data)
+        bad[at] ^= 0x10
+        state.write_bytes(bytes(bad))
+        r = subprocess.run([sys.executable, "-m", "drillcpp", "estimate", case, "--data", str(log), "-o",
+                            str(tmp_path / "b.csv"), "--state", str(state)], capture_output=True, text=True,
+                           timeout=300)
+        assert r.returncode == 2, (r.returncode, r.stderr)
+        lines = r.stderr.strip().splitlines()
+        assert len(lines) == 1 and "checksum" in lines[0] and str(state) in lines[0], r.stderr
