@@ -15,6 +15,7 @@
 #include <string>
 
 #include "../include/drillcpp.h"
+#include "operating_points.hpp"
 #include "case_loader.hpp"
 #include "checkpoint.hpp"
 #include "case_spec.hpp"
@@ -95,6 +96,13 @@ struct drillcpp_obs {
   Observer restoring;
   mutable std::string err;
   bool failed = false;  // a non-finite estimate: refuses updates until reset
+};
+
+struct drillcpp_opfit {
+  OperatingPoints fit;
+  mutable std::string err;
+  double last_t = 0;
+  bool started = false;
 };
 
 struct drillcpp_sim {
@@ -899,6 +907,157 @@ int drillcpp_obs_info(const drillcpp_obs* o, int which, double* v) {
     }
     return DRILLCPP_OK;
   });
+}
+
+
+// ---- Operating points (ABI 1.7)
+
+static_assert(DRILLCPP_OP_OK == static_cast<int>(OpStatus::Ok) && DRILLCPP_OP_NO_POINTS == static_cast<int>(OpStatus::NoPoints) &&
+                  DRILLCPP_OP_ONE_LEVEL == static_cast<int>(OpStatus::OneLevel) &&
+                  DRILLCPP_OP_NARROW_SPAN == static_cast<int>(OpStatus::NarrowSpan),
+              "operating-point status codes match the header");
+
+int drillcpp_opfit_create(drillcpp_opfit** out) {
+  if (!out) return DRILLCPP_ERR_NULL;
+  *out = nullptr;
+  std::string err;
+  return guarded(&err, [&] {
+    *out = new drillcpp_opfit();
+    return DRILLCPP_OK;
+  });
+}
+
+void drillcpp_opfit_destroy(drillcpp_opfit* f) { delete f; }
+
+const char* drillcpp_opfit_errmsg(const drillcpp_opfit* f) { return f ? f->err.c_str() : "operating-point handle is NULL"; }
+
+namespace {
+double* op_param(OperatingPointParams& p, int id) {
+  switch (id) {
+    case DRILLCPP_OP_P_WINDOW: return &p.window_s;
+    case DRILLCPP_OP_P_STEADY_REL: return &p.steady_rel;
+    case DRILLCPP_OP_P_WOB_DRIFT_REL: return &p.wob_drift_rel;
+    case DRILLCPP_OP_P_LEVEL_REL: return &p.level_rel;
+    case DRILLCPP_OP_P_MIN_SPAN: return &p.min_span;
+    case DRILLCPP_OP_P_DEPTH_SPAN: return &p.depth_span_m;
+    case DRILLCPP_OP_P_BIT_RADIUS: return &p.bit_radius;
+    case DRILLCPP_OP_P_CONFIDENCE: return &p.confidence;
+    default: return nullptr;
+  }
+}
+}  // namespace
+
+int drillcpp_opfit_set(drillcpp_opfit* f, int param, double value) {
+  if (!f) return kNullHandle;
+  return guarded(&f->err, [&] {
+    OperatingPointParams p = f->fit.params();
+    if (param == DRILLCPP_OP_P_MIN_LEVELS) {
+      if (!(value >= 2 && value <= 64) || value != std::floor(value))
+        throw InputError("operating_points.min_levels = " + fmt_num(value) + " must be a whole number in [2, 64]");
+      p.min_levels = static_cast<int>(value);
+    } else if (double* slot = op_param(p, param)) {
+      *slot = value;
+    } else {
+      throw InputError("opfit_set: unknown operating-point parameter id " + std::to_string(param) +
+                       " (DRILLCPP_OP_P_*)");
+    }
+    f->fit = OperatingPoints(p);  // validates; a refused value leaves the fit as it was
+    f->started = false;
+    return DRILLCPP_OK;
+  });
+}
+
+int drillcpp_opfit_get(const drillcpp_opfit* f, int param, double* value) {
+  if (!f) return kNullHandle;
+  return guarded(&f->err, [&] {
+    if (!value) return fail(f->err, DRILLCPP_ERR_NULL, "opfit_get: value pointer is NULL");
+    OperatingPointParams p = f->fit.params();
+    if (param == DRILLCPP_OP_P_MIN_LEVELS) *value = p.min_levels;
+    else if (double* slot = op_param(p, param)) *value = *slot;
+    else return fail(f->err, DRILLCPP_ERR_INVALID, "opfit_get: unknown operating-point parameter id " + std::to_string(param));
+    return DRILLCPP_OK;
+  });
+}
+
+int drillcpp_opfit_run(drillcpp_opfit* f, size_t n, const double* rows, size_t cols) {
+  if (!f) return kNullHandle;
+  return guarded(&f->err, [&] {
+    if (n == 0) return DRILLCPP_OK;
+    if (!rows) return fail(f->err, DRILLCPP_ERR_NULL, "opfit_run: rows is NULL");
+    if (cols < 4)
+      return fail(f->err, DRILLCPP_ERR_INVALID,
+                  "opfit_run: cols = " + std::to_string(cols) + " but a row needs at least time, ROP, speed, torque on bit");
+    if (n > SIZE_MAX / cols) return fail(f->err, DRILLCPP_ERR_INVALID, "opfit_run: n rows overflow the address space");
+    double prev = f->last_t;
+    bool has_prev = f->started;
+    for (size_t i = 0; i < n; ++i) {  // every time first: a bad batch changes nothing
+      const double t = rows[i * cols + DRILLCPP_OP_IN_TIME];
+      if (!std::isfinite(t) || (has_prev && !(t > prev)))
+        return fail(f->err, DRILLCPP_ERR_INVALID,
+                    "opfit_run: rows[" + std::to_string(i) + "].time = " + fmt_num(t) +
+                        (std::isfinite(t) ? " s does not increase (previous " + fmt_num(prev) + " s): rows out of order?"
+                                          : " is not finite"));
+      prev = t, has_prev = true;
+    }
+    for (size_t i = 0; i < n; ++i) {
+      const double* r = rows + i * cols;
+      auto col = [&](int k) { return static_cast<size_t>(k) < cols ? r[k] : NAN; };
+      const double ob = col(DRILLCPP_OP_IN_ON_BOTTOM);
+      f->fit.update(r[DRILLCPP_OP_IN_TIME], r[DRILLCPP_OP_IN_ROP], r[DRILLCPP_OP_IN_OMEGA], r[DRILLCPP_OP_IN_TAU_BIT],
+                    std::isnan(ob) ? true : ob > 0.5, col(DRILLCPP_OP_IN_DEPTH), col(DRILLCPP_OP_IN_WOB));
+    }
+    f->last_t = prev;
+    f->started = true;
+    return DRILLCPP_OK;
+  });
+}
+
+int drillcpp_opfit_result(const drillcpp_opfit* f, double* out, size_t cols) {
+  if (!f) return kNullHandle;
+  return guarded(&f->err, [&] {
+    if (!out) return fail(f->err, DRILLCPP_ERR_NULL, "opfit_result: out is NULL");
+    const OperatingFit r = f->fit.fit();
+    const double row[DRILLCPP_OP_OUT_COLUMNS] = {static_cast<double>(r.status), static_cast<double>(r.points),
+                                                 static_cast<double>(r.levels), r.span, r.a1, r.a1_lo, r.a1_hi,
+                                                 r.a2, r.a2_lo, r.a2_hi, r.eps, r.eps_lo, r.eps_hi};
+    put_row(row, DRILLCPP_OP_OUT_COLUMNS, out, cols);
+    return DRILLCPP_OK;
+  });
+}
+
+int drillcpp_opfit_point_count(const drillcpp_opfit* f, size_t* n) {
+  if (!f) return kNullHandle;
+  return guarded(&f->err, [&] {
+    if (!n) return fail(f->err, DRILLCPP_ERR_NULL, "opfit_point_count: n is NULL");
+    *n = static_cast<size_t>(f->fit.point_count());
+    return DRILLCPP_OK;
+  });
+}
+
+int drillcpp_opfit_point(const drillcpp_opfit* f, size_t i, double* out, size_t cols) {
+  if (!f) return kNullHandle;
+  return guarded(&f->err, [&] {
+    if (!out) return fail(f->err, DRILLCPP_ERR_NULL, "opfit_point: out is NULL");
+    if (i >= static_cast<size_t>(f->fit.point_count()))
+      return fail(f->err, DRILLCPP_ERR_INVALID, "opfit_point: index " + std::to_string(i) + " of " +
+                                                    std::to_string(f->fit.point_count()) + " points");
+    const OperatingPoint& p = f->fit.point(static_cast<int>(i));
+    const double row[DRILLCPP_OP_PT_COLUMNS] = {p.x, p.tau, p.depth, p.wob, p.t};
+    put_row(row, DRILLCPP_OP_PT_COLUMNS, out, cols);
+    return DRILLCPP_OK;
+  });
+}
+
+int drillcpp_opfit_reset(drillcpp_opfit* f) {
+  if (!f) return kNullHandle;
+  f->fit.reset();
+  f->started = false;
+  return DRILLCPP_OK;
+}
+
+const char* drillcpp_opfit_status_text(int status) {
+  if (status < DRILLCPP_OP_OK || status > DRILLCPP_OP_NARROW_SPAN) return nullptr;
+  return op_status_text(static_cast<OpStatus>(status));
 }
 
 }  // extern "C"

@@ -509,6 +509,75 @@ DRILLCPP_API int drillcpp_obs_save(const drillcpp_obs* o, void* buf, size_t size
 #define DRILLCPP_OBS_INFO_DT 2        /* s: internal step */
 DRILLCPP_API int drillcpp_obs_info(const drillcpp_obs* o, int which, double* value);
 DRILLCPP_API int drillcpp_obs_load(drillcpp_obs* o, const void* buf, size_t size);
+
+/* ---- Operating points: the bit-rock law across operating levels (ABI 1.7) ----
+ * tau_b = a2 + a1 V / omega fitted on the means of steady on-bottom windows
+ * (V, RPM and WOB held), for data at any rate (docs/OPERATING_POINTS.md).
+ * Independent of the observer: feed it torque on bit from any source. */
+typedef struct drillcpp_opfit drillcpp_opfit;
+/* Settings by id (drillcpp_opfit_set; each resets the fit). */
+#define DRILLCPP_OP_P_WINDOW 0        /* s, length of a window (20) */
+#define DRILLCPP_OP_P_STEADY_REL 1    /* max change of V and of omega between a window's halves / mean (0.03) */
+#define DRILLCPP_OP_P_WOB_DRIFT_REL 2 /* max WOB change between a window's halves / its mean (0.03) */
+#define DRILLCPP_OP_P_LEVEL_REL 3     /* windows closer than this share of V/omega are one level (0.02) */
+#define DRILLCPP_OP_P_MIN_LEVELS 4    /* levels needed for the split (2) */
+#define DRILLCPP_OP_P_MIN_SPAN 5      /* (max - min) / mean of the levels' V/omega needed (0.15) */
+#define DRILLCPP_OP_P_DEPTH_SPAN 6    /* m, only windows this close to the newest one's depth (1e9) */
+#define DRILLCPP_OP_P_BIT_RADIUS 7    /* m, for eps = a1 / (pi a^2) (0: eps NaN) */
+#define DRILLCPP_OP_P_CONFIDENCE 8    /* of the intervals: 0.90, 0.95 or 0.99 (0.90) */
+#define DRILLCPP_OP_P_COUNT 9
+/* Input columns of drillcpp_opfit_run (one row per sample) */
+#define DRILLCPP_OP_IN_TIME 0      /* s, increasing */
+#define DRILLCPP_OP_IN_ROP 1       /* m/s, block velocity */
+#define DRILLCPP_OP_IN_OMEGA 2     /* rad/s, bit or surface speed */
+#define DRILLCPP_OP_IN_TAU_BIT 3   /* N m, torque on bit */
+#define DRILLCPP_OP_IN_ON_BOTTOM 4 /* 1 on bottom, 0 off */
+#define DRILLCPP_OP_IN_DEPTH 5     /* m, bit depth (NaN: unknown) */
+#define DRILLCPP_OP_IN_WOB 6       /* N (NaN: not logged) */
+#define DRILLCPP_OP_IN_COLUMNS 7
+/* Output columns of drillcpp_opfit_result */
+#define DRILLCPP_OP_OUT_STATUS 0   /* DRILLCPP_OP_OK or why not identifiable (drillcpp_opfit_status_text) */
+#define DRILLCPP_OP_OUT_POINTS 1   /* steady windows in the fit */
+#define DRILLCPP_OP_OUT_LEVELS 2   /* levels of V/omega among them */
+#define DRILLCPP_OP_OUT_SPAN 3     /* (max - min) / mean of the levels' V/omega */
+#define DRILLCPP_OP_OUT_A1 4       /* N, with its interval _LO, _HI (NaN when none can be given) */
+#define DRILLCPP_OP_OUT_A1_LO 5
+#define DRILLCPP_OP_OUT_A1_HI 6
+#define DRILLCPP_OP_OUT_A2 7       /* N m */
+#define DRILLCPP_OP_OUT_A2_LO 8
+#define DRILLCPP_OP_OUT_A2_HI 9
+#define DRILLCPP_OP_OUT_EPS 10     /* Pa, a1 / (pi a^2) */
+#define DRILLCPP_OP_OUT_EPS_LO 11
+#define DRILLCPP_OP_OUT_EPS_HI 12
+#define DRILLCPP_OP_OUT_COLUMNS 13
+#define DRILLCPP_OP_OK 0
+#define DRILLCPP_OP_NO_POINTS 1
+#define DRILLCPP_OP_ONE_LEVEL 2
+#define DRILLCPP_OP_NARROW_SPAN 3
+/* Point columns of drillcpp_opfit_point */
+#define DRILLCPP_OP_PT_X 0         /* V / omega (m/rad) */
+#define DRILLCPP_OP_PT_TAU 1       /* N m, mean torque on bit */
+#define DRILLCPP_OP_PT_DEPTH 2     /* m */
+#define DRILLCPP_OP_PT_WOB 3       /* N */
+#define DRILLCPP_OP_PT_TIME 4      /* s, end of the window */
+#define DRILLCPP_OP_PT_COLUMNS 5
+/* Creates a fit with the default settings (allocates). */
+DRILLCPP_API int drillcpp_opfit_create(drillcpp_opfit** out);
+DRILLCPP_API void drillcpp_opfit_destroy(drillcpp_opfit* f);
+DRILLCPP_API const char* drillcpp_opfit_errmsg(const drillcpp_opfit* f);
+DRILLCPP_API int drillcpp_opfit_set(drillcpp_opfit* f, int param, double value);
+DRILLCPP_API int drillcpp_opfit_get(const drillcpp_opfit* f, int param, double* value);
+/* n samples of cols values (DRILLCPP_OP_IN_*; missing columns are NaN).
+ * Rows whose time does not increase are refused before any is used. No allocation. */
+DRILLCPP_API int drillcpp_opfit_run(drillcpp_opfit* f, size_t n, const double* rows, size_t cols);
+/* The fit now, into cols values (DRILLCPP_OP_OUT_*; beyond them NaN). No allocation. */
+DRILLCPP_API int drillcpp_opfit_result(const drillcpp_opfit* f, double* out, size_t cols);
+/* Point i, oldest first, of drillcpp_opfit_point_count (the newest 256 are kept). */
+DRILLCPP_API int drillcpp_opfit_point_count(const drillcpp_opfit* f, size_t* n);
+DRILLCPP_API int drillcpp_opfit_point(const drillcpp_opfit* f, size_t i, double* out, size_t cols);
+DRILLCPP_API int drillcpp_opfit_reset(drillcpp_opfit* f);
+/* Static text of a DRILLCPP_OP_OUT_STATUS value (NULL for an unknown one). */
+DRILLCPP_API const char* drillcpp_opfit_status_text(int status);
 /* CDEF END */
 
 #ifdef __cplusplus

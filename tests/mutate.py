@@ -202,6 +202,14 @@ MUTANTS = [
            "the contact at rest is not refreshed after whole-string steps"),
     Mutant("cpp/observer.cpp", "    wob_pending_ = wob;\n    held_fresh_ = false;", "    wob_pending_ = wob;",
            "a live update keeps the contact at rest of the old WOB's normal force"),
+    # -- the operating-point fit (cpp/operating_points.cpp, ABI 1.7)
+    Mutant("cpp/operating_points.cpp", "if (!(drift(a.wob, a.nwob, b.wob, b.nwob, wob) <= p_.wob_drift_rel)) return;",
+           "(void)drift;", "operating points: a building WOB (the wear-flat transient) taken as steady"),
+    Mutant("cpp/operating_points.cpp", "const double var = L > 2 ? lack / (L - 2) : m > L ? within / (m - L) / nh : 0.0;",
+           "const double var = L > 2 ? lack / L : m > L ? within / (m - L) / nh : 0.0;",
+           "operating points: residual variance without the two fitted parameters' degrees of freedom"),
+    Mutant("cpp/operating_points.cpp", "pt = {mv / mw, st_ / n,", "pt = {mv / mw, st_ / (n + 1),",
+           "operating points: a window's mean torque one sample short"),
 ]
 
 

@@ -19,6 +19,7 @@ from .case import (AxialSettings, Bit, Case, CaseError, Drilling, Friction, Nume
                    TopDrive, bit_coefficients, RPM, DEG, M_H)
 from .estimate import estimate
 from .observer import FLAGS, HEALTH, PHASES, Observer, flag_names
+from .operating_points import OperatingPointFit
 from .simulator import Simulator, simulate
 from .sweeps import SweepResult, stick_slip_map, sweep, with_estimates
 
@@ -27,7 +28,7 @@ __version__: str = ffi.string(lib.drillcpp_version_string()).decode()
 
 __all__ = [
     # running
-    "Case", "Simulator", "simulate", "Observer", "estimate",
+    "Case", "Simulator", "simulate", "Observer", "estimate", "OperatingPointFit",
     # sweeps (drillcpp.sweeps): parallel runs, the stick-slip map
     "sweep", "stick_slip_map", "with_estimates", "SweepResult",
     # results

@@ -161,6 +161,28 @@ int main() {
   armed = false;
   std::printf("allocations during observer update/prepare/run/profile/save/load/reset: %ld\n", count.load());
   REQUIRE(count == 0);
+  // The operating-point fit: samples and the result (created before arming).
+  drillcpp_opfit* op = nullptr;
+  REQUIRE(drillcpp_opfit_create(&op) == DRILLCPP_OK);
+  std::vector<double> oprows(600 * DRILLCPP_OP_IN_COLUMNS);
+  for (int i = 0; i < 600; ++i) {
+    double* r = &oprows[i * DRILLCPP_OP_IN_COLUMNS];
+    const double v = (i < 300 ? 20.0 : 40.0) / 3600.0;
+    r[DRILLCPP_OP_IN_TIME] = i, r[DRILLCPP_OP_IN_ROP] = v, r[DRILLCPP_OP_IN_OMEGA] = 6.8;
+    r[DRILLCPP_OP_IN_TAU_BIT] = 4.6e3 + 2.2e6 * v / 6.8 + (i % 7) * 10.0, r[DRILLCPP_OP_IN_ON_BOTTOM] = 1;
+    r[DRILLCPP_OP_IN_DEPTH] = 1000 + 0.01 * i, r[DRILLCPP_OP_IN_WOB] = 1e5;
+  }
+  double opres[DRILLCPP_OP_OUT_COLUMNS], oppt[DRILLCPP_OP_PT_COLUMNS];
+  armed = true;
+  REQUIRE(drillcpp_opfit_run(op, 600, oprows.data(), DRILLCPP_OP_IN_COLUMNS) == DRILLCPP_OK);
+  REQUIRE(drillcpp_opfit_result(op, opres, DRILLCPP_OP_OUT_COLUMNS) == DRILLCPP_OK);
+  REQUIRE(drillcpp_opfit_point(op, 0, oppt, DRILLCPP_OP_PT_COLUMNS) == DRILLCPP_OK);
+  REQUIRE(drillcpp_opfit_reset(op) == DRILLCPP_OK);
+  armed = false;
+  std::printf("allocations during the operating-point fit: %ld\n", count.load());
+  REQUIRE(opres[DRILLCPP_OP_OUT_STATUS] == DRILLCPP_OP_OK && opres[DRILLCPP_OP_OUT_LEVELS] == 2);
+  drillcpp_opfit_destroy(op);
+  REQUIRE(count == 0);
   REQUIRE(est[1999 * DRILLCPP_EST_COLUMNS + DRILLCPP_EST_ON_BOTTOM] == 1.0);  // the on-bottom path ran
   REQUIRE(phases >= 3);
   drillcpp_obs_destroy(o);

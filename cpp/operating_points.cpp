@@ -1,0 +1,196 @@
+#include "operating_points.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "errors.hpp"
+
+namespace drillcpp {
+
+namespace {
+
+// Student's t quantile for a two-sided interval of `confidence` with `dof`
+// degrees of freedom: tables to 30, then t_inf + (t_30 - t_inf) 30 / dof
+// (within 0.1 % of the exact quantile beyond 30; tests/test_operating_points.py
+// checks the table against scipy).
+double t_quantile(double confidence, int dof) {
+  static constexpr double t90[31] = {0,     6.314, 2.920, 2.353, 2.132, 2.015, 1.943, 1.895, 1.860, 1.833, 1.812,
+                                     1.796, 1.782, 1.771, 1.761, 1.753, 1.746, 1.740, 1.734, 1.729, 1.725, 1.721,
+                                     1.717, 1.714, 1.711, 1.708, 1.706, 1.703, 1.701, 1.699, 1.697};
+  static constexpr double t95[31] = {0,     12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
+                                     2.201, 2.179,  2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080,
+                                     2.074, 2.069,  2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042};
+  static constexpr double t99[31] = {0,     63.657, 9.925, 5.841, 4.604, 4.032, 3.707, 3.499, 3.355, 3.250, 3.169,
+                                     3.106, 3.055,  3.012, 2.977, 2.947, 2.921, 2.898, 2.878, 2.861, 2.845, 2.831,
+                                     2.819, 2.807,  2.797, 2.787, 2.779, 2.771, 2.763, 2.756, 2.750};
+  const double* t = confidence == 0.95 ? t95 : confidence == 0.99 ? t99 : t90;
+  const double tinf = confidence == 0.95 ? 1.960 : confidence == 0.99 ? 2.576 : 1.645;
+  if (dof <= 0) return NAN;
+  if (dof <= 30) return t[dof];
+  return tinf + (t[30] - tinf) * 30.0 / dof;
+}
+
+}  // namespace
+
+const char* op_status_text(OpStatus s) {
+  switch (s) {
+    case OpStatus::Ok: return "ok";
+    case OpStatus::NoPoints:
+      return "not identifiable: no steady window on bottom yet (V, RPM and WOB held for a window on bottom)";
+    case OpStatus::OneLevel:
+      return "not identifiable: every steady window is at one level of V/omega; change the ROP or the RPM "
+             "(a step test) to split a1 and a2";
+    case OpStatus::NarrowSpan:
+      return "not identifiable: the levels of V/omega span too little (below min_span of their mean); "
+             "hold levels further apart";
+  }
+  return "unknown status";
+}
+
+OperatingPoints::OperatingPoints(const OperatingPointParams& p) : p_(p) { validate(p); }
+
+void OperatingPoints::validate(const OperatingPointParams& p) {
+  auto pos = [](const char* f, double v) {
+    if (!(v > 0) || !std::isfinite(v)) throw InputError(std::string(f) + " = " + fmt_num(v) + " must be > 0");
+  };
+  pos("operating_points.window_s", p.window_s);
+  pos("operating_points.steady_rel", p.steady_rel);
+  pos("operating_points.wob_drift_rel", p.wob_drift_rel);
+  pos("operating_points.level_rel", p.level_rel);
+  pos("operating_points.min_span", p.min_span);
+  pos("operating_points.depth_span_m", p.depth_span_m);
+  if (!(p.bit_radius >= 0) || !std::isfinite(p.bit_radius) || p.bit_radius > 1.0)
+    throw InputError("operating_points.bit_radius = " + fmt_num(p.bit_radius) +
+                     " m must be in [0, 1] (0: no eps); a diameter in inches?");
+  if (p.min_levels < 2 || p.min_levels > 64)
+    throw InputError("operating_points.min_levels = " + std::to_string(p.min_levels) +
+                     " must be in [2, 64] (two levels of V/omega are the fewest that split a1 and a2)");
+  if (p.confidence != 0.90 && p.confidence != 0.95 && p.confidence != 0.99)
+    throw InputError("operating_points.confidence = " + fmt_num(p.confidence) + " must be 0.90, 0.95 or 0.99");
+}
+
+void OperatingPoints::reset() {
+  open_ = false;
+  count_ = 0;
+}
+
+const OperatingPoint& OperatingPoints::point(int i) const {
+  const int first = count_ < kMaxPoints ? 0 : count_ % kMaxPoints;
+  return pts_[static_cast<std::size_t>((first + i) % kMaxPoints)];
+}
+
+bool OperatingPoints::update(double t, double v, double omega, double tau_bit, bool on_bottom, double depth,
+                             double wob) {
+  const bool valid = std::isfinite(t) && std::isfinite(v) && std::isfinite(omega) && std::isfinite(tau_bit) &&
+                     on_bottom && v > 0 && omega > 0 && (!open_ || t > tlast_);
+  if (!valid) {
+    open_ = false;  // the window ends without a point
+    return false;
+  }
+  if (!open_) {
+    open_ = true;
+    t0_ = t;
+    half_[0] = half_[1] = Half{};
+    st_ = sd_ = 0;
+    nd_ = 0;
+  }
+  tlast_ = t;
+  Half& h = half_[t - t0_ < 0.5 * p_.window_s ? 0 : 1];
+  ++h.n;
+  h.v += v, h.w += omega;
+  if (std::isfinite(wob)) h.wob += wob, ++h.nwob;
+  st_ += tau_bit;
+  if (std::isfinite(depth)) sd_ += depth, ++nd_;
+  if (t - t0_ < p_.window_s) return false;
+  const int before = count_;
+  close_window();
+  open_ = false;
+  return count_ != before;
+}
+
+void OperatingPoints::close_window() {
+  const Half &a = half_[0], &b = half_[1];
+  if (a.n == 0 || b.n == 0) return;  // samples too sparse for two halves
+  const double n = static_cast<double>(a.n + b.n);
+  const double mv = (a.v + b.v) / n, mw = (a.w + b.w) / n;
+  const auto drift = [](double sa, std::int64_t na, double sb, std::int64_t nb, double mean) {
+    return std::abs(sa / static_cast<double>(na) - sb / static_cast<double>(nb)) / std::abs(mean);
+  };
+  if (!(drift(a.v, a.n, b.v, b.n, mv) <= p_.steady_rel) || !(drift(a.w, a.n, b.w, b.n, mw) <= p_.steady_rel)) return;
+  double wob = NAN;
+  if (a.nwob > 0 && b.nwob > 0) {
+    wob = (a.wob + b.wob) / static_cast<double>(a.nwob + b.nwob);
+    if (!(drift(a.wob, a.nwob, b.wob, b.nwob, wob) <= p_.wob_drift_rel)) return;  // WOB still building: not steady
+  }
+  OperatingPoint& pt = pts_[static_cast<std::size_t>(count_ % kMaxPoints)];
+  pt = {mv / mw, st_ / n, nd_ > 0 ? sd_ / static_cast<double>(nd_) : NAN, wob, tlast_};
+  ++count_;
+}
+
+OperatingFit OperatingPoints::fit() const {
+  OperatingFit f;
+  const int np = point_count();
+  if (np == 0) return f;
+  // The points of the recent depth interval, in order of V/omega, grouped into levels.
+  const double newest = point(np - 1).depth;
+  std::array<int, kMaxPoints> idx{};
+  int m = 0;
+  for (int i = 0; i < np; ++i) {
+    const double d = point(i).depth;
+    if (!std::isfinite(newest) || !std::isfinite(d) || std::abs(newest - d) <= p_.depth_span_m) idx[m++] = i;
+  }
+  std::sort(idx.begin(), idx.begin() + m, [&](int a, int b) { return point(a).x < point(b).x; });
+  std::array<double, kMaxPoints> lx{}, ly{};
+  std::array<int, kMaxPoints> ln{};
+  int L = 0;
+  double within = 0;  // sum of squares of window torques about their level's mean
+  for (int j = 0; j < m;) {
+    int k = j;
+    double sx = 0, sy = 0;
+    // a level: points each within level_rel of the previous (a gap wider than that starts the next)
+    do sx += point(idx[k]).x, sy += point(idx[k]).tau, ++k;
+    while (k < m && point(idx[k]).x <= point(idx[k - 1]).x * (1.0 + p_.level_rel));
+    const int cnt = k - j;
+    lx[L] = sx / cnt, ly[L] = sy / cnt, ln[L] = cnt;
+    for (int q = j; q < k; ++q) within += (point(idx[q]).tau - ly[L]) * (point(idx[q]).tau - ly[L]);
+    ++L;
+    j = k;
+  }
+  f.points = m;
+  f.levels = L;
+  double xmin = lx[0], xmax = lx[0], xbar = 0, ybar = 0;
+  for (int j = 0; j < L; ++j) xmin = std::min(xmin, lx[j]), xmax = std::max(xmax, lx[j]), xbar += lx[j], ybar += ly[j];
+  xbar /= L, ybar /= L;
+  f.span = (xmax - xmin) / xbar;
+  if (L < p_.min_levels) return f.status = OpStatus::OneLevel, f;
+  if (f.span < p_.min_span) return f.status = OpStatus::NarrowSpan, f;
+  double sxx = 0, sxy = 0;
+  for (int j = 0; j < L; ++j) sxx += (lx[j] - xbar) * (lx[j] - xbar), sxy += (lx[j] - xbar) * (ly[j] - ybar);
+  f.a1 = sxy / sxx;
+  f.a2 = ybar - f.a1 * xbar;
+  // The variance of a level's mean: with more than two levels, their scatter
+  // about the line (L - 2 degrees of freedom), which holds the bit's
+  // departures from the rate law as well as the noise; with two, the line
+  // goes through both, and only the windows' scatter within their levels
+  // over the windows per level (harmonic mean) is left (m - L degrees).
+  double lack = 0;
+  for (int j = 0; j < L; ++j) lack += std::pow(ly[j] - (f.a2 + f.a1 * lx[j]), 2);
+  double inv_n = 0;
+  for (int j = 0; j < L; ++j) inv_n += 1.0 / ln[j];
+  const double nh = L / inv_n;
+  const double var = L > 2 ? lack / (L - 2) : m > L ? within / (m - L) / nh : 0.0;
+  const int dof = L > 2 ? L - 2 : m - L;
+  const double tq = t_quantile(p_.confidence, dof);
+  const double se1 = std::sqrt(var / sxx), se2 = std::sqrt(var * (1.0 / L + xbar * xbar / sxx));
+  f.a1_lo = f.a1 - tq * se1, f.a1_hi = f.a1 + tq * se1;
+  f.a2_lo = f.a2 - tq * se2, f.a2_hi = f.a2 + tq * se2;
+  if (!(var > 0) || dof <= 0) f.a1_lo = f.a1_hi = f.a2_lo = f.a2_hi = NAN;  // two single windows: no interval
+  const double area = M_PI * p_.bit_radius * p_.bit_radius;
+  f.eps = area > 0 ? f.a1 / area : NAN;
+  f.eps_lo = area > 0 ? f.a1_lo / area : NAN;
+  f.eps_hi = area > 0 ? f.a1_hi / area : NAN;
+  f.status = OpStatus::Ok;
+  return f;
+}
+
+}  // namespace drillcpp

@@ -1,0 +1,108 @@
+// The bit-rock law from operating points (docs/OPERATING_POINTS.md): the
+// rate law tau_b = a2 + a1 V / omega (MODEL.md §8) fitted across the levels
+// of block velocity V and speed omega a driller holds, not within a
+// torsional cycle. Works on data at any rate from 0.2 Hz to 100 Hz: it needs
+// only means over windows of steady drilling.
+//
+// Each sample (time, V, omega, torque on bit, on bottom, depth, WOB) goes
+// into the current window. A window of `window_s` seconds becomes an
+// operating point when every sample in it was on bottom and valid, V > 0 and
+// omega > 0, and drilling was steady: the means of V and of omega over the
+// window's two halves differ by less than `steady_rel` of the window's mean,
+// and those of the WOB, where given, by less than `wob_drift_rel`. Halves,
+// not a standard deviation: stick-slip makes omega swing by its whole mean
+// within a cycle, and that is part of the operating point, while a step or a
+// drift of the level is not. The WOB criterion is what
+// leaves the wear-flat regime out: while the WOB is below a l sigma the
+// wear flats hold the bit, the string compresses, and the WOB climbs (about
+// 24 kN per 20 s at 10 m/h on the paper's string), so no window there is
+// steady. Any other sample ends the window without a point.
+//
+// The fit is ordinary least squares of the points' mean torque on their
+// V / omega (omega the window mean) over the last `max_points` points within
+// `depth_span_m` of the newest: a1 the slope, a2 the intercept, each with a
+// 90 % interval from the standard errors and Student's t with n - 2 degrees
+// of freedom. Windows of one operating level are not independent samples
+// of the law, so the residual variance is taken over levels, not windows
+// (docs/OPERATING_POINTS.md "Intervals"). The law is "not identifiable"
+// (with the reason) with fewer than `min_levels` levels of V/omega or when
+// they span less than `min_span` of their mean.
+//
+// Model (the settings, immutable) apart from data (the windows and points):
+// no allocation after construction; update() and fit() allocate nothing.
+#pragma once
+#include <array>
+#include <cmath>
+#include <cstdint>
+
+namespace drillcpp {
+
+struct OperatingPointParams {
+  double window_s = 20.0;       // length of a window (s)
+  double steady_rel = 0.03;     // max change of V and of omega between a window's halves / their mean
+  double wob_drift_rel = 0.03;  // max change of the WOB between a window's halves / its mean
+  double level_rel = 0.02;      // sorted by V/omega, a gap wider than this share starts a new level
+  int min_levels = 2;           // levels of V/omega needed for the split
+  double min_span = 0.15;       // (max - min) / mean of the levels' V/omega needed
+  double depth_span_m = 1e9;    // only points within this depth of the newest
+  double bit_radius = 0.0;      // m: for eps = a1 / (pi a^2); 0: eps not given
+  double confidence = 0.90;     // of the intervals (0.90, 0.95 or 0.99)
+};
+
+enum class OpStatus {
+  Ok = 0,
+  NoPoints = 1,       // no steady on-bottom window yet
+  OneLevel = 2,       // all points at one level of V/omega: the split is not identifiable
+  NarrowSpan = 3,     // the levels span too little V/omega
+};
+const char* op_status_text(OpStatus s);
+
+struct OperatingPoint {
+  double x = 0, tau = 0, depth = 0, wob = 0, t = 0;  // V/omega, mean torque on bit, mid depth, mean WOB, end time
+};
+
+struct OperatingFit {
+  OpStatus status = OpStatus::NoPoints;
+  int points = 0, levels = 0;
+  double span = 0;  // (max - min) / mean of the levels' V/omega
+  // NaN until identifiable: an estimate that does not deserve trust is not a number.
+  double a1 = NAN, a1_lo = NAN, a1_hi = NAN, a2 = NAN, a2_lo = NAN, a2_hi = NAN;  // N, N m
+  double eps = NAN, eps_lo = NAN, eps_hi = NAN;                                    // Pa (NaN without a bit radius)
+};
+
+class OperatingPoints {
+ public:
+  static constexpr int kMaxPoints = 256;  // newest kept; older fall out of the fit
+  explicit OperatingPoints(const OperatingPointParams& p = {});
+  // Checks the settings; throws InputError naming the field.
+  static void validate(const OperatingPointParams& p);
+  // One sample: time (s), block velocity V (m/s), speed omega (rad/s; bit or
+  // surface: their means agree in steady drilling), torque on bit (N m), on
+  // bottom (0/1), bit depth (m; NaN: unknown), WOB (N; NaN: not logged).
+  // Returns true when the sample closed a window into a new point.
+  bool update(double t, double v, double omega, double tau_bit, bool on_bottom, double depth, double wob);
+  OperatingFit fit() const;
+  int point_count() const { return count_ < kMaxPoints ? count_ : kMaxPoints; }
+  const OperatingPoint& point(int i) const;  // i in [0, point_count()), oldest first
+  void reset();
+  const OperatingPointParams& params() const { return p_; }
+
+ private:
+  void close_window();
+  OperatingPointParams p_;
+  // the current window: per half (0, 1) the sample count and the sums of V,
+  // omega and WOB; over the whole window torque and depth
+  struct Half {
+    std::int64_t n = 0, nwob = 0;
+    double v = 0, w = 0, wob = 0;
+  };
+  double t0_ = 0, tlast_ = 0;
+  Half half_[2];
+  double st_ = 0, sd_ = 0;
+  std::int64_t nd_ = 0;
+  bool open_ = false;
+  std::array<OperatingPoint, kMaxPoints> pts_{};
+  int count_ = 0;  // points ever made (the ring's write position is count_ % kMaxPoints)
+};
+
+}  // namespace drillcpp

@@ -1,0 +1,116 @@
+"""The bit-rock law from operating points (docs/OPERATING_POINTS.md), over the
+C core's drillcpp_opfit: tau_b = a2 + a1 V / omega fitted on the means of
+steady on-bottom windows across the ROP, RPM and WOB levels of a log, for
+data at any rate (0.2 Hz to 100 Hz), with 90 % intervals, or "not
+identifiable" and why. Independent of the observer: give it torque on bit
+from any source (the observer's estimate, a downhole tool, a simulation)."""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ._lib import InvalidInputError, StateError, as_double_ptr, check, constants, ffi, lib
+from ._table import Table
+
+#: Settings by name (DRILLCPP_OP_P_*): window, steady_rel, wob_drift_rel,
+#: level_rel, min_levels, min_span, depth_span, bit_radius, confidence.
+SETTINGS = {k.lower(): v for k, v in constants("OP_P").items() if k != "COUNT"}
+#: Result keys, SI units in the names (DRILLCPP_OP_OUT_*).
+RESULT_KEYS = ["status", "points", "levels", "span", "a1_N", "a1_N_lo", "a1_N_hi", "a2_Nm", "a2_Nm_lo", "a2_Nm_hi",
+               "eps_Pa", "eps_Pa_lo", "eps_Pa_hi"]
+#: Columns of `points()` (DRILLCPP_OP_PT_*).
+POINT_COLUMNS = ["v_over_omega_m_rad", "tau_bit_Nm", "depth_m", "wob_N", "t_s"]
+assert len(RESULT_KEYS) == lib.DRILLCPP_OP_OUT_COLUMNS and len(POINT_COLUMNS) == lib.DRILLCPP_OP_PT_COLUMNS
+
+
+class OperatingPointFit:
+    """Feed samples with `add` (arrays or scalars: time [s], block velocity
+    [m/s], speed [rad/s], torque on bit [N m], on bottom (0/1, None: all on
+    bottom), bit depth [m], WOB [N]; None = not logged); read the fit with
+    `result()`. Settings by name, e.g. ``OperatingPointFit(window=20,
+    bit_radius=0.108)``."""
+
+    def __init__(self, **settings: float):
+        p = ffi.new("drillcpp_opfit **")
+        st = lib.drillcpp_opfit_create(p)
+        if st != lib.DRILLCPP_OK:
+            check(st, lib.drillcpp_opfit_errmsg, ffi.NULL)
+        self._h = ffi.gc(p[0], lib.drillcpp_opfit_destroy)
+        for name, value in settings.items():
+            self.set(name, value)
+
+    def _call(self, fn: str, *args: Any) -> None:
+        if self._h is None:
+            raise StateError("operating-point fit is closed")
+        check(getattr(lib, f"drillcpp_opfit_{fn}")(self._h, *args), lib.drillcpp_opfit_errmsg, self._h)
+
+    def set(self, name: str, value: float) -> None:
+        """One setting (SETTINGS); resets the fit."""
+        if name not in SETTINGS:
+            raise InvalidInputError(f"operating points: unknown setting {name!r} (accepted: {', '.join(SETTINGS)})")
+        self._call("set", SETTINGS[name], float(value))
+
+    def get(self, name: str) -> float:
+        if name not in SETTINGS:
+            raise InvalidInputError(f"operating points: unknown setting {name!r} (accepted: {', '.join(SETTINGS)})")
+        v = ffi.new("double *")
+        self._call("get", SETTINGS[name], v)
+        return v[0]
+
+    def add(self, t, rop, omega, tau_bit, on_bottom=None, depth=None, wob=None) -> None:
+        """Samples in order of time (every time is checked first: a batch whose
+        times do not increase changes nothing)."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        n = t.size
+
+        def col(v, name):
+            if v is None:
+                return np.full(n, np.nan)
+            a = np.broadcast_to(np.atleast_1d(np.asarray(v, dtype=float)), (n,)) if np.ndim(v) == 0 or np.size(v) == 1 \
+                else np.asarray(v, dtype=float)
+            if a.shape != (n,):
+                raise InvalidInputError(f"operating points: {name} has {a.size} values for {n} times")
+            return a
+
+        rows = np.ascontiguousarray(np.column_stack([t, col(rop, "rop"), col(omega, "omega"), col(tau_bit, "tau_bit"),
+                                                     col(on_bottom, "on_bottom"), col(depth, "depth"),
+                                                     col(wob, "wob")]))
+        if n:
+            self._call("run", n, as_double_ptr(rows), lib.DRILLCPP_OP_IN_COLUMNS)
+
+    def result(self) -> dict[str, Any]:
+        """The fit now: RESULT_KEYS (NaN intervals where none can be given),
+        plus "identifiable" (bool) and "reason" (the status in words)."""
+        out = np.empty(lib.DRILLCPP_OP_OUT_COLUMNS)
+        self._call("result", as_double_ptr(out), out.size)
+        r: dict[str, Any] = dict(zip(RESULT_KEYS, (float(v) for v in out)))
+        r["status"] = int(out[0])
+        r["points"], r["levels"] = int(out[1]), int(out[2])
+        r["identifiable"] = r["status"] == lib.DRILLCPP_OP_OK
+        r["reason"] = ffi.string(lib.drillcpp_opfit_status_text(r["status"])).decode()
+        return r
+
+    def points(self) -> Table:
+        """The steady windows kept (the newest 256), oldest first: a Table of POINT_COLUMNS."""
+        n = ffi.new("size_t *")
+        self._call("point_count", n)
+        out = np.empty((int(n[0]), lib.DRILLCPP_OP_PT_COLUMNS))
+        for i in range(out.shape[0]):
+            row = out[i]
+            self._call("point", i, ffi.cast("double *", ffi.from_buffer(row)), row.size)
+        return Table(out, POINT_COLUMNS)
+
+    def reset(self) -> None:
+        self._call("reset")
+
+    def close(self) -> None:
+        if self._h is not None:
+            ffi.release(self._h)
+            self._h = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
