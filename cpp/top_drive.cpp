@@ -16,6 +16,8 @@ TopDrive::TopDrive(const TopDriveParams& p, double dt, double zeta_top, double m
   t_slow_ = p.speed_loop_s > 0 ? p.speed_loop_s : (mode_omega > 0 ? 2.0 * kTwoPi / mode_omega : 10.0);
   w_band_ = p.band_hz > 0 ? kTwoPi * p.band_hz : mode_omega;
   q_ = p.band_q;
+  t_mode_ = mode_omega > 0 ? kTwoPi / mode_omega : 10.0;
+  detect_gain_ = dt > 0 ? 1.0 - std::exp(-dt / (kDetectFilter * t_mode_)) : 1.0;
   if (w_band_ > 0 && q_ > 0 && dt > 0) {
     const double k = w_band_ / std::tan(0.5 * w_band_ * dt), kw = k * w_band_ / q_, w2 = w_band_ * w_band_;
     const double norm = k * k + kw + w2;
@@ -29,17 +31,43 @@ void TopDrive::reset() {
   omega_ = integral_ = filtered_ = tau_m_ = tau_0_ = slow_ = s1_ = s2_ = 0;
   steps_ = 0;
   engaged_ = false;
+  tau_f_ = peak_ = rise_ = 0;
+  driven_ = rise_step_ = 0;
 }
 
-// The mode of this step: a mitigation controller runs as plain PI until engage_s;
-// it engages bumplessly, its states set as if the string torque had always been
-// the last one (slow loop u = tau0/Z, band-pass at rest with output 0).
+// Engages bumplessly: the states set as if the string torque had always been the
+// last one (slow loop u = tau0/Z, band-pass at rest with output 0).
+void TopDrive::engage() {
+  engaged_ = true;
+  slow_ = tau_0_ / z_;
+  s1_ = s2_ = -b0_ * tau_0_;
+}
+
+// The automatic engagement's detector, on the string torque of the last step: while
+// the set point is 0 nothing turns; then |tau0| low-passed over T1/16 rises while
+// the top winds the string up and falls once the string breaks free (the bit turns
+// faster than the top). The string turns once it is 10 % below its peak, or once it
+// has not risen by 10 % for a first-mode period T1 (a string that turns without a
+// break-off). T1/16 smooths the staircase of the wind-up (a step per round trip of
+// the waves; its dips stay under 6 % on Well B, docs/CONTROLLERS.md).
+bool TopDrive::string_turns() {
+  if (filtered_ == 0 && driven_ == 0) return false;
+  ++driven_;
+  tau_f_ += detect_gain_ * (std::abs(tau_0_) - tau_f_);
+  if (tau_f_ > peak_) peak_ = tau_f_;
+  if (tau_f_ > (1.0 + kDetectDrop) * rise_) {
+    rise_ = tau_f_;
+    rise_step_ = driven_;
+  }
+  return tau_f_ < (1.0 - kDetectDrop) * peak_ || static_cast<double>(driven_ - rise_step_) * dt_ >= t_mode_;
+}
+
+// The mode of this step: a mitigation controller runs as plain PI until engage_s,
+// or with engage_s = 0 until the string turns (string_turns), then engages.
 TopDriveMode TopDrive::active_mode() {
   if (p_.mode != TopDriveMode::Impedance && p_.mode != TopDriveMode::SoftTorque) return p_.mode;
-  if (!engaged_ && static_cast<double>(++steps_) * dt_ >= p_.engage_s) {
-    engaged_ = true;
-    slow_ = tau_0_ / z_;
-    s1_ = s2_ = -b0_ * tau_0_;
+  if (!engaged_) {
+    if (p_.engage_s > 0 ? static_cast<double>(++steps_) * dt_ >= p_.engage_s : string_turns()) engage();
   }
   return engaged_ ? p_.mode : TopDriveMode::PI;
 }

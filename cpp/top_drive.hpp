@@ -23,7 +23,7 @@ struct TopDriveParams {
   double speed_loop_s = 0;  // s: impedance mode's slow speed loop; 0: the first-mode period
   double band_hz = 0;       // Hz: softtorque's band-pass centre; 0: the first torsional mode
   double band_q = 0;        // softtorque's band-pass quality factor
-  double engage_s = 0;      // s: impedance, softtorque: plain PI before this time
+  double engage_s = 0;      // s: impedance, softtorque: plain PI before this time; 0: once the string turns
 };
 
 class TopDrive {
@@ -49,6 +49,13 @@ class TopDrive {
   double speed_loop_s() const { return t_slow_; }
   double band_omega() const { return w_band_; }
   double band_q() const { return q_; }
+  // Whether a mitigation controller has engaged (always false in the other modes).
+  bool engaged() const { return engaged_; }
+  // The automatic engagement (engage_s = 0, docs/CONTROLLERS.md "Engaging"): the string
+  // torque low-passed over kDetectFilter first-mode periods; the string turns once it
+  // falls kDetectDrop below its peak (the break-off) or has not risen by kDetectDrop
+  // over one first-mode period (a steady start without a break-off).
+  static constexpr double kDetectFilter = 1.0 / 16.0, kDetectDrop = 0.1;
 
  private:
   TopDriveParams p_;
@@ -59,7 +66,12 @@ class TopDrive {
   double slow_ = 0, s1_ = 0, s2_ = 0;  // slow speed loop output (rad/s), band-pass states (N m)
   long long steps_ = 0;                // steps before the controller engaged
   bool engaged_ = false;
+  double t_mode_ = 0, detect_gain_ = 0;  // first-mode period (s), the detector's low-pass gain per step
+  double tau_f_ = 0, peak_ = 0, rise_ = 0;  // low-passed |string torque|, its peak, its last 10 % rise (N m)
+  long long driven_ = 0, rise_step_ = 0;    // steps since the set point left 0; the step of the last rise
   TopDriveMode active_mode();
+  bool string_turns();
+  void engage();
 };
 
 }  // namespace drillcpp

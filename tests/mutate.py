@@ -202,6 +202,10 @@ MUTANTS = [
            "the contact at rest is not refreshed after whole-string steps"),
     Mutant("cpp/observer.cpp", "    wob_pending_ = wob;\n    held_fresh_ = false;", "    wob_pending_ = wob;",
            "a live update keeps the contact at rest of the old WOB's normal force"),
+    # -- the controllers' automatic engagement (engage_s = 0, docs/CONTROLLERS.md)
+    Mutant("cpp/top_drive.cpp", "return tau_f_ < (1.0 - kDetectDrop) * peak_ ||",
+           "return tau_f_ <= (1.0 + kDetectDrop) * peak_ ||",
+           "automatic engagement at once, before the string turns (the matched top's slow start)"),
 ]
 
 

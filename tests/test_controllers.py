@@ -58,13 +58,58 @@ def test_before_engagement_it_is_the_pi(runs):
     assert abs(w[n + 1] - w[n]) < 0.05
 
 
-def test_engaged_from_rest_too():
-    """engage_s = 0 (the default): the controller from the start; the slow loop winds
-    the string up more slowly (impedance: stick-slip free after ~120 s)."""
-    out = dc.simulate(well_b("impedance", engage_s=0.0), 150.0)
-    assert out["ssi"][-1] < 0.05
-    out = dc.simulate(well_b("softtorque", engage_s=0.0), 120.0)
-    assert out["ssi"][-1] < 0.3
+def engagement_row(out, pi):
+    """The first output row where a run leaves the PI's (its controller engaged in the step before)."""
+    a, b = np.asarray(out), np.asarray(pi)
+    same = ((a == b) | (np.isnan(a) & np.isnan(b))).all(axis=1)
+    return int(np.argmin(same)) if not same.all() else None
+
+
+@pytest.fixture(scope="module")
+def from_rest():
+    """Well B from rest to 40 RPM, 150 s: the PI, and each mitigation controller with
+    the default engage_s = 0 (it engages by itself once the string turns)."""
+    case = dc.Case.load(WELL_B)
+    out = {"pi": dc.simulate(case, 150.0)}
+    for m in ("impedance", "softtorque"):
+        c = case.copy()
+        c.top_drive.mode = m
+        out[m] = dc.simulate(c, 150.0)
+    return out
+
+
+@pytest.mark.parametrize("mode", ["impedance", "softtorque"])
+def test_from_rest_starts_as_the_pi_then_takes_over(from_rest, mode):
+    """A driller who switches the mitigation on before rotating gets the PI's start:
+    the PI winds the string up (a matched top would give way to it: it holds only
+    zeta_1 omega_f = 2.1 kN m against a 19.5 kN m break-off, and took ~80 s), and the
+    controller engages once the string turns. Then it keeps the set point on average."""
+    pi, out = from_rest["pi"], from_rest[mode]
+    t, w = out["t_s"], out["omega_bit_rad_s"] / dc.RPM
+    w_pi = pi["omega_bit_rad_s"] / dc.RPM
+    start_pi, start = t[np.argmax(w_pi > 1.0)], t[np.argmax(w > 1.0)]
+    i = engagement_row(out, pi)
+    assert i is not None, "never engaged"
+    t_e = t[i]
+    print(f"{mode}: bit turns at {start:.2f} s (PI {start_pi:.2f} s), engaged at {t_e:.2f} s")
+    # the bit starts turning (> 1 RPM) when it does under the PI, within 0.1 s (10 samples):
+    # nothing but the PI acts before the string turns
+    assert abs(start - start_pi) <= 0.1
+    assert t_e > start_pi
+    # it takes over once the string turns: within one first-mode period (8.0 s) of the bit's start
+    assert t_e < start_pi + 8.0
+    # no overshoot beyond the PI's: the engagement is bumpless, so the first slip, which the
+    # PI starts, is all the overshoot there is; margin 5 % of the set point (2 RPM)
+    assert w.max() <= w_pi.max() + 2.0
+    # from 30 s after engagement the mean bit speed is the set point within 5 %
+    late = t >= t_e + 30.0
+    assert t[-1] - t_e >= 60.0
+    assert np.mean(w[late]) == pytest.approx(40.0, rel=0.05)
+    # and the controller does its job: impedance removes the stick-slip (ssi 0.00), softtorque
+    # leaves its residual vibration (0.24; the bit never stops), the PI stick-slips (1.4)
+    assert from_rest["pi"]["ssi"][-1] > 1.0
+    assert out["ssi"][-1] < (0.05 if mode == "impedance" else 0.3)
+    assert w[late].min() > 10.0
 
 
 def test_rpm_floor_of_each_controller():
