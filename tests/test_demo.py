@@ -77,3 +77,25 @@ def test_truth_is_the_coupled_model(demo):
     m = s["mismatch"]
     # surface WOB = bit WOB + the axial damping's drag on the moving string (k_a m V = 1.2 kN)
     assert 0.3e3 < m["wob_surface_mean_N"] - m["wob_bit_mean_N"] < 3e3
+
+
+def test_demo_without_matplotlib(tmp_path):
+    """`pip install drillcpp` without the plot extra: `drillcpp demo` prints the
+    results and writes the CSV and JSON files, skips only the figures, and says so
+    in one warning line (matplotlib made unimportable: sys.modules entry None)."""
+    out = tmp_path / "demo"
+    code = ("import sys; sys.modules['matplotlib'] = None; from drillcpp.cli import main; "
+            f"sys.exit(main(['demo', '--out', {str(out)!r}, '--duration', '60']))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    warnings = [ln for ln in r.stderr.splitlines() if ln.startswith("drillcpp: warning:")]
+    assert len(warnings) == 1 and "matplotlib" in warnings[0] and "drillcpp[plot]" in warnings[0], r.stderr
+    assert r.stderr.splitlines() == warnings  # nothing else on stderr (no traceback, no error line)
+    assert "mu_static" in r.stdout and "level_Nm" in r.stdout  # the results are printed
+    for name in ("demo_timeseries.csv", "map_pi.csv", "map_impedance.csv", "summary.json", "formation_log.csv"):
+        assert (out / name).stat().st_size > 0, name
+    header = (out / "demo_timeseries.csv").read_text().splitlines()[0].split(",")
+    assert header[0] == "t_s" and "a2_Nm" in header
+    s = json.loads((out / "summary.json").read_text())
+    assert set(s["mu_kinetic"]) == {"truth", "estimate"}
+    assert not list(out.glob("*.png"))  # only the figures are skipped

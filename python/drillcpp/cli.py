@@ -99,13 +99,13 @@ def cmd_survey(args: argparse.Namespace) -> int:
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
-    from .demo import run_demo, table
-    summary = run_demo(out_dir=args.out, duration_s=args.duration)
+    from .demo import figures_available, run_demo, run_formation_demo, table
+    plots = figures_available()  # without matplotlib: one warning, the figures skipped
+    summary = run_demo(out_dir=args.out, duration_s=args.duration, plots=plots)
     print(table(summary))
     print("phases: " + ", ".join(f"{p['phase']} at {p['t_s']:.1f} s" for p in summary["phases"]))
     print(f"wrote {', '.join(summary['files'])}")
-    from .demo import run_formation_demo
-    f = run_formation_demo(out_dir=args.out)
+    f = run_formation_demo(out_dir=args.out, plots=plots)
     print(f"formation log: {f['rows']} bins of 0.5 m; wrote {', '.join(f['files'])}")
     return 0
 

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from . import io
-from ._lib import DrillcppWarning, InvalidInputError
+from ._lib import DrillcppWarning, InvalidInputError, MissingDependencyError
 from ._table import COLUMNS, EST_COLUMNS, Table
 from .case import RPM, Case, ObserverSettings
 from .estimate import measurement_matrix
@@ -262,41 +262,68 @@ def tuned_map(case: Case, est: Table, workers: int | None = None) -> tuple[dict[
                   "stick_slip_points": {c: int((r["ssi"] >= sweeps.SSI_BOUNDARY).sum()) for c, r in maps.items()}}
 
 
-def run_demo(out_dir: str = "out", duration_s: float = DURATION_S, case_path: str | None = None) -> dict[str, Any]:
-    """Runs the demo for duration_s [s] and writes demo.png (needs drillcpp[plot]),
-    demo_timeseries.csv, the stick-slip map of the tuned model (map.png, map_pi.csv,
-    map_impedance.csv) and summary.json to out_dir; returns the summary (run's, with
-    "map") with "files", the paths written."""
+def figures_available(warn: bool = True) -> bool:
+    """Whether the demo can draw its figures (matplotlib, the drillcpp[plot] extra).
+    Without it, and with warn, one DrillcppWarning says that the figures are skipped
+    and the results, CSV and JSON files are written all the same."""
+    try:
+        check_plot_path("demo.png")
+    except MissingDependencyError as e:
+        if warn:
+            warnings.warn(f"{e}; the demo's figures are skipped (the results, CSV and JSON files are written)",
+                          DrillcppWarning, stacklevel=2)
+        return False
+    return True
+
+
+def run_demo(out_dir: str = "out", duration_s: float = DURATION_S, case_path: str | None = None,
+             plots: bool | None = None) -> dict[str, Any]:
+    """Runs the demo for duration_s [s] and writes demo.png, demo_timeseries.csv, the
+    stick-slip map of the tuned model (map.png, map_pi.csv, map_impedance.csv) and
+    summary.json to out_dir; returns the summary (run's, with "map") with "files", the
+    paths written. The figures need drillcpp[plot] (matplotlib): plots None draws them
+    when matplotlib is there, else skips them with one DrillcppWarning
+    (figures_available); False skips them silently."""
     if not (duration_s > 0):
         raise InvalidInputError(f"--duration must be > 0, got {duration_s}")
+    if plots is None:
+        plots = figures_available()
     png = os.path.join(out_dir, "demo.png")
-    check_plot_path(png)  # before the run: matplotlib is there
+    if plots:
+        check_plot_path(png)  # before the run
     os.makedirs(out_dir, exist_ok=True)
     truth, est, summary = run(case_path, duration_s)
     series = np.column_stack([truth[list(SERIES_TRUTH.values())], est[SERIES_EST]])
     csv = os.path.join(out_dir, "demo_timeseries.csv")
     io.write_table(csv, list(SERIES_TRUTH) + SERIES_EST, series)
-    plot_demo(truth, est, summary, png)
+    files = [csv]
+    if plots:
+        plot_demo(truth, est, summary, png)
+        files.insert(0, png)
     # the map of the model the observer tuned (torsional, rate law), not of the coupled truth
     maps, summary["map"] = tuned_map(observer_case(Case.load(case_path or default_case_path())), est)
-    files = [png, csv]
     for ctrl, res in maps.items():
         files.append(os.path.join(out_dir, f"map_{ctrl}.csv"))
         res.to_csv(files[-1])
-    files.append(os.path.join(out_dir, "map.png"))
-    plot_maps(maps, files[-1], title="stick-slip map of the tuned model (paper case, drilling on bottom)")
+    if plots:
+        files.append(os.path.join(out_dir, "map.png"))
+        plot_maps(maps, files[-1], title="stick-slip map of the tuned model (paper case, drilling on bottom)")
     js = os.path.join(out_dir, "summary.json")
     with open(js, "w") as f:
         json.dump(summary, f, indent=2)
     return {**summary, "files": files + [js]}
 
 
-def run_formation_demo(out_dir: str = "out", case_path: str | None = None) -> dict[str, Any]:
+def run_formation_demo(out_dir: str = "out", case_path: str | None = None,
+                       plots: bool | None = None) -> dict[str, Any]:
     """The formation log (drillcpp.formation) on cases/two_formations.toml: the
     truth drills from 60 MPa into 120 MPa rock at 1760 m MD; the observer's
     on-bottom a1, a2 become eps and the contact term per 0.5 m of bit depth,
-    beside Teale's MSE. Writes formation_log.csv and formation_log.png (needs
-    drillcpp[plot]) to out_dir; returns {"files", "rows", "layers"}."""
+    beside Teale's MSE. Writes formation_log.csv and formation_log.png to out_dir
+    (the figure needs drillcpp[plot]; plots as in run_demo); returns {"files",
+    "rows", "layers"}."""
+    if plots is None:
+        plots = figures_available()
     from .formation import COLUMNS as FCOLS, bit_radius, formation_log
     from .plotting import plot_formation
     path = case_path or str(resources.files("drillcpp").joinpath("cases", "two_formations.toml"))
@@ -313,5 +340,6 @@ def run_formation_demo(out_dir: str = "out", case_path: str | None = None) -> di
     io.write_table(csv, FCOLS, flog)
     layers = [(float(case.value("drilling.bit_depth_m")), float(case.bit.specific_energy_Pa))]
     layers += [(float(t), float(e)) for t, e, _ in case.bit.formations]
-    plot_formation(flog, png, truth=layers, title="formation log: " + os.path.basename(path))
-    return {"files": [csv, png], "rows": len(flog), "layers": layers}
+    if plots:
+        plot_formation(flog, png, truth=layers, title="formation log: " + os.path.basename(path))
+    return {"files": [csv, png] if plots else [csv], "rows": len(flog), "layers": layers}
