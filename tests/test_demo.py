@@ -41,19 +41,46 @@ def test_estimates_against_truth(demo):
     # The bit law: its level a2 + a1 v/omega at the operating point is what the
     # data determine, within 3 % (-0.5 % at seed 1).
     assert rel("level_Nm") < 0.03
-    # The split is biased by the model mismatch, in a known direction: the
-    # truth's torque hardly follows V/omega over a torsional oscillation (its own
-    # slope, apparent_a1, is under a quarter of pi a^2 eps), so a1 falls toward
-    # that slope and a2 carries the level. Asserted as the bias, not loosened to
-    # pass: a1 below 25 % of pi a^2 eps, a2 within 5 % of the whole level.
+    # The split of a1 and a2 is not determined by these data (docs/DEMO.md: on the coupled
+    # truth the torque hardly follows V/omega within a stick-slip cycle). What a user needs
+    # is that each of a1, a2 is either right (within 25 %: looser than the level's 3 %, as a1
+    # is a slope that the spread of V/omega over a cycle fixes less well than the mean) or
+    # flagged by the demo's own output, which judges from the observer's flags and the
+    # estimates' spread over the window, without the truth.
+    verdict = s["bit_split"]
+    assert set(verdict) >= {"trusted", "reason", "at_bound_fraction", "spread"}
+    wrong = [k for k in ("a1_N", "a2_Nm") if rel(k) > 0.25]
+    assert not wrong or not verdict["trusted"], (wrong, verdict)
+    assert verdict["trusted"] == (verdict["at_bound_fraction"] == 0 and max(verdict["spread"].values()) < 0.1)
+    # the table printed by the CLI says it too
+    _, stdout = demo
+    assert ("a1/a2 split" in stdout) and (("NOT trustworthy" in stdout) != verdict["trusted"])
+    # the explanation the notes print rests on the truth's own torque-on-V/omega slope
+    # being far below pi a^2 eps (7 % at seed 1): checked, so the printed reason is true
     assert s["mismatch"]["apparent_a1_fraction"] < 0.25
-    assert s["a1_N"]["estimate"] < 0.25 * s["a1_N"]["truth"]
-    assert abs(s["a2_Nm"]["estimate"] / s["level_Nm"]["truth"] - 1) < 0.05
     # With that law the bit speed is tracked (4.5 % of the mean at seed 1).
     assert s["omega_bit_rms_error_rad_s"] < 0.1 * s["omega_bit_mean_rad_s"]
     assert s["realtime_factor"] > 10
     assert [p["phase"] for p in s["phases"]][:5] == ["idle", "off-bottom tuning", "axial motion",
                                                       "on-bottom settling", "on-bottom tuning"]
+
+
+def test_split_verdict_can_say_either():
+    """split_verdict (the demo's judgement of the a1/a2 split from the observer's output
+    alone): settled estimates without a bound hit are trusted; a bound hit or a drifting
+    a1 is not."""
+    from drillcpp import EST_COLUMNS, Table
+    from drillcpp.demo import split_verdict
+    from drillcpp.observer import FLAGS
+    est = Table(np.zeros((100, len(EST_COLUMNS))), EST_COLUMNS)
+    est["a1_N"], est["a2_Nm"] = 2.2e6, 4600.0
+    assert split_verdict(est)["trusted"]
+    est["a1_N"] = np.linspace(2.0e6, 2.3e6, 100)  # 14 % drift over the window
+    assert not split_verdict(est)["trusted"]
+    est["a1_N"] = 2.2e6
+    est["flags"][10] = FLAGS["at_bound"]
+    v = split_verdict(est)
+    assert not v["trusted"] and v["at_bound_fraction"] == 0.01 and "at_bound" in v["reason"]
 
 
 def test_truth_is_the_coupled_model(demo):

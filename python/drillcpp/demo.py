@@ -37,7 +37,7 @@ from ._lib import DrillcppWarning, InvalidInputError, MissingDependencyError
 from ._table import COLUMNS, EST_COLUMNS, Table
 from .case import RPM, Case, ObserverSettings
 from .estimate import measurement_matrix
-from .observer import HEALTH, Observer
+from .observer import FLAGS, HEALTH, Observer
 from .plotting import check_plot_path, plot_demo, plot_maps
 from .simulator import Simulator, simulate
 from . import sweeps
@@ -47,6 +47,10 @@ TRUTH_OMEGA_C = 0.05  # rad/s; the case (and the observer) use 0.1
 DURATION_S = 300.0    # long enough for the bit law's estimates to settle on the coupled truth
 WINDOW_S = 30.0       # the scoring window at the end of the run
 INITIAL = dict(mu_static=0.3, mu_kinetic=0.2, a1_fraction=0.5, a2_fraction=0.5)
+#: The a1/a2 split counts as settled when, over the scoring window, no row has an estimate
+#: at its bound (the observer's at_bound flag) and a1, a2 each vary by less than this
+#: fraction of their mean (split_verdict).
+SPLIT_SPREAD = 0.1
 #: What the observer is given (the rig's channels, docs/DEMO.md).
 MEASURED = ("t_s", "omega_td_rad_s", "tau_top_Nm", "rop_m_s", "wob_N", "bit_depth_m", "hole_depth_m")
 #: The demo's time-series CSV: truth columns, then the estimates.
@@ -175,8 +179,28 @@ def run(case_path: str | None = None, duration_s: float = DURATION_S, truth_cell
                      "observer_cells": int(obs.nodes - len(case.sections)), "initial": INITIAL,
                      "input": "surface-torque"},
     }
+    summary["bit_split"] = split_verdict(es)
     summary["notes"] = notes(summary)
     return truth, est, summary
+
+
+def split_verdict(es: Table) -> dict[str, Any]:
+    """Whether the observer's own output over the window es (a Table of EST_COLUMNS)
+    supports its a1/a2 split, from what a rig has (no truth): "trusted" is False when
+    an estimate sat at its physical bound (the at_bound flag) on any row, or a1 or a2
+    varied by SPLIT_SPREAD of its mean or more ("spread": (max - min) / |mean|)."""
+    at_bound = float(np.mean((es["flags"].astype(np.int64) & FLAGS["at_bound"]) != 0))
+    spread = {}
+    for k in ("a1_N", "a2_Nm"):
+        v = np.asarray(es[k])
+        m = abs(float(np.mean(v)))
+        spread[k] = float(np.ptp(v) / m) if m > 0 else (0.0 if np.ptp(v) == 0 else float("inf"))
+    why = []
+    if at_bound > 0:
+        why.append(f"an estimate at its bound on {100 * at_bound:.0f} % of the window (flag at_bound)")
+    why += [f"{k} varies by {100 * v:.0f} % of its mean" for k, v in spread.items() if not v < SPLIT_SPREAD]
+    return {"trusted": not why, "at_bound_fraction": at_bound, "spread": spread,
+            "reason": "; ".join(why) if why else f"no bound hit, a1 and a2 within {100 * SPLIT_SPREAD:.0f} %"}
 
 
 def _mismatch(tr: Table, hook0: float, omega_c: float, a1: float) -> dict[str, float]:
@@ -232,6 +256,11 @@ def table(summary: dict[str, Any]) -> str:
                 f"  (mean bit speed {summary['omega_bit_mean_rad_s'] / RPM:.1f} RPM, last "
                 f"{summary['settings']['window_s']:.0f} s)")
     rows.append(f"{'realtime factor':20s}{'':14s}{summary['realtime_factor']:14.0f}")
+    v = summary.get("bit_split")
+    if v:
+        rows.append(f"a1/a2 split (from the observer's output, last {summary['settings']['window_s']:.0f} s): "
+                    + ("settled" if v["trusted"] else "NOT trustworthy, only the level a2 + a1 v/omega is")
+                    + f" ({v['reason']})")
     tm = summary["truth_model"]
     rows.append("truth: " + ("coupled axial-torsional, " if tm["axial"] else "torsional, ") + f"{tm['bit_model']} "
                 "bit; observer: torsional, rate law")
