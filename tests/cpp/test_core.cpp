@@ -107,6 +107,7 @@ static void top_drive_checks() {
   const double zeta = 498.26, w1 = 0.7857, ws = 2 * M_PI / 10.0;
   TopDriveParams p;
   p.inertia = 2900, p.kp = 38e3, p.ki = 100e3, p.filter_s = 1, p.band_q = 0.3;
+  p.engage_s = 1e-9;  // the controllers engaged from the first step (0 waits for the string to turn)
   const std::complex<double> i(0, 1);
   for (double W : {ws, w1}) {
     const std::complex<double> ztd = p.inertia * i * W + p.kp + p.ki / (i * W);
