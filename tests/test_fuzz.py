@@ -96,6 +96,7 @@ def test_every_table_and_key_is_a_target():
     assert len(targets) > 100
 
 
+@pytest.mark.filterwarnings("ignore::drillcpp.DrillcppWarning")  # a fuzzed grid's resolution warning is expected
 @pytest.mark.parametrize("seed", range(int(__import__("os").environ.get("FUZZ_CASES", 120))))
 def test_random_case_errors_or_runs(seed):
     rng = np.random.default_rng(seed)

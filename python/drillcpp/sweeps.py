@@ -414,7 +414,8 @@ def drilling_case(case: Case, rpm: float, wob_kN: float | None = None, rop_m_h: 
     with top-drive mode top_drive (default: the case's). The bit starts on bottom
     (hole depth = bit depth) at the case's bit depth. A mitigation controller
     (impedance, softtorque) engages at engage_s [s] unless the case sets
-    [top_drive] engage_s (None: the case's, default 0)."""
+    [top_drive] engage_s (None: the case's, default 0: once the string turns,
+    docs/CONTROLLERS.md)."""
     if (wob_kN is None) == (rop_m_h is None):
         raise InvalidInputError("a map point needs one of wob_kN or rop_m_h")
     c = case.copy()
