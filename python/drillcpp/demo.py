@@ -33,11 +33,11 @@ from typing import Any
 import numpy as np
 
 from . import io
-from ._lib import DrillcppWarning, InvalidInputError
+from ._lib import DrillcppWarning, InvalidInputError, MissingDependencyError
 from ._table import COLUMNS, EST_COLUMNS, Table
 from .case import RPM, Case, ObserverSettings
 from .estimate import measurement_matrix
-from .observer import HEALTH, Observer
+from .observer import FLAGS, HEALTH, Observer
 from .plotting import check_plot_path, plot_demo, plot_maps
 from .simulator import Simulator, simulate
 from . import sweeps
@@ -47,6 +47,10 @@ TRUTH_OMEGA_C = 0.05  # rad/s; the case (and the observer) use 0.1
 DURATION_S = 300.0    # long enough for the bit law's estimates to settle on the coupled truth
 WINDOW_S = 30.0       # the scoring window at the end of the run
 INITIAL = dict(mu_static=0.3, mu_kinetic=0.2, a1_fraction=0.5, a2_fraction=0.5)
+#: The a1/a2 split counts as settled when, over the scoring window, no row has an estimate
+#: at its bound (the observer's at_bound flag) and a1, a2 each vary by less than this
+#: fraction of their mean (split_verdict).
+SPLIT_SPREAD = 0.1
 #: What the observer is given (the rig's channels, docs/DEMO.md).
 MEASURED = ("t_s", "omega_td_rad_s", "tau_top_Nm", "rop_m_s", "wob_N", "bit_depth_m", "hole_depth_m")
 #: The demo's time-series CSV: truth columns, then the estimates.
@@ -175,8 +179,28 @@ def run(case_path: str | None = None, duration_s: float = DURATION_S, truth_cell
                      "observer_cells": int(obs.nodes - len(case.sections)), "initial": INITIAL,
                      "input": "surface-torque"},
     }
+    summary["bit_split"] = split_verdict(es)
     summary["notes"] = notes(summary)
     return truth, est, summary
+
+
+def split_verdict(es: Table) -> dict[str, Any]:
+    """Whether the observer's own output over the window es (a Table of EST_COLUMNS)
+    supports its a1/a2 split, from what a rig has (no truth): "trusted" is False when
+    an estimate sat at its physical bound (the at_bound flag) on any row, or a1 or a2
+    varied by SPLIT_SPREAD of its mean or more ("spread": (max - min) / |mean|)."""
+    at_bound = float(np.mean((es["flags"].astype(np.int64) & FLAGS["at_bound"]) != 0))
+    spread = {}
+    for k in ("a1_N", "a2_Nm"):
+        v = np.asarray(es[k])
+        m = abs(float(np.mean(v)))
+        spread[k] = float(np.ptp(v) / m) if m > 0 else (0.0 if np.ptp(v) == 0 else float("inf"))
+    why = []
+    if at_bound > 0:
+        why.append(f"an estimate at its bound on {100 * at_bound:.0f} % of the window (flag at_bound)")
+    why += [f"{k} varies by {100 * v:.0f} % of its mean" for k, v in spread.items() if not v < SPLIT_SPREAD]
+    return {"trusted": not why, "at_bound_fraction": at_bound, "spread": spread,
+            "reason": "; ".join(why) if why else f"no bound hit, a1 and a2 within {100 * SPLIT_SPREAD:.0f} %"}
 
 
 def _mismatch(tr: Table, hook0: float, omega_c: float, a1: float) -> dict[str, float]:
@@ -232,6 +256,11 @@ def table(summary: dict[str, Any]) -> str:
                 f"  (mean bit speed {summary['omega_bit_mean_rad_s'] / RPM:.1f} RPM, last "
                 f"{summary['settings']['window_s']:.0f} s)")
     rows.append(f"{'realtime factor':20s}{'':14s}{summary['realtime_factor']:14.0f}")
+    v = summary.get("bit_split")
+    if v:
+        rows.append(f"a1/a2 split (from the observer's output, last {summary['settings']['window_s']:.0f} s): "
+                    + ("settled" if v["trusted"] else "NOT trustworthy, only the level a2 + a1 v/omega is")
+                    + f" ({v['reason']})")
     tm = summary["truth_model"]
     rows.append("truth: " + ("coupled axial-torsional, " if tm["axial"] else "torsional, ") + f"{tm['bit_model']} "
                 "bit; observer: torsional, rate law")
@@ -262,41 +291,68 @@ def tuned_map(case: Case, est: Table, workers: int | None = None) -> tuple[dict[
                   "stick_slip_points": {c: int((r["ssi"] >= sweeps.SSI_BOUNDARY).sum()) for c, r in maps.items()}}
 
 
-def run_demo(out_dir: str = "out", duration_s: float = DURATION_S, case_path: str | None = None) -> dict[str, Any]:
-    """Runs the demo for duration_s [s] and writes demo.png (needs drillcpp[plot]),
-    demo_timeseries.csv, the stick-slip map of the tuned model (map.png, map_pi.csv,
-    map_impedance.csv) and summary.json to out_dir; returns the summary (run's, with
-    "map") with "files", the paths written."""
+def figures_available(warn: bool = True) -> bool:
+    """Whether the demo can draw its figures (matplotlib, the drillcpp[plot] extra).
+    Without it, and with warn, one DrillcppWarning says that the figures are skipped
+    and the results, CSV and JSON files are written all the same."""
+    try:
+        check_plot_path("demo.png")
+    except MissingDependencyError as e:
+        if warn:
+            warnings.warn(f"{e}; the demo's figures are skipped (the results, CSV and JSON files are written)",
+                          DrillcppWarning, stacklevel=2)
+        return False
+    return True
+
+
+def run_demo(out_dir: str = "out", duration_s: float = DURATION_S, case_path: str | None = None,
+             plots: bool | None = None) -> dict[str, Any]:
+    """Runs the demo for duration_s [s] and writes demo.png, demo_timeseries.csv, the
+    stick-slip map of the tuned model (map.png, map_pi.csv, map_impedance.csv) and
+    summary.json to out_dir; returns the summary (run's, with "map") with "files", the
+    paths written. The figures need drillcpp[plot] (matplotlib): plots None draws them
+    when matplotlib is there, else skips them with one DrillcppWarning
+    (figures_available); False skips them silently."""
     if not (duration_s > 0):
         raise InvalidInputError(f"--duration must be > 0, got {duration_s}")
+    if plots is None:
+        plots = figures_available()
     png = os.path.join(out_dir, "demo.png")
-    check_plot_path(png)  # before the run: matplotlib is there
+    if plots:
+        check_plot_path(png)  # before the run
     os.makedirs(out_dir, exist_ok=True)
     truth, est, summary = run(case_path, duration_s)
     series = np.column_stack([truth[list(SERIES_TRUTH.values())], est[SERIES_EST]])
     csv = os.path.join(out_dir, "demo_timeseries.csv")
     io.write_table(csv, list(SERIES_TRUTH) + SERIES_EST, series)
-    plot_demo(truth, est, summary, png)
+    files = [csv]
+    if plots:
+        plot_demo(truth, est, summary, png)
+        files.insert(0, png)
     # the map of the model the observer tuned (torsional, rate law), not of the coupled truth
     maps, summary["map"] = tuned_map(observer_case(Case.load(case_path or default_case_path())), est)
-    files = [png, csv]
     for ctrl, res in maps.items():
         files.append(os.path.join(out_dir, f"map_{ctrl}.csv"))
         res.to_csv(files[-1])
-    files.append(os.path.join(out_dir, "map.png"))
-    plot_maps(maps, files[-1], title="stick-slip map of the tuned model (paper case, drilling on bottom)")
+    if plots:
+        files.append(os.path.join(out_dir, "map.png"))
+        plot_maps(maps, files[-1], title="stick-slip map of the tuned model (paper case, drilling on bottom)")
     js = os.path.join(out_dir, "summary.json")
     with open(js, "w") as f:
         json.dump(summary, f, indent=2)
     return {**summary, "files": files + [js]}
 
 
-def run_formation_demo(out_dir: str = "out", case_path: str | None = None) -> dict[str, Any]:
+def run_formation_demo(out_dir: str = "out", case_path: str | None = None,
+                       plots: bool | None = None) -> dict[str, Any]:
     """The formation log (drillcpp.formation) on cases/two_formations.toml: the
     truth drills from 60 MPa into 120 MPa rock at 1760 m MD; the observer's
     on-bottom a1, a2 become eps and the contact term per 0.5 m of bit depth,
-    beside Teale's MSE. Writes formation_log.csv and formation_log.png (needs
-    drillcpp[plot]) to out_dir; returns {"files", "rows", "layers"}."""
+    beside Teale's MSE. Writes formation_log.csv and formation_log.png to out_dir
+    (the figure needs drillcpp[plot]; plots as in run_demo); returns {"files",
+    "rows", "layers"}."""
+    if plots is None:
+        plots = figures_available()
     from .formation import COLUMNS as FCOLS, bit_radius, formation_log
     from .plotting import plot_formation
     path = case_path or str(resources.files("drillcpp").joinpath("cases", "two_formations.toml"))
@@ -313,5 +369,6 @@ def run_formation_demo(out_dir: str = "out", case_path: str | None = None) -> di
     io.write_table(csv, FCOLS, flog)
     layers = [(float(case.value("drilling.bit_depth_m")), float(case.bit.specific_energy_Pa))]
     layers += [(float(t), float(e)) for t, e, _ in case.bit.formations]
-    plot_formation(flog, png, truth=layers, title="formation log: " + os.path.basename(path))
-    return {"files": [csv, png], "rows": len(flog), "layers": layers}
+    if plots:
+        plot_formation(flog, png, truth=layers, title="formation log: " + os.path.basename(path))
+    return {"files": [csv, png] if plots else [csv], "rows": len(flog), "layers": layers}
