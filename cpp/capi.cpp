@@ -88,12 +88,14 @@ struct drillcpp_case {
 };
 
 struct drillcpp_obs {
-  drillcpp_obs(const CaseSpec& s, const ObserverParams& p) : obs(s, p), restoring(obs) {}
+  drillcpp_obs(const CaseSpec& s, const ObserverParams& p)
+      : obs(s, p), restoring(obs), fn_scratch(Eigen::ArrayXd::Zero(obs.model().grid.nodes)) {}
   Observer obs;
   // drillcpp_obs_load reads into this copy and only then copies it over obs
   // (a refused checkpoint leaves obs as it was); both have the same sizes,
   // so the copies allocate nothing.
   Observer restoring;
+  mutable Eigen::ArrayXd fn_scratch;  // drillcpp_obs_string_torque's normal force at a WOB
   mutable std::string err;
   bool failed = false;  // a non-finite estimate: refuses updates until reset
 };
@@ -891,6 +893,22 @@ int drillcpp_obs_load(drillcpp_obs* o, const void* buf, size_t size) {
                        " bytes after the state (corrupted)");
     o->obs = o->restoring;
     o->failed = false;
+    return DRILLCPP_OK;
+  });
+}
+
+int drillcpp_obs_string_torque(const drillcpp_obs* o, double wob, double* per_mu) {
+  if (!o) return kNullHandle;
+  return guarded(&o->err, [&] {
+    if (!per_mu) return fail(o->err, DRILLCPP_ERR_NULL, "string_torque: per_mu is NULL");
+    const Model& m = o->obs.model();
+    if (!std::isfinite(wob) || wob < 0 || wob > m.weight_in_mud)
+      return fail(o->err, DRILLCPP_ERR_INVALID,
+                  "string_torque: wob = " + fmt_num(wob) + " N must be in [0, " + fmt_num(m.weight_in_mud) +
+                      "] (the string's weight in mud" + (wob > m.weight_in_mud && wob < 1e3 * m.weight_in_mud
+                                                             ? "; kN or tonnes given as N?)" : ")"));
+    m.nf.force_range(wob, 0, m.grid.nodes, o->fn_scratch.data());
+    *per_mu = contact_torque(m.sections, o->fn_scratch).torque;
     return DRILLCPP_OK;
   });
 }

@@ -510,6 +510,13 @@ DRILLCPP_API int drillcpp_obs_save(const drillcpp_obs* o, void* buf, size_t size
 DRILLCPP_API int drillcpp_obs_info(const drillcpp_obs* o, int which, double* value);
 DRILLCPP_API int drillcpp_obs_load(drillcpp_obs* o, const void* buf, size_t size);
 
+/* The string's side-friction torque per unit friction coefficient at a WOB
+ * (N m): int r_o F_N(WOB) dx over the observer's string, every element
+ * sliding (ABI 1.7). Torque on bit from surface torque alone is then
+ * tau_surface - mu_k * this (docs/OPERATING_POINTS.md). wob in N, in
+ * [0, the string's weight in mud]. No allocation. */
+DRILLCPP_API int drillcpp_obs_string_torque(const drillcpp_obs* o, double wob, double* per_mu);
+
 /* ---- Operating points: the bit-rock law across operating levels (ABI 1.7) ----
  * tau_b = a2 + a1 V / omega fitted on the means of steady on-bottom windows
  * (V, RPM and WOB held), for data at any rate (docs/OPERATING_POINTS.md).

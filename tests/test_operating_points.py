@@ -156,6 +156,46 @@ def test_coupled_truth_driller_step_test():
         assert r["eps_Pa"] == pytest.approx(60e6, rel=tol)
 
 
+def test_coupled_truth_step_test_from_rig_channels():
+    # The same step test with only what a rig logs: surface torque, surface
+    # RPM, block velocity, hook load. mu_k from the off-bottom torque before
+    # the tag (the string turning at 65 RPM), the WOB from the hook load's
+    # drop against off bottom, the torque on bit as the surface torque less
+    # mu_k times the string's sliding torque at that WOB (the case's
+    # soft-string model): a1 and a2 within 5 % at 100 Hz, 10 % from 1 s means
+    # and 15 % from 4 s means, the truth inside the intervals.
+    from drillcpp.operating_points import off_bottom_mu, torque_on_bit
+    case = dc.Case.load(str(CASES / "paper_1750m_coupled.toml"))
+    case.numerics.cell_size_m = 2.5
+    case.drilling.rop_m_h = [[0, 0], [30, 0], [31, 20], [110, 20], [111, 30], [190, 30], [191, 40], [270, 40],
+                             [271, 30], [430, 30]]
+    case.top_drive.setpoint_rpm = [[0, 0], [5, 65], [350, 65], [351, 50], [390, 50], [391, 80], [430, 80]]
+    out = np.asarray(dc.simulate(case, 430.0))
+    c = dc.COLUMNS.index
+    a1t, a2t = dc.bit_coefficients(0.108, 60e6, 0.6, 0.011, 60e6)
+    t = out[:, c("t_s")]
+    off = (t > 20) & (t < 30)
+    hook_off = out[off, c("hook_load_N")].mean()
+    with dc.Observer(case) as obs:
+        mu = off_bottom_mu(obs, out[off, c("tau_top_Nm")].mean())
+        assert mu == pytest.approx(0.29, rel=0.01)  # the case's mu_kinetic
+        for k, tol in [(1, 0.05), (100, 0.10), (400, 0.15)]:
+            n = len(out) // k * k
+            o = out[:n].reshape(-1, k, out.shape[1]).mean(axis=1)
+            wob = np.clip(hook_off - o[:, c("hook_load_N")], 0.0, 3e5)
+            tob = torque_on_bit(obs, o[:, c("tau_top_Nm")], wob, mu)
+            on = o[:, c("on_bottom")] > 0.5
+            assert abs(np.mean(tob[on] - o[on, c("tau_bit_Nm")])) < 150.0  # N m, against 5-8 kN m on bit
+            f = dc.OperatingPointFit(bit_radius=0.108)
+            f.add(o[:, c("t_s")], o[:, c("rop_m_s")], o[:, c("omega_td_rad_s")], tob, on, o[:, c("bit_depth_m")], wob)
+            r = f.result()
+            assert r["identifiable"], (k, r)
+            assert r["a1_N"] == pytest.approx(a1t, rel=tol) and r["a2_Nm"] == pytest.approx(a2t, rel=tol), (k, r)
+            assert r["a1_N_lo"] < a1t < r["a1_N_hi"] and r["a2_Nm_lo"] < a2t < r["a2_Nm_hi"], (k, r)
+        with pytest.raises(dc.InvalidInputError, match=r"wob = -5 N must be in \[0, "):
+            obs.string_torque(-5.0)
+
+
 def test_bad_input_is_refused_with_the_field():
     f = dc.OperatingPointFit()
     with pytest.raises(dc.InvalidInputError, match=r"rows\[1\]\.time = 1 s does not increase"):

@@ -112,6 +112,15 @@ class Observer(Handle):
         self._call("info", lib.DRILLCPP_OBS_INFO_LAST_TIME, v)
         return v[0]
 
+    def string_torque(self, wob: float = 0.0) -> float:
+        """The string's side-friction torque per unit friction coefficient [N m]
+        at a WOB [N]: every element sliding, the normal force of the case's
+        model at that WOB (drillcpp_obs_string_torque). mu_k times this is the
+        string's share of the surface torque while drilling."""
+        v = ffi.new("double *")
+        self._call("string_torque", float(wob), v)
+        return v[0]
+
     def load(self, checkpoint: bytes) -> None:
         """Restores a checkpoint from `save` of an observer of the same case and
         settings (another case or library version raises, leaving this one as it was)."""

@@ -24,6 +24,27 @@ POINT_COLUMNS = ["v_over_omega_m_rad", "tau_bit_Nm", "depth_m", "wob_N", "t_s"]
 assert len(RESULT_KEYS) == lib.DRILLCPP_OP_OUT_COLUMNS and len(POINT_COLUMNS) == lib.DRILLCPP_OP_PT_COLUMNS
 
 
+def torque_on_bit(observer: Any, surface_torque, wob, mu_k: float) -> np.ndarray:
+    """Torque on bit [N m] from the surface torque [N m] alone: the surface
+    torque less the string's sliding friction mu_k * int r_o F_N(WOB) dx at
+    each sample's WOB [N] (Observer.string_torque: the case's string, survey
+    and normal-force model). The WOB matters: on the paper's string a
+    drilling WOB of 100 kN lowers the string's torque by 1.5 kN m against
+    off bottom (less tension in the build section), which an off-bottom
+    torque subtracted as it is would put on the bit."""
+    tau = np.asarray(surface_torque, dtype=float)
+    w = np.broadcast_to(np.asarray(wob, dtype=float), tau.shape)
+    per_mu = np.array([observer.string_torque(float(x)) if np.isfinite(x) else np.nan for x in w.ravel()])
+    return tau - mu_k * per_mu.reshape(tau.shape)
+
+
+def off_bottom_mu(observer: Any, off_bottom_torque: float, wob: float = 0.0) -> float:
+    """The kinetic side-friction coefficient from a steady off-bottom surface
+    torque [N m] (the string turning, not drilling, hanging with `wob` N on
+    nothing: 0): mu_k = torque / int r_o F_N dx."""
+    return float(off_bottom_torque) / observer.string_torque(wob)
+
+
 class OperatingPointFit:
     """Feed samples with `add` (arrays or scalars: time [s], block velocity
     [m/s], speed [rad/s], torque on bit [N m], on bottom (0/1, None: all on
