@@ -102,7 +102,15 @@ class Loader {
   // A value of row r (the key as typed) checked in its unit; returns SI.
   double value(const toml::node& n, const KeyRow& r, const std::string& where) const {
     try {
-      return check_key(r, number(n, where), where);
+      const double v = number(n, where);
+      // 0 stands for "not given" in an optional key's slot, so a 0 written in
+      // the file would read as if the key were absent (cell_size_m = 0 then
+      // blamed cells): refuse it where 0 is outside the key's range.
+      const KeyRow& p = primary_of(r);
+      if ((p.flags & kOptional) && v == 0 && ((p.flags & kOpenLo) || p.lo > 0))
+        fail(n, where + " = 0 must be " + ((p.flags & kOpenLo) ? "> " : ">= ") + fmt_num(p.lo * p.scale / r.scale) +
+                    " (leave the key out instead)");
+      return check_key(r, v, where);
     } catch (const InputError& e) {
       if (std::string(e.what()).rfind(source_ + ":", 0) == 0) throw;
       fail(n, e.what());

@@ -165,6 +165,10 @@ SLIPS = [
      r"normal_force must be one of weight-only,soft-string .*got 'softstring'"),
     ("G in GPa", ("id_m = 0.0714375", "id_m = 0.0714375\nshear_modulus_Pa = 79.3"),
      r"shear_modulus_Pa = 79.3 Pa must be >= 1000000 Pa"),
+    # 0 is the "not given" of an optional key: written in the file it read as
+    # absent, and the grid blamed cells (issue 18 review)
+    ("cell size 0", ("cells = 200", "cell_size_m = 0.0"),
+     r"\[numerics\] cell_size_m = 0 must be > 0 \(leave the key out instead\)"),
 ]
 
 
