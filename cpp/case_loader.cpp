@@ -105,11 +105,12 @@ class Loader {
       const double v = number(n, where);
       // 0 stands for "not given" in an optional key's slot, so a 0 written in
       // the file would read as if the key were absent (cell_size_m = 0 then
-      // blamed cells): refuse it where 0 is outside the key's range.
+      // blamed cells): refuse it for the keys that must be > 0 (cell size,
+      // bit radius and specific energy, bit and hole depth). Elsewhere an
+      // explicit 0 means what the key's doc says (mud_density 0: no mud).
       const KeyRow& p = primary_of(r);
-      if ((p.flags & kOptional) && v == 0 && ((p.flags & kOpenLo) || p.lo > 0))
-        fail(n, where + " = 0 must be " + ((p.flags & kOpenLo) ? "> " : ">= ") + fmt_num(p.lo * p.scale / r.scale) +
-                    " (leave the key out instead)");
+      if ((p.flags & kOptional) && (p.flags & kOpenLo) && v == 0)
+        fail(n, where + " = 0 must be > " + fmt_num(p.lo * p.scale / r.scale) + " (leave the key out instead)");
       return check_key(r, v, where);
     } catch (const InputError& e) {
       if (std::string(e.what()).rfind(source_ + ":", 0) == 0) throw;
