@@ -96,7 +96,9 @@ _TOKENS = {
     "h": "hour", "hr": "hour", "hrs": "hour", "hour": "hour", "hours": "hour", "d": "day", "day": "day",
     "m": "m", "meter": "m", "meters": "m", "metre": "m", "metres": "m", "mtr": "m",
     "ft": "ft", "f": "ft", "feet": "ft", "foot": "ft", "kft": "kft", "in": "inch", "inch": "inch", "km": "km",
-    "n": "N", "newton": "N", "newtons": "N", "kn": "kN", "kilonewton": "kN", "dan": "daN", "mn": "MN",
+    "usft": "survey_foot", "sft": "survey_foot", "ftus": "survey_foot", "usfeet": "survey_foot",
+    "usfoot": "survey_foot", "surveyft": "survey_foot", "surveyfoot": "survey_foot", "surveyfeet": "survey_foot",
+    "n": "N", "newton": "N", "newtons": "N", "kn": "kN", "kilonewton": "kN", "dan": "daN",
     "lbf": "lbf", "lb": "lbf", "lbs": "lbf", "lbsf": "lbf", "klbf": "kip", "klb": "kip", "klbs": "kip",
     "kip": "kip", "kips": "kip", "kgf": "kgf", "kg": "kg", "t": "tonne", "tonne": "tonne", "tonnes": "tonne",
     "nm": "N*m", "knm": "kN*m", "danm": "daN*m", "ftlbf": "ft*lbf", "ftlb": "ft*lbf", "ftlbs": "ft*lbf",
@@ -105,6 +107,15 @@ _TOKENS = {
     "degrees": "degree", "dega": "degree", "rev": "revolution", "revs": "revolution",
     "revolution": "revolution", "rpm": "rpm",
 }
+# Tokens whose case is their meaning (m milli, M mega): matched as written, before _TOKENS.
+_CASE_TOKENS = {"MN": "MN", "mN": "mN", "MNm": "MN*m", "mNm": "mN*m"}
+# The unit names our tables produce (a prefix there is meant: kft, kN, ms, daN, ...).
+_OUR_NAMES = frozenset(n for v in [*_TOKENS.values(), *_CASE_TOKENS.values(), *_WHOLE_UNITS.values()]
+                       for n in re.split(r"[*/]", v) if n)
+# pint units a prefix (k, m, M, u, ...) is ever put on by a rig; on any other unit ("usft": micro-survey-foot,
+# "Mft") a prefix read out of a spelling our tables do not know is refused rather than believed.
+_PREFIXABLE = frozenset({"meter", "second", "newton", "gram", "pascal", "joule", "watt", "radian", "hertz",
+                         "liter", "bar", "tonne", "metric_ton"})
 # normalise_unit's spellings of each SI unit.
 _SI_SPELLINGS = {"time": {"s"}, "speed": {"radian/s", "rad/s"}, "torque": {"N*m", "m*N"}, "velocity": {"m/s"},
                  "length": {"m"}, "force": {"N"}, "angle": {"degree"}, "flag": {""}}
@@ -124,8 +135,11 @@ def _registry():
 def normalise_unit(unit: str) -> str:
     """A rig spelling of a unit as a pint expression: "ft.lbf" -> "ft*lbf",
     "kft-lbf" -> "kft*lbf", "klb" -> "kip", "m/hr" -> "m/hour", "RPM" -> "rpm",
-    "kNm" -> "kN*m", "F" (LAS feet) -> "ft"; "" for no unit. Tokens it does not
-    know are passed on as written (pint decides)."""
+    "kNm" -> "kN*m", "F" (LAS feet) -> "ft", "usft" -> "survey_foot"; "" for no
+    unit. Tokens are matched without case, except those whose case is their
+    meaning ("mN" milli-, "MN" meganewton); tokens it does not know are passed
+    on as written (pint decides, but unit_factor refuses a prefix pint would
+    read off a non-SI unit: "uft", "Mft")."""
     s = unit.strip()
     while len(s) >= 2 and s[0] + s[-1] in ("()", "[]", "{}"):
         s = s[1:-1].strip()
@@ -138,7 +152,7 @@ def normalise_unit(unit: str) -> str:
     parts = []
     for part in re.split(r"\s*/\s*", s):
         tokens = [t for t in re.split(r"[.\-*\s]+", part) if t]
-        parts.append("*".join(_TOKENS.get(t.lower(), t) for t in tokens) or "1")
+        parts.append("*".join(_CASE_TOKENS.get(t) or _TOKENS.get(t.lower(), t) for t in tokens) or "1")
     return "/".join(parts)
 
 
@@ -166,6 +180,14 @@ def unit_factor(unit: str, quantity: str) -> float:
         q = ureg.Quantity(expr)
     except Exception:  # pint's parser raises several kinds (undefined unit, syntax, ...)
         raise InvalidInputError(f"unknown unit {unit!r} (needs {what})") from None
+    for name in re.findall(r"[^\W\d]\w*", expr):
+        if name in _OUR_NAMES:
+            continue
+        for prefix, base, _ in ureg.parse_unit_name(name):
+            if prefix and base not in _PREFIXABLE:
+                raise InvalidInputError(f"unit {unit!r}: {name!r} would be read as {prefix}-{base}, which no rig "
+                                        f"means: write it without the prefix, or by its rig name (usft: US survey "
+                                        f"foot)")
     if quantity in ("speed", "angle") and not _ANGLE_UNIT.search(str(q.units)):
         # pint's radian is dimensionless: "1/s", "Hz" or "%" would pass as rad/s or degrees
         raise InvalidInputError(f"unit {unit!r} is not {what}: it names no angle (rev, rad, deg)")

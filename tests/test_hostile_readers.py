@@ -1,0 +1,81 @@
+"""The log readers and units under hostile input (issue 22): each input ends in
+a correct reading or in one clear line naming the field, the value and the
+likely mistake. Real files through drillcpp.io and the CLI, the real library."""
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+import pytest
+
+from drillcpp import cli, io
+from drillcpp._lib import InvalidInputError
+from test_cli_errors import one_error
+
+ROOT = Path(__file__).resolve().parents[1]
+FT, LBF, G0 = 0.3048, 4.4482216152605, 9.80665   # exact definitions: m, N, m/s^2
+USFT = 1200 / 3937                                 # the US survey foot, m
+RPM = 2 * math.pi / 60
+
+
+# ---- 3. rig spellings win over pint's prefix parsing ----
+
+# Every spelling of README "Units" (its list of rig spellings): (quantity, SI factor).
+README_SPELLINGS = {
+    "rpm": ("speed", RPM), "RPM": ("speed", RPM), "1/min": ("speed", RPM), "rad/s": ("speed", 1.0),
+    "N.m": ("torque", 1.0), "Nm": ("torque", 1.0), "kN.m": ("torque", 1e3), "kNm": ("torque", 1e3),
+    "kN-m": ("torque", 1e3), "ft.lbf": ("torque", FT * LBF), "ft-lbf": ("torque", FT * LBF),
+    "lbf.ft": ("torque", FT * LBF), "kft.lbf": ("torque", 1e3 * FT * LBF), "kft-lbf": ("torque", 1e3 * FT * LBF),
+    "N": ("force", 1.0), "kN": ("force", 1e3), "daN": ("force", 10.0), "lbf": ("force", LBF), "lb": ("force", LBF),
+    "klbf": ("force", 1e3 * LBF), "klb": ("force", 1e3 * LBF), "kips": ("force", 1e3 * LBF), "kgf": ("force", G0),
+    "kg": ("force", G0), "t": ("force", 1e3 * G0), "tonne-force": ("force", 1e3 * G0),
+    "m/h": ("velocity", 1 / 3600), "m/hr": ("velocity", 1 / 3600), "ft/h": ("velocity", FT / 3600),
+    "ft/hr": ("velocity", FT / 3600), "fph": ("velocity", FT / 3600), "m/s": ("velocity", 1.0),
+    "m": ("length", 1.0), "ft": ("length", FT), "F": ("length", FT), "M": ("length", 1.0), "usft": ("length", USFT),
+    "s": ("time", 1.0), "ms": ("time", 1e-3), "min": ("time", 60.0), "h": ("time", 3600.0),
+}
+
+
+def readme_spellings():
+    text = (ROOT / "README.md").read_text()
+    part = text.split("Rig spellings are normalised first:", 1)[1].split("Case does not matter", 1)[0]
+    return set(re.findall(r"`([^`]+)`", part))
+
+
+def test_the_readme_lists_exactly_the_spellings_tested():
+    assert readme_spellings() == set(README_SPELLINGS)
+
+
+@pytest.mark.parametrize("spelling", sorted(README_SPELLINGS))
+@pytest.mark.parametrize("case", ["upper", "lower"])
+def test_every_readme_spelling_in_both_cases(spelling, case):
+    quantity, want = README_SPELLINGS[spelling]
+    unit = spelling.upper() if case == "upper" else spelling.lower()
+    assert io.unit_factor(unit, quantity) == pytest.approx(want, rel=1e-12), unit
+
+
+def test_milli_and_mega_newton_metre_are_read_as_written():
+    assert io.unit_factor("mN.m", "torque") == pytest.approx(1e-3)
+    assert io.unit_factor("MN.m", "torque") == pytest.approx(1e6)
+    assert io.unit_factor("MN.M", "torque") == pytest.approx(1e6)
+
+
+@pytest.mark.parametrize("unit", ["uft", "Mft", "mlbf"])
+def test_a_prefix_pint_would_read_off_a_non_si_unit_is_refused(unit):
+    with pytest.raises(InvalidInputError, match=f"{unit!r} would be read as"):
+        io.unit_factor(unit, "length" if "ft" in unit else "force")
+
+
+def test_survey_in_us_survey_feet_through_the_cli(tmp_path, capsys):
+    src, out = tmp_path / "survey.csv", tmp_path / "out.csv"
+    src.write_text("MD (usft),Inc,Azi\n0,0,0\n1000,1,10\n2500,3,20\n")
+    assert cli.main(["survey", str(src), "-o", str(out)]) == 0
+    assert f"MD 0 to {2500 * USFT:.6g} m" in capsys.readouterr().out
+
+
+def test_log_depth_units_row_in_usft(tmp_path):
+    src = tmp_path / "log.csv"
+    src.write_text("TIME,RPM,TQ,BDEP\ns,rpm,kN.m,usft\n0,60,5,8202\n0.1,60,5,8202.5\n")
+    d = io.read_log(str(src), needs=io.ESTIMATE_NEEDS)
+    assert d["bit_depth_m"][0] == pytest.approx(8202 * USFT)
