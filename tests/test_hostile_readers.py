@@ -79,3 +79,63 @@ def test_log_depth_units_row_in_usft(tmp_path):
     src.write_text("TIME,RPM,TQ,BDEP\ns,rpm,kN.m,usft\n0,60,5,8202\n0.1,60,5,8202.5\n")
     d = io.read_log(str(src), needs=io.ESTIMATE_NEEDS)
     assert d["bit_depth_m"][0] == pytest.approx(8202 * USFT)
+
+
+# ---- 6. two sources give a column different units: an error naming both ----
+
+def witsml(unit_list, info_rop):
+    return f"""<?xml version='1.0' encoding='utf-8'?>
+<logs xmlns="http://www.witsml.org/schemas/1series" version="1.4.1.1">
+  <log uid="L">
+    <logCurveInfo uid="TIME"><mnemonic>TIME</mnemonic></logCurveInfo>
+    <logCurveInfo uid="SRPM"><mnemonic>SRPM</mnemonic><unit>rpm</unit></logCurveInfo>
+    <logCurveInfo uid="STOR"><mnemonic>STOR</mnemonic><unit>kN.m</unit></logCurveInfo>
+    <logCurveInfo uid="ROPA"><mnemonic>ROPA</mnemonic><unit>{info_rop}</unit></logCurveInfo>
+    <logData>
+      <mnemonicList>TIME,SRPM,STOR,ROPA</mnemonicList>
+      <unitList>{unit_list}</unitList>
+      <data>2025-03-14T08:00:00.100Z,60,5,10</data>
+      <data>2025-03-14T08:00:00.200Z,60,5,10</data>
+    </logData>
+  </log>
+</logs>
+"""
+
+
+@pytest.mark.parametrize("name,text,needles", [
+    ("header_vs_row.csv", "TIME,RPM,TQ,ROP (ft/h)\ns,rpm,kN.m,m/h\n0,60,5,10\n",
+     ["'ROP (ft/h)' (rop)", "'m/h' in the units row", "'ft/h' in the header 'ROP (ft/h)'"]),
+    ("si_name_vs_row.csv", "t_s,omega_td_rad_s,tau_top_Nm\ns,rpm,N.m\n0,6,5000\n",
+     ["'omega_td_rad_s' (omega_td)", "'rpm' in the units row", "'rad/s' in the name 'omega_td_rad_s'"]),
+    ("witsml.xml", witsml(",rpm,kN.m,ft/h", "m/h"),
+     ["'ROPA' (rop)", "'ft/h' in <unitList>", "'m/h' in <logCurveInfo> of ROPA"]),
+])
+def test_two_units_for_one_column_are_an_error_naming_both(tmp_path, name, text, needles):
+    src = tmp_path / name
+    src.write_text(text)
+    with pytest.raises(InvalidInputError) as e:
+        io.read_log(str(src), needs=io.ESTIMATE_NEEDS)
+    for needle in needles:
+        assert needle in str(e.value)
+
+
+def test_a_map_unit_against_the_file_unit_is_an_error(tmp_path):
+    src, m = tmp_path / "log.csv", tmp_path / "map.toml"
+    src.write_text("TIME,RPM,TQ\ns,rpm,kN.m\n0,60,5\n")
+    m.write_text('torque = {column = "TQ", unit = "kft.lbf"}\n')
+    with pytest.raises(InvalidInputError, match=r"'kft.lbf' in --map .* torque.unit and 'kN.m' in the units row"):
+        io.read_log(str(src), str(m), needs=io.ESTIMATE_NEEDS)
+
+
+@pytest.mark.parametrize("name,text", [
+    ("spellings.csv", "TIME,RPM,TQ,ROP (ft/h)\ns,rpm,kN.m,fph\n0,60,5,10\n"),
+    ("si_name.csv", "t_s,omega_td_rad_s,tau_top_Nm\ns,rad/s,N.m\n0,6,5000\n"),
+    ("rpm_alias.csv", "TIME,RPM,TQ\ns,rad/s,kN.m\n0,6,5\n"),   # RPM alone suggests rpm: the units row says
+    ("not_a_unit.csv", "TIME,RPM,Torque (avg)\ns,rpm,kN.m\n0,60,5\n"),
+    ("witsml.xml", witsml(",rpm,kN.m,ft/h", "ft/hr")),
+])
+def test_equal_units_spelled_differently_agree(tmp_path, name, text):
+    src = tmp_path / name
+    src.write_text(text)
+    d = io.read_log(str(src), needs=io.ESTIMATE_NEEDS)
+    assert d["omega_td_rad_s"][0] == pytest.approx(6.0 if "rad" in text.split("\n")[1] else 60 * RPM)

@@ -133,11 +133,14 @@ def test_the_case_files_log_table_maps_the_semicolon_export(tmp_path, capsys, re
     one_error(capsys, cli.main(["estimate", str(bad), "--data", export("semicolon")[0], "-o", str(out)]),
               "[log] omega_td: no column 'Drehzahl_typo'")
     override = tmp_path / "override.toml"
-    override.write_text('omega_td = {column = "Drehzahl", unit = "rad/s"}\n')
+    override.write_text('omega_td = {column = "Drehzahl", unit = "1/min"}\n')
     capsys.readouterr()
     assert cli.main(["estimate", str(bad), "--data", export("semicolon")[0], "-o", str(out), "--map",
                      str(override)]) == 0
-    assert "final" in capsys.readouterr().out  # a speed 9.5x too small: runs, the flags will say so
+    assert "final" in capsys.readouterr().out
+    override.write_text('omega_td = {column = "Drehzahl", unit = "rad/s"}\n')  # the file's units row says 1/min
+    one_error(capsys, cli.main(["estimate", str(bad), "--data", export("semicolon")[0], "-o", str(out), "--map",
+                                str(override)]), "'rad/s' in --map")
 
 
 # ---- 2. outputs ----

@@ -209,13 +209,16 @@ class Channel:
     """One quantity a log or survey can hold: its map key, SI column name,
     kind of quantity (QUANTITIES), the column names that find it without a map
     (aliases; compared without case, spaces or punctuation) and the unit an
-    alias implies (``RPM`` is rpm, ``t_s`` s)."""
+    alias implies (``RPM`` is rpm, ``t_s`` s). `stated`: the implied units a
+    name states (drillcpp's ``omega_td_rad_s``: a file unit that disagrees is
+    an error), not only suggests (``RPM`` alone means rpm: a file unit wins)."""
     key: str
     si: str
     quantity: str
     aliases: tuple[str, ...]
     implied: Mapping[str, str] = field(default_factory=dict)
     doc: str = ""
+    stated: frozenset[str] = frozenset()
 
 
 def _key(name: str) -> str:
@@ -223,8 +226,9 @@ def _key(name: str) -> str:
 
 
 def _channel(key, si, quantity, aliases, implied=None, doc=""):
+    stated = frozenset(_key(k) for k in (implied or {}) if "_" in k)  # t_s, omega_td_rad_s, md_ft: the unit in the name
     implied = {_key(k): v for k, v in (implied or {}).items()}
-    return Channel(key, si, quantity, tuple(aliases) + tuple(k for k in (implied or {})), implied, doc)
+    return Channel(key, si, quantity, tuple(aliases) + tuple(k for k in (implied or {})), implied, doc, stated)
 
 
 #: The channels of a time-based rig log, by map key.
@@ -402,7 +406,7 @@ def _resolve(names: Sequence[str], units: Sequence[str | None], cmap: ChannelMap
     for c in channels.values():
         for a in c.aliases:
             by_alias.setdefault(_key(a), c)
-    implied: dict[int, str] = {}
+    implied: dict[int, tuple[str, bool]] = {}  # column: (unit, stated by the name)
     for i, n in enumerate(names):
         if not n or i in found.values():
             continue
@@ -414,9 +418,9 @@ def _resolve(names: Sequence[str], units: Sequence[str | None], cmap: ChannelMap
             raise InvalidInputError(f"{where}: columns {names[found[c.key]]!r} and {n!r} both look like "
                                     f"{c.key} ({c.doc}): name one in the map ({c.key} = {{column = \"{n}\"}})")
         found[c.key] = i
-        u = c.implied.get(_key(n)) or c.implied.get(_key(base))
-        if u:
-            implied[i] = u
+        k = _key(n) if _key(n) in c.implied else _key(base)
+        if k in c.implied:
+            implied[i] = (c.implied[k], k in c.stated)
     for need in needs:
         alts = need if isinstance(need, tuple) else (need,)
         if not any(a in found for a in alts):
@@ -429,8 +433,17 @@ def _resolve(names: Sequence[str], units: Sequence[str | None], cmap: ChannelMap
     for key, i in found.items():
         c = channels[key]
         _, map_unit, fmt = cmap.entries.get(key, (None, None, None))
-        unit = next((u for u in (map_unit, units[i] if i < len(units) else None, _split_name(names[i])[1],
-                                 implied.get(i)) if u is not None), None)
+        # Every statement of the column's unit, strongest first: they must agree (_agree).
+        claims = [(map_unit, f"{cmap.where} {key}.unit")] if map_unit is not None else []
+        claims += _unit_claims(units[i] if i < len(units) else None)
+        if _split_name(names[i])[1] is not None:
+            claims.append((_split_name(names[i])[1], f"the header {names[i]!r}"))
+        if i in implied and implied[i][1]:
+            claims.append((implied[i][0], f"the name {names[i]!r}"))
+        elif i in implied and not claims:
+            claims.append((implied[i][0], f"the name {names[i]!r}"))
+        _agree(claims, c, names[i], where)
+        unit = claims[0][0] if claims else None
         if unit is None:
             unit = _DEFAULT_UNITS.get(c.quantity)
         col = _Col(c, i, names[i], unit, fmt)
@@ -448,6 +461,33 @@ def _resolve(names: Sequence[str], units: Sequence[str | None], cmap: ChannelMap
     used = {c.index for c in cols}
     ignored = [n for i, n in enumerate(names) if n and i not in used and n not in _KNOWN]
     return sorted(cols, key=lambda c: list(channels).index(c.channel.key)), ignored
+
+
+def _unit_claims(u: "str | None | Sequence[tuple[str, str]]") -> list[tuple[str, str]]:
+    """A reader's unit of a column as (unit, where it is stated) pairs: a string
+    is the CSV units row's; LAS and WITSML readers give the pairs."""
+    if u is None:
+        return []
+    return [(u, "the units row")] if isinstance(u, str) else [(x, w) for x, w in u if x is not None]
+
+
+def _agree(claims: Sequence[tuple[str, str]], c: Channel, name: str, where: str) -> None:
+    """Refuses a column whose unit is stated twice with different meanings ("ROP (ft/h)"
+    over a units row "m/h"); equal units spelled differently (ft/h, fph) agree. A
+    statement that is no unit of the channel's kind ("Torque (avg)") is no claim."""
+    if c.quantity == "flag" or len(claims) < 2:
+        return
+    known = []
+    for u, src in claims:
+        try:
+            known.append((u, src, unit_factor(u, c.quantity)))
+        except InvalidInputError:
+            continue
+    for u, src, f in known[1:]:
+        u0, src0, f0 = known[0]
+        if not math.isclose(f, f0, rel_tol=1e-9):
+            raise InvalidInputError(f"{where}: column {name!r} ({c.key}) has two different units: {u0!r} in "
+                                    f"{src0} and {u!r} in {src}: correct the wrong one", field=name)
 
 
 # ----------------------------------------------------------------- time ----
@@ -942,13 +982,13 @@ def _las(path: str):
         log.setLevel(level)
 
 
-def _las_columns(path: str) -> tuple[list[str], list[str | None], list, Callable[[], list[int] | None], tuple]:
+def _las_columns(path: str) -> tuple[list[str], list[list[tuple[str | None, str]]], list, Callable[[], list[int] | None], tuple]:
     las = _las(path)
     names = [c.mnemonic for c in las.curves]
     repeated = [m.group(1) for m in map(re.compile(r"^(.*):\d+$").match, names) if m]  # lasio's RPM:1, RPM:2
     if repeated:
         raise InvalidInputError(f"log {path}: the ~Curve section names {repeated[0]} more than once")
-    units = [c.unit or None for c in las.curves]
+    units = [[(c.unit or None, "the ~Curve section")] for c in las.curves]
     columns = [np.asarray(c.data) for c in las.curves]
     columns = [c.astype(str) if c.dtype.kind not in "fiu" else c.astype(np.float64) for c in columns]
     null = getattr(las.well.get("NULL", None), "value", None)
@@ -972,7 +1012,7 @@ def _las_columns(path: str) -> tuple[list[str], list[str | None], list, Callable
 _DATA_TAG = re.compile(rb"<(?:[\w.-]+:)?data[\s>]")
 
 
-def _witsml_columns(path: str) -> tuple[list[str], list[str | None], list, Callable[[], list[int]], tuple]:
+def _witsml_columns(path: str) -> tuple[list[str], list[list[tuple[str | None, str]]], list, Callable[[], list[int]], tuple]:
     _check_whole_size(path, "WITSML")
     try:
         from defusedxml import DefusedXmlException
@@ -1017,7 +1057,9 @@ def _witsml_columns(path: str) -> tuple[list[str], list[str | None], list, Calla
         units = [text(c, "unit") or None for c in info]
     info_units = {text(c, "mnemonic"): text(c, "unit") or None for c in info}
     units = (list(units) + [None] * len(names))[:len(names)]
-    units = [u if u is not None else info_units.get(n) for n, u in zip(names, units)]  # logCurveInfo fills gaps
+    claims = [[(u, "<unitList>")] if mnemonics else [(u, "<logCurveInfo>")] for u in units]
+    if mnemonics:  # logCurveInfo fills gaps, and must agree
+        claims = [cl + [(info_units.get(n), f"<logCurveInfo> of {n}")] for n, cl in zip(names, claims)]
     nulls = {text(c, "nullValue") for c in info} | {text(lg, "nullValue")}
     rows = [(d.text or "") for d in data_el if tag(d) == "data"]
     split = [[c.strip() for c in r.split(delim)] for r in rows]
@@ -1027,7 +1069,7 @@ def _witsml_columns(path: str) -> tuple[list[str], list[str | None], list, Calla
             where = f"line {lines[k]}" if k < len(lines) else f"data row {k + 1}"
             raise InvalidInputError(f"log {path} {where}: {len(r)} values but the log names {len(names)} curves")
     columns = [[r[i] for r in split] for i in range(len(names))]
-    return names, units, columns, lambda: _witsml_lines(path), tuple(n for n in nulls if n)
+    return names, claims, columns, lambda: _witsml_lines(path), tuple(n for n in nulls if n)
 
 
 def _witsml_lines(path: str) -> list[int]:
