@@ -4,6 +4,8 @@ likely mistake. Real files through drillcpp.io and the CLI, the real library."""
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 import re
 from pathlib import Path
 
@@ -139,3 +141,57 @@ def test_equal_units_spelled_differently_agree(tmp_path, name, text):
     src.write_text(text)
     d = io.read_log(str(src), needs=io.ESTIMATE_NEEDS)
     assert d["omega_td_rad_s"][0] == pytest.approx(6.0 if "rad" in text.split("\n")[1] else 60 * RPM)
+
+
+# ---- 7. --follow detects the delimiter and comma decimals from what it has read ----
+
+CASE = str(ROOT / "cases" / "paper_1750m.toml")
+SEMI = ROOT / "examples" / "data" / "paper_1750m_semicolon.csv"
+SEMI_MAP = str(ROOT / "examples" / "data" / "paper_1750m_semicolon.map.toml")
+
+
+def run_cli(*args, stdin=None, timeout=300):
+    return subprocess.run([sys.executable, "-m", "drillcpp", *args], input=stdin, capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def test_follow_reads_the_shipped_semicolon_comma_decimal_file_as_the_batch_run(tmp_path):
+    log = tmp_path / "semi.csv"
+    log.write_text("".join(SEMI.read_text(encoding="utf-8-sig").splitlines(True)[:32]), encoding="utf-8-sig")
+    batch, live, piped = tmp_path / "batch.csv", tmp_path / "live.csv", tmp_path / "piped.csv"
+    r = run_cli("estimate", CASE, "--data", str(log), "--map", SEMI_MAP, "-o", str(batch))
+    assert r.returncode == 0, r.stderr
+    r = run_cli("estimate", CASE, "--data", str(log), "--map", SEMI_MAP, "--follow", "--idle-exit", "0.5",
+                "-o", str(live))
+    assert r.returncode == 0, r.stderr
+    r = run_cli("estimate", CASE, "--data", "-", "--map", SEMI_MAP, "--follow", "-o", str(piped),
+                stdin=log.read_text(encoding="utf-8-sig"))
+    assert r.returncode == 0, r.stderr
+    assert live.read_text() == batch.read_text() == piped.read_text()
+    assert len(batch.read_text().splitlines()) == 31
+
+
+# ---- 14. one clear line instead of a confusing one ----
+
+@pytest.mark.parametrize("preamble", ["Rig 7 export of Time, RPM, Torque\n", "Channels;Time;RPM\n",
+                                      "Time, RPM\nfrom the rig 7 logger\n"])
+def test_a_preamble_line_naming_time_and_rpm_is_not_the_header(tmp_path, preamble):
+    src = tmp_path / "log.csv"
+    src.write_text(preamble + "Time,RPM,TQ\ns,rpm,kN.m\n0,60,5\n0.1,61,5\n")
+    d = io.read_log(str(src), needs=io.ESTIMATE_NEEDS)
+    assert d["omega_td_rad_s"].tolist() == pytest.approx([60 * RPM, 61 * RPM])
+    assert d["tau_top_Nm"].tolist() == [5000.0, 5000.0]
+
+
+LAS = (ROOT / "tests" / "fuzz" / "corpus" / "log" / "time_log.las").read_text()
+
+
+def test_follow_on_a_las_file_says_follow_reads_csv(tmp_path):
+    src = tmp_path / "log.las"
+    src.write_text(LAS)
+    for r in (run_cli("estimate", CASE, "--data", str(src), "--follow", "--idle-exit", "0.5", "-o",
+                      str(tmp_path / "o.csv"), timeout=60),
+              run_cli("estimate", CASE, "--data", "-", "--follow", "-o", "-", stdin=LAS, timeout=60)):
+        assert r.returncode == 2
+        lines = r.stderr.strip().splitlines()
+        assert len(lines) == 1 and "--follow reads CSV rows only, and this looks like LAS" in lines[0], r.stderr

@@ -769,31 +769,17 @@ class CsvLog(Log):
             self.f.seek(0)
         self.text = _stdio.TextIOWrapper(self.f, encoding=self.encoding, newline="")
         self.path = path
-        pre = []
-        try:
-            if self.follow:  # only what has arrived: up to the header and one line after it
-                pre = self._live_head(cmap, channels)
-            else:
-                for raw in itertools.islice(self.text, HEADER_SEARCH_LINES):
-                    pre.append(raw)
+        try:  # live: only what has arrived (read as it comes); batch: the same lines
+            lines = iter(self._readline, "") if self.follow else iter(self.text)
+            pre, h = self._head(lines, cmap, channels)
         except UnicodeDecodeError:
             raise InvalidInputError(f"log {path} is not a text (UTF-8) CSV file") from None
         candidates = [(i, r) for i, r in enumerate(pre) if r.strip() and not r.lstrip().startswith("#")]
         if not candidates:
             raise InvalidInputError(f"log {path} is empty: the first line must be a header naming the columns "
                                     f"(t_s, ...)")
-        delim = cmap.delimiter
-        by_alias = {_key(a) for c in channels.values() for a in c.aliases}
-        mapped = {col.strip().lower() for col, _, _ in cmap.entries.values() if col}
-        h = candidates[0][0]
-        for i, r in candidates:
-            cells = _cells(r, delim or _sniff_delimiter(r))
-            hits = sum(1 for c in cells if c.lower() in mapped or _key(c) in by_alias
-                       or _key(_split_name(c)[0]) in by_alias)
-            if hits >= 2:
-                h = i
-                break
-        delim = delim or _sniff_delimiter(pre[h])
+        h = candidates[0][0] if h is None else h
+        delim = cmap.delimiter or _sniff_delimiter(pre[h])
         header = _cells(pre[h], delim)
         if header and _is_number(header[0]):
             raise InvalidInputError(f"log {path}: the first line must be a header naming the columns (t_s, ...), "
@@ -802,15 +788,14 @@ class CsvLog(Log):
             header = header[:-1]  # a delimiter at the end of every line
         self.delim, self.ncols = delim, len(header)
         rest = [(i + 1, r) for i, r in enumerate(pre) if i > h]
-        data_lines = [r for _, r in rest if r.strip() and not r.lstrip().startswith("#")]
-        decimal_comma = delim != "," and any("," in r for r in data_lines[1:6])
+        data = [(j, r) for j, (_, r) in enumerate(rest) if r.strip() and not r.lstrip().startswith("#")]
         units: list[str | None] = []
-        if data_lines:
-            first = _cells(data_lines[0], delim)
-            if self._is_units_row(first, cmap, decimal_comma):
-                units = [u or None for u in first]
-                k = next(j for j, (_, r) in enumerate(rest) if r.strip() and not r.lstrip().startswith("#"))
-                rest = rest[k + 1:]
+        if data and self._is_units_row(_cells(data[0][1], delim), cmap, delim != ","):
+            units = [u or None for u in _cells(data[0][1], delim)]
+            rest = rest[data[0][0] + 1:]
+            data = data[1:]
+        # comma decimals: only in a ; or tab file, seen in the data lines read (live: the first one)
+        decimal_comma = delim != "," and any("," in r for _, r in data[:5])
         super().__init__(path, header, units, cmap, channels, needs, decimal_comma)
         self._pending = rest
         self._next_line = len(pre) + 1
@@ -848,25 +833,59 @@ class CsvLog(Log):
                 time.sleep(self.follow.poll_s)
                 idle += self.follow.poll_s
 
-    def _live_head(self, cmap: ChannelMap, channels: Mapping[str, Channel]) -> list[str]:
-        """Lines up to the header (the first naming two channels) and one line after it."""
+    def _head(self, lines: Iterator[str], cmap: ChannelMap, channels: Mapping[str, Channel]
+              ) -> tuple[list[str], int | None]:
+        """The lines read up to the header, its units row and the first data line (live)
+        or five (batch), and the header's index (None: no line names two channels). The
+        header is the first line naming two channels (aliases or the map's columns)
+        that is followed by a line of as many cells, or by a line naming as many
+        channels (then a vendor preamble named them, "Export of Time, RPM, Torque")."""
         by_alias = {_key(a) for c in channels.values() for a in c.aliases}
         mapped = {col.strip().lower() for col, _, _ in cmap.entries.values() if col}
+
+        def hits(r: str) -> int:
+            cells = _cells(r, cmap.delimiter or _sniff_delimiter(r))
+            return sum(1 for c in cells if c.lower() in mapped or _key(c) in by_alias
+                       or _key(_split_name(c)[0]) in by_alias)
+
+        def width(r: str, d: str) -> int:
+            cells = _cells(r, d)
+            return len(cells) - (len(cells) > 1 and cells[-1] == "")
+
+        want = 1 if self.follow else 5
         pre: list[str] = []
-        found = False
-        while len(pre) < HEADER_SEARCH_LINES:
-            raw = self._readline()
-            if not raw:
-                break
+        h = first = None
+        units = data = content = 0
+        for raw in lines:
             pre.append(raw)
+            i = len(pre) - 1
             if not raw.strip() or raw.lstrip().startswith("#"):
                 continue
-            if found:
+            content += 1
+            if self.follow and content == 1 and raw.lstrip()[:1] in ("~", "<"):
+                raise InvalidInputError(f"log {self.path}: --follow reads CSV rows only, and this looks like "
+                                        f"{'LAS' if raw.lstrip()[:1] == '~' else 'XML (WITSML)'} (first line "
+                                        f"{raw.strip()[:40]!r}): read it without --follow, or feed CSV")
+            k = hits(raw)
+            if h is not None and not (units or data):
+                d = cmap.delimiter or _sniff_delimiter(pre[h])
+                if (k >= 2 and k >= hits(pre[h])) or width(raw, d) != width(pre[h], d):
+                    h = None  # the line taken for the header was a preamble's: look on from this one
+            if h is None:
+                if k >= 2:
+                    h = i
+                    first = i if first is None else first
+                elif len(pre) >= HEADER_SEARCH_LINES:
+                    break
+                continue
+            d = cmap.delimiter or _sniff_delimiter(pre[h])
+            if not (units or data) and self._is_units_row(_cells(raw, d), cmap, d != ","):
+                units = 1
+                continue
+            data += 1
+            if data >= want or len(pre) >= 2 * HEADER_SEARCH_LINES:
                 break
-            cells = _cells(raw, cmap.delimiter or _sniff_delimiter(raw))
-            found = sum(1 for c in cells if c.lower() in mapped or _key(c) in by_alias
-                        or _key(_split_name(c)[0]) in by_alias) >= 2
-        return pre
+        return pre, (h if h is not None else first)
 
     def _lines(self) -> Iterator[tuple[int, str]]:
         yield from self._pending
