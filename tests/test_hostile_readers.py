@@ -195,3 +195,29 @@ def test_follow_on_a_las_file_says_follow_reads_csv(tmp_path):
         assert r.returncode == 2
         lines = r.stderr.strip().splitlines()
         assert len(lines) == 1 and "--follow reads CSV rows only, and this looks like LAS" in lines[0], r.stderr
+
+
+# ---- 8. only a line ended by a newline is a sample in a live feed ----
+
+LIVE = "t_s,omega_td_rad_s,tau_top_Nm\n" + "".join(f"{0.01 * k:.2f},6,9007.37\n" for k in range(5))
+
+
+def partial_dropped(r):
+    assert r.returncode == 0, r.stderr
+    warned = [x for x in r.stderr.splitlines() if "the feed ended in the middle of a line" in x]
+    assert len(warned) == 1 and "'0.05,6,90'" in warned[0] and "line 7" in warned[0], r.stderr
+
+
+def test_a_partial_last_line_on_stdin_is_dropped_with_one_warning(tmp_path):
+    r = run_cli("estimate", CASE, "--data", "-", "--follow", "-o", "-", stdin=LIVE + "0.05,6,90")
+    partial_dropped(r)
+    rows = r.stdout.splitlines()[1:]
+    assert [x.split(",")[0] for x in rows] == ["0", "0.01", "0.02", "0.03", "0.04"]
+
+
+def test_a_partial_last_line_of_a_file_idle_past_idle_exit_is_dropped(tmp_path):
+    src, out = tmp_path / "live.csv", tmp_path / "est.csv"
+    src.write_text(LIVE + "0.05,6,90")
+    r = run_cli("estimate", CASE, "--data", str(src), "--follow", "--idle-exit", "0.5", "-o", str(out))
+    partial_dropped(r)
+    assert len(out.read_text().splitlines()) == 6

@@ -739,9 +739,12 @@ class CsvLog(Log):
     format = "csv"
 
     def __init__(self, path: str, cmap: ChannelMap, channels: Mapping[str, Channel], needs: Sequence,
-                 block: int = LOG_BLOCK_ROWS, follow: Follow | None = None):
+                 block: int = LOG_BLOCK_ROWS, follow: Follow | None = None,
+                 warn: Callable[[str], Any] | None = None):
         self.block = 1 if follow else block
         self.follow = follow
+        self._warn_fn = warn or _warn
+        self._live_lines = 0
         try:
             if path == "-" and follow:
                 self.f = _stdio.open(sys.stdin.fileno(), "rb", buffering=0, closefd=False)
@@ -818,18 +821,25 @@ class CsvLog(Log):
         self.text.close()
 
     def _readline(self) -> str:
-        """The next whole line; live: waits for it (a partial line for its end)."""
+        """The next whole line; live: waits for it. Live, only a line ended by a
+        newline is one: a partial line at the end of the feed (the pipe closed,
+        or the file idle past idle_exit_s, mid-line) is dropped with a warning."""
         if not self.follow:
             return self.text.readline()
         buf, idle = "", 0.0
         while True:
             raw = self.text.readline()
             buf += raw
-            if buf.endswith("\n") or (not raw and self.path == "-"):
-                return buf  # a line, or the end of the pipe
+            if buf.endswith("\n"):
+                self._live_lines += 1
+                return buf
             if not raw:
-                if self.follow.idle_exit_s is not None and idle >= self.follow.idle_exit_s:
-                    return buf
+                if self.path == "-" or (self.follow.idle_exit_s is not None and idle >= self.follow.idle_exit_s):
+                    if buf:
+                        self._warn_fn(f"log {self.path} line {self._live_lines + 1}: the feed ended in the middle "
+                                      f"of a line ({buf[:40]!r} without a newline): dropped, only a line ended by "
+                                      f"a newline is a sample")
+                    return ""
                 time.sleep(self.follow.poll_s)
                 idle += self.follow.poll_s
 
@@ -1132,7 +1142,7 @@ def open_log(path: str, channel_map: ChannelMap | None = None, needs: Sequence[s
     standard input), read row by row as it grows."""
     cmap = channel_map or ChannelMap()
     if follow:
-        log: Log = CsvLog(path, cmap, channels, needs, block, follow)
+        log: Log = CsvLog(path, cmap, channels, needs, block, follow, warn)
         if log.ignored:
             (warn or _warn)(f"log {path}: columns not used: {', '.join(log.ignored)}")
         return log
