@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
+import time
 import re
 from pathlib import Path
 
@@ -221,3 +222,77 @@ def test_a_partial_last_line_of_a_file_idle_past_idle_exit_is_dropped(tmp_path):
     r = run_cli("estimate", CASE, "--data", str(src), "--follow", "--idle-exit", "0.5", "-o", str(out))
     partial_dropped(r)
     assert len(out.read_text().splitlines()) == 6
+
+
+CSV = "TIME,RPM,TQ\ns,rpm,kN.m\n0,60,5\n0.1,60,5\n"
+
+
+@pytest.mark.parametrize("encoding", ["utf-16", "utf-16-be", "utf-32"])
+def test_a_utf16_csv_with_a_byte_order_mark_is_decoded(tmp_path, encoding):
+    src = tmp_path / "log.csv"
+    src.write_bytes(("\ufeff" + CSV).encode(encoding) if encoding.endswith("be") else CSV.encode(encoding))
+    d = io.read_log(str(src), needs=io.ESTIMATE_NEEDS)
+    assert d["tau_top_Nm"].tolist() == [5000.0, 5000.0]
+
+
+def test_a_utf16_las_with_a_byte_order_mark_is_decoded(tmp_path):
+    src = tmp_path / "log.las"
+    src.write_bytes(LAS.encode("utf-16"))
+    assert len(io.read_log(str(src), needs=io.ESTIMATE_NEEDS)["t_s"]) == 8
+
+
+def test_a_utf16_csv_without_a_byte_order_mark_is_refused_in_one_line(tmp_path, capsys):
+    src = tmp_path / "log.csv"
+    src.write_bytes(CSV.encode("utf-16-le"))
+    line = one_error(capsys, cli.main(["estimate", CASE, "--data", str(src), "-o", str(tmp_path / "o.csv")]),
+                     "line 1 has NUL characters: a UTF-16 file without a byte-order mark")
+    assert "\\x00" not in line and "\x00" not in line
+
+
+@pytest.mark.parametrize("vers,shown", [("7.0", "VERS = 7.0 is not"), ("abc", "VERS = abc is not")])
+def test_a_las_version_lasio_does_not_read_is_named_with_the_versions_read(tmp_path, capsys, vers, shown):
+    src = tmp_path / "log.las"
+    src.write_text(LAS.replace("VERS.   2.0", f"VERS.   {vers}"))
+    line = one_error(capsys, cli.main(["estimate", CASE, "--data", str(src), "-o", str(tmp_path / "o.csv")]),
+                     shown)
+    assert "line 2:" in line and "LAS 1.2, 2.0, 3.0" in line and "np.float64" not in line
+
+
+def test_ansi_escapes_and_newlines_in_names_stay_escaped_on_one_line(tmp_path, capsys):
+    src = tmp_path / "log.csv"
+    src.write_text("TIME,RPM,\x1b[2J\x1b[31mEvil\u202e\n0,60,5\n")
+    line = one_error(capsys, cli.main(["estimate", CASE, "--data", str(src), "-o", str(tmp_path / "o.csv")]),
+                     "no torque column")
+    assert "\x1b" not in line and "\u202e" not in line and "\\x1b[2J\\x1b[31mEvil\\u202e" in line
+    xml = tmp_path / "log.xml"  # a newline in a WITSML mnemonic (a character reference): the message goes on
+    xml.write_text(witsml(",rpm,kN.m,ft/h", "ft/h").replace("TIME,SRPM,STOR", "TIME,SP&#10;EED&#13;X,STOR"))
+    line = one_error(capsys, cli.main(["estimate", CASE, "--data", str(xml), "-o", str(tmp_path / "o.csv")]),
+                     "no surface (top-drive) speed column")
+    assert "SP\\nEED\\rX" in line and line.rstrip().endswith('unit = "..."})')
+    src.write_text("TIME,RPM,TQ,\x1b[31mEvil\ns,rpm,kN.m,-\n0,60,5,1\n")  # a warning naming the column: escaped too
+    assert cli.main(["estimate", CASE, "--data", str(src), "-o", str(tmp_path / "o.csv")]) == 0
+    err = capsys.readouterr().err
+    assert "\x1b" not in err and "\\x1b[31mEvil" in err
+
+
+# ---- 10. bounded work: a LAS header lasio would take minutes over is refused first ----
+
+@pytest.mark.parametrize("what,text,needle", [
+    ("2 MB value", LAS.replace("COMP.   ", "COMP.   " + "x" * (2 << 20), 1),
+     "line 10: a LAS header line (~W section) of more than 1024 characters"),
+    ("13,000 parameters", LAS.replace("~Other", "".join(f"P{i}. {'x' * 70} : d\n" for i in range(13000))
+                                      + "~Other", 1), "more than 1000 LAS header items"),
+])
+def test_a_las_header_lasio_would_take_minutes_over_is_refused_at_once(tmp_path, capsys, what, text, needle):
+    src = tmp_path / "log.las"
+    src.write_text(text)
+    t0 = time.perf_counter()
+    one_error(capsys, cli.main(["estimate", CASE, "--data", str(src), "-o", str(tmp_path / "o.csv")]), needle)
+    assert time.perf_counter() - t0 < 5.0, what   # was 53-71 s at 1 MB, over 120 s at 2 MB; 200 s
+
+
+def test_long_free_text_in_other_and_a_header_at_the_bounds_are_read(tmp_path):
+    src = tmp_path / "log.las"
+    src.write_text(LAS.replace("~ASCII", "y" * 300_000 + "\n~ASCII", 1)
+                   .replace("COMP.   ", "COMP.   " + "x" * 900, 1))
+    assert len(io.read_log(str(src), needs=io.ESTIMATE_NEEDS)["t_s"]) == 8

@@ -9,6 +9,7 @@ import argparse
 import importlib.metadata
 import math
 import os
+import re
 import sys
 from typing import Any, NoReturn, TextIO
 
@@ -149,10 +150,10 @@ def cmd_replay(args: argparse.Namespace) -> int:
     for s in sweeps.replay(Case.load(args.case), args.folder, args.output, scheduler=args.scheduler,
                            workers=args.workers, progress=Progress("replay")):
         for w in s["warnings"]:
-            print(f"drillcpp: warning: {s['log']}: {w}", file=sys.stderr)
+            print(printable(f"drillcpp: warning: {s['log']}: {w}"), file=sys.stderr)
         if s["error"]:
             failed += 1
-            print(f"drillcpp: error: {s['log']}: {s['error']}", file=sys.stderr)
+            print(printable(f"drillcpp: error: {s['log']}: {s['error']}"), file=sys.stderr)
         else:
             print(f"{os.path.basename(s['log'])}: {estimate_line(s)}")
     return 2 if failed else 0
@@ -205,11 +206,22 @@ class _Parser(argparse.ArgumentParser):
         sys.exit(2)
 
 
+# Characters that must not reach a terminal raw: control characters (ANSI escapes, newlines: a name
+# in a file can hold them), line and paragraph separators, bidirectional overrides.
+_UNPRINTABLE = re.compile("[\x00-\x1f\x7f-\x9f\u2028\u2029\u202a-\u202e\u2066-\u2069]")
+
+
+def printable(text: str) -> str:
+    """`text` with every control character escaped as Python writes it ("\\x1b",
+    "\\n"): one line that cannot move the cursor, recolour or clear a terminal."""
+    return _UNPRINTABLE.sub(lambda m: repr(m.group())[1:-1], text)
+
+
 def _one_line(e: BaseException) -> str:
     if isinstance(e, OSError) and e.strerror:
-        return f"{e.strerror}: {e.filename}" if e.filename else e.strerror
+        return printable(f"{e.strerror}: {e.filename}" if e.filename else e.strerror)
     text = str(e).strip()
-    return text.splitlines()[0] if text else type(e).__name__
+    return printable(text) if text else type(e).__name__
 
 
 def version() -> str:
@@ -315,7 +327,8 @@ def main(argv: list[str] | None = None) -> int:
     (0 success, 2 an error, printed as one line, 1 an internal error, 130 interrupted)."""
     args = parser().parse_args(argv)
     import warnings
-    warnings.showwarning = lambda message, *a, **k: print(f"drillcpp: warning: {message}", file=sys.stderr)
+    warnings.showwarning = lambda message, *a, **k: print(printable(f"drillcpp: warning: {message}"),
+                                                          file=sys.stderr)
     try:
         return args.func(args)
     except (DrillcppError, OSError, ValueError) as e:

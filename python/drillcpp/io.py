@@ -61,6 +61,13 @@ NULL_WORDS = frozenset({"", "nan", "-nan", "null", "none", "n/a", "na", "#n/a", 
 MAX_WHOLE_FILE_BYTES = 512 << 20
 #: Lines searched for the header row of a CSV (a vendor preamble may come first).
 HEADER_SEARCH_LINES = 100
+#: A LAS header (~Version, ~Well, ~Curve, ~Parameter) is refused past these bounds before lasio
+#: reads it: lasio's time grows with the square of a line's length and of a section's items (a
+#: 256 kB line took 3-9 s, 1 MB a minute; 13,000 parameters 200 s); at the bounds it is ~2 s.
+MAX_LAS_HEADER_LINE = 1024
+MAX_LAS_HEADER_ITEMS = 1000
+#: The LAS versions lasio reads (VERS in ~Version).
+LAS_VERSIONS = (1.2, 2.0, 3.0)
 UTC = _dt.timezone.utc
 
 # ---------------------------------------------------------------- units ----
@@ -769,14 +776,20 @@ class CsvLog(Log):
             except UnicodeDecodeError as e:
                 if e.start < len(head) - 4:  # not a UTF-8 sequence cut by the 64 KiB read: a Windows export?
                     self.encoding = "cp1252"
+            self.encoding = _bom_encoding(head) or self.encoding  # a UTF-16 export (Excel's "Unicode text")
             self.f.seek(0)
         self.text = _stdio.TextIOWrapper(self.f, encoding=self.encoding, newline="")
         self.path = path
         try:  # live: only what has arrived (read as it comes); batch: the same lines
             lines = iter(self._readline, "") if self.follow else iter(self.text)
             pre, h = self._head(lines, cmap, channels)
-        except UnicodeDecodeError:
-            raise InvalidInputError(f"log {path} is not a text (UTF-8) CSV file") from None
+        except UnicodeDecodeError as e:
+            utf16 = " (a UTF-16 file? --follow reads UTF-8)" if _bom_encoding(e.object[:4]) else ""
+            raise InvalidInputError(f"log {path} is not a text (UTF-8) CSV file{utf16}") from None
+        nul = next((i for i, r in enumerate(pre) if "\x00" in r), None)
+        if nul is not None:
+            raise InvalidInputError(f"log {path} line {nul + 1} has NUL characters: a UTF-16 file without a "
+                                    f"byte-order mark, or not a text file? save it as UTF-8 CSV")
         candidates = [(i, r) for i, r in enumerate(pre) if r.strip() and not r.lstrip().startswith("#")]
         if not candidates:
             raise InvalidInputError(f"log {path} is empty: the first line must be a header naming the columns "
@@ -990,9 +1003,62 @@ def _check_whole_size(path: str, what: str) -> None:
                                 f"{MAX_WHOLE_FILE_BYTES >> 20} MiB (split it, or export CSV, which is streamed)")
 
 
+def _bom_encoding(head: bytes) -> str | None:
+    """The encoding a UTF-16 or UTF-32 byte-order mark at the start of `head` names."""
+    if head[:4] in (b"\xff\xfe\x00\x00", b"\x00\x00\xfe\xff"):
+        return "utf-32"
+    if head[:2] in (b"\xff\xfe", b"\xfe\xff"):
+        return "utf-16"
+    return None
+
+
+def _las_header_check(path: str, encoding: str) -> None:
+    """Refuses, before lasio reads it, a LAS header that lasio would take minutes over
+    (a line over MAX_LAS_HEADER_LINE characters, more than MAX_LAS_HEADER_ITEMS items)
+    or a VERS that is no LAS version (lasio's message is "np.float64(7.0)")."""
+    section, items, n, line_start = "", 0, 0, True
+    with open(path, encoding=encoding, errors="replace", newline=None) as f:
+        while True:
+            chunk = f.readline(MAX_LAS_HEADER_LINE + 2)
+            if not chunk:
+                return
+            n += line_start
+            start, line_start = line_start, chunk.endswith("\n")
+            s = chunk.strip()
+            if start and s.startswith("~"):
+                section = s[1:2].upper()
+                if section == "A":
+                    return  # the data: lasio reads it with numpy
+                continue
+            if section in ("", "O") or not s or s.startswith("#"):
+                continue  # free text (~Other) is read fast whatever its length
+            if not start or len(chunk.rstrip("\r\n")) > MAX_LAS_HEADER_LINE:
+                raise InvalidInputError(f"log {path} line {n}: a LAS header line (~{section} section) of more "
+                                        f"than {MAX_LAS_HEADER_LINE} characters: not a header item (MNEM.UNIT "
+                                        f"VALUE : DESCRIPTION); is the file cut or joined?")
+            items += 1
+            if items > MAX_LAS_HEADER_ITEMS:
+                raise InvalidInputError(f"log {path} line {n}: more than {MAX_LAS_HEADER_ITEMS} LAS header items "
+                                        f"(~Version, ~Well, ~Curve, ~Parameter lines): not a LAS header drillcpp "
+                                        f"reads (is ~A missing?)")
+            m = re.match(r"\s*VERS\s*\.\S*\s+(.*?)\s*:", chunk) if section == "V" else None
+            if m and m.group(1):
+                try:
+                    ok = float(m.group(1)) in LAS_VERSIONS
+                except ValueError:
+                    ok = False
+                if not ok:
+                    raise InvalidInputError(f"log {path} line {n}: LAS version VERS = {m.group(1)[:20]} is not one "
+                                            f"drillcpp reads: LAS " + ", ".join(f"{v:.1f}" for v in LAS_VERSIONS),
+                                            field="VERS")
+
+
 def _las(path: str):
     """lasio's reading of a LAS file (its log messages silenced: errors are ours)."""
     _check_whole_size(path, "LAS")
+    with open(path, "rb") as f:
+        encoding = _bom_encoding(f.read(4))
+    _las_header_check(path, encoding or "utf-8-sig")
     try:
         import lasio
     except ImportError:
@@ -1003,7 +1069,7 @@ def _las(path: str):
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            return lasio.read(path, ignore_header_errors=False)
+            return lasio.read(path, ignore_header_errors=False, **({"encoding": encoding} if encoding else {}))
     except Exception as e:  # lasio raises many kinds (KeyError, ValueError, LASHeaderError, ...)
         msg = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
         raise InvalidInputError(f"log {path} is not a LAS 2.0 file lasio can read: {msg}") from None
@@ -1027,7 +1093,9 @@ def _las_columns(path: str) -> tuple[list[str], list[list[tuple[str | None, str]
         if wrapped:
             return None
         out, in_data = [], False
-        with open(path, encoding="utf-8", errors="replace") as f:
+        with open(path, "rb") as f:
+            encoding = _bom_encoding(f.read(4)) or "utf-8"
+        with open(path, encoding=encoding, errors="replace") as f:
             for n, line in enumerate(f, 1):
                 s = line.strip()
                 if s.startswith("~"):
@@ -1122,6 +1190,9 @@ def sniff_format(path: str) -> str:
             head = f.read(4096)
     except OSError as e:
         raise InvalidInputError(f"cannot read log {path}: {e.strerror}") from None
+    enc = _bom_encoding(head)
+    if enc:  # UTF-16 or UTF-32: the first characters as text
+        head = head.decode(enc, errors="ignore").encode("utf-8")
     s = head.lstrip(b"\xef\xbb\xbf \t\r\n")
     while s.startswith(b"#"):  # LAS comment lines before ~Version
         s = s.split(b"\n", 1)[1].lstrip() if b"\n" in s else b""
