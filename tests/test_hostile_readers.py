@@ -296,3 +296,48 @@ def test_long_free_text_in_other_and_a_header_at_the_bounds_are_read(tmp_path):
     src.write_text(LAS.replace("~ASCII", "y" * 300_000 + "\n~ASCII", 1)
                    .replace("COMP.   ", "COMP.   " + "x" * 900, 1))
     assert len(io.read_log(str(src), needs=io.ESTIMATE_NEEDS)["t_s"]) == 8
+
+
+def big_witsml(rows, stamps=False):
+    data = "".join(f"      <data>{'2025-03-14T08:00:%06.3fZ' % (k * 0.01 % 60) if stamps else f'{k * 0.01:.2f}'},"
+                   f"{60 + k % 7},{5 + k % 3}.25,10</data>\n" for k in range(rows))
+    return witsml(",rpm,kN.m,m/h", "m/h").replace(
+        "      <data>2025-03-14T08:00:00.100Z,60,5,10</data>\n      <data>2025-03-14T08:00:00.200Z,60,5,10</data>\n",
+        data).replace("<logCurveInfo uid=\"TIME\"><mnemonic>TIME</mnemonic>",
+                      "<logCurveInfo uid=\"TIME\"><mnemonic>TIME</mnemonic>" + ("" if stamps else "<unit>s</unit>"))
+
+
+def test_a_witsml_log_is_read_in_memory_about_its_size(tmp_path):
+    import tracemalloc
+    src = tmp_path / "big.xml"
+    src.write_text(big_witsml(40_000))
+    size = src.stat().st_size
+    io.read_log(str(ROOT / "tests" / "fuzz" / "corpus" / "log" / "time_log_witsml.xml"))  # imports, pint: not counted
+    tracemalloc.start()
+    try:
+        d = io.read_log(str(src), needs=io.ESTIMATE_NEEDS)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert len(d["t_s"]) == 40_000 and d["t_s"][-1] == pytest.approx(399.99)
+    # 2.6x (the floats of short numbers take more than their text, and read_log holds them twice); was 15x
+    assert peak < 4.0 * size, f"peak {peak / 2**20:.1f} MiB for a {size / 2**20:.1f} MiB file"
+
+
+def test_witsml_rows_across_chunks_and_text_columns_read_as_one(tmp_path, monkeypatch):
+    monkeypatch.setattr(io, "_WITSML_CHUNK", 3)
+    src = tmp_path / "log.xml"
+    src.write_text(big_witsml(10, stamps=True).replace(",62,", ",NULL,"))  # a null word in the 2nd chunk
+    d = io.read_log(str(src), needs=io.ESTIMATE_NEEDS)
+    want = [60 + k % 7 for k in range(10)]
+    want[2] = want[9] = math.nan
+    assert d["omega_td_rad_s"] / RPM == pytest.approx(want, nan_ok=True)
+    assert d["t_s"] == pytest.approx([0.01 * k for k in range(10)])
+    src.write_text(big_witsml(10).replace("<data>0.07,", "<data>0.07,1,"))
+    with pytest.raises(InvalidInputError, match=r"line 18: 5 values but the log names 4 curves"):
+        io.read_log(str(src), needs=io.ESTIMATE_NEEDS)
+    src.write_text(big_witsml(10).replace("<logData>\n      <mnemonicList>TIME,SRPM,STOR,ROPA</mnemonicList>",
+                                          "<logData>").replace("</logData>", "<mnemonicList>TIME,STOR,SRPM,ROPA"
+                                                               "</mnemonicList></logData>"))
+    with pytest.raises(InvalidInputError, match=r"come after its first <data> rows"):
+        io.read_log(str(src), needs=io.ESTIMATE_NEEDS)
