@@ -191,11 +191,12 @@ def unit_factor(unit: str, quantity: str) -> float:
     for name in re.findall(r"[^\W\d]\w*", expr):
         if name in _OUR_NAMES:
             continue
-        for prefix, base, _ in ureg.parse_unit_name(name):
-            if prefix and base not in _PREFIXABLE:
-                raise InvalidInputError(f"unit {unit!r}: {name!r} would be read as {prefix}-{base}, which no rig "
-                                        f"means: write it without the prefix, or by its rig name (usft: US survey "
-                                        f"foot)")
+        reads = ureg.parse_unit_name(name)
+        if reads and all(p for p, _, _ in reads) and any(b not in _PREFIXABLE for _, b, _ in reads):
+            prefix, base, _ = next(r for r in reads if r[1] not in _PREFIXABLE)
+            raise InvalidInputError(f"unit {unit!r}: {name!r} would be read as {prefix}-{base}, which no rig "
+                                    f"means: write it without the prefix, or by its rig name (usft: US survey "
+                                    f"foot)")
     if quantity in ("speed", "angle") and not _ANGLE_UNIT.search(str(q.units)):
         # pint's radian is dimensionless: "1/s", "Hz" or "%" would pass as rad/s or degrees
         raise InvalidInputError(f"unit {unit!r} is not {what}: it names no angle (rev, rad, deg)")
