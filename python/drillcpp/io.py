@@ -26,7 +26,8 @@ Surveys (``read_survey``, ``write_survey``): vendor CSV or LAS exports
 ``md_m,inclination_deg,azimuth_deg`` CSV.
 
 CSV is read block by block (bounded memory); LAS and WITSML files are read
-whole (refused over ``MAX_WHOLE_FILE_BYTES``). Every bad input raises
+whole (refused over ``MAX_WHOLE_FILE_BYTES``; WITSML parsed as it streams, its
+rows held as numbers). Every bad input raises
 InvalidInputError naming the file, the line and the column."""
 from __future__ import annotations
 
@@ -61,6 +62,13 @@ NULL_WORDS = frozenset({"", "nan", "-nan", "null", "none", "n/a", "na", "#n/a", 
 MAX_WHOLE_FILE_BYTES = 512 << 20
 #: Lines searched for the header row of a CSV (a vendor preamble may come first).
 HEADER_SEARCH_LINES = 100
+#: A LAS header (~Version, ~Well, ~Curve, ~Parameter) is refused past these bounds before lasio
+#: reads it: lasio's time grows with the square of a line's length and of a section's items (a
+#: 256 kB line took 3-9 s, 1 MB a minute; 13,000 parameters 200 s); at the bounds it is ~2 s.
+MAX_LAS_HEADER_LINE = 1024
+MAX_LAS_HEADER_ITEMS = 1000
+#: The LAS versions lasio reads (VERS in ~Version).
+LAS_VERSIONS = (1.2, 2.0, 3.0)
 UTC = _dt.timezone.utc
 
 # ---------------------------------------------------------------- units ----
@@ -96,7 +104,9 @@ _TOKENS = {
     "h": "hour", "hr": "hour", "hrs": "hour", "hour": "hour", "hours": "hour", "d": "day", "day": "day",
     "m": "m", "meter": "m", "meters": "m", "metre": "m", "metres": "m", "mtr": "m",
     "ft": "ft", "f": "ft", "feet": "ft", "foot": "ft", "kft": "kft", "in": "inch", "inch": "inch", "km": "km",
-    "n": "N", "newton": "N", "newtons": "N", "kn": "kN", "kilonewton": "kN", "dan": "daN", "mn": "MN",
+    "usft": "survey_foot", "sft": "survey_foot", "ftus": "survey_foot", "usfeet": "survey_foot",
+    "usfoot": "survey_foot", "surveyft": "survey_foot", "surveyfoot": "survey_foot", "surveyfeet": "survey_foot",
+    "n": "N", "newton": "N", "newtons": "N", "kn": "kN", "kilonewton": "kN", "dan": "daN",
     "lbf": "lbf", "lb": "lbf", "lbs": "lbf", "lbsf": "lbf", "klbf": "kip", "klb": "kip", "klbs": "kip",
     "kip": "kip", "kips": "kip", "kgf": "kgf", "kg": "kg", "t": "tonne", "tonne": "tonne", "tonnes": "tonne",
     "nm": "N*m", "knm": "kN*m", "danm": "daN*m", "ftlbf": "ft*lbf", "ftlb": "ft*lbf", "ftlbs": "ft*lbf",
@@ -105,6 +115,15 @@ _TOKENS = {
     "degrees": "degree", "dega": "degree", "rev": "revolution", "revs": "revolution",
     "revolution": "revolution", "rpm": "rpm",
 }
+# Tokens whose case is their meaning (m milli, M mega): matched as written, before _TOKENS.
+_CASE_TOKENS = {"MN": "MN", "mN": "mN", "MNm": "MN*m", "mNm": "mN*m"}
+# The unit names our tables produce (a prefix there is meant: kft, kN, ms, daN, ...).
+_OUR_NAMES = frozenset(n for v in [*_TOKENS.values(), *_CASE_TOKENS.values(), *_WHOLE_UNITS.values()]
+                       for n in re.split(r"[*/]", v) if n)
+# pint units a prefix (k, m, M, u, ...) is ever put on by a rig; on any other unit ("usft": micro-survey-foot,
+# "Mft") a prefix read out of a spelling our tables do not know is refused rather than believed.
+_PREFIXABLE = frozenset({"meter", "second", "newton", "gram", "pascal", "joule", "watt", "radian", "hertz",
+                         "liter", "bar", "tonne", "metric_ton"})
 # normalise_unit's spellings of each SI unit.
 _SI_SPELLINGS = {"time": {"s"}, "speed": {"radian/s", "rad/s"}, "torque": {"N*m", "m*N"}, "velocity": {"m/s"},
                  "length": {"m"}, "force": {"N"}, "angle": {"degree"}, "flag": {""}}
@@ -124,8 +143,11 @@ def _registry():
 def normalise_unit(unit: str) -> str:
     """A rig spelling of a unit as a pint expression: "ft.lbf" -> "ft*lbf",
     "kft-lbf" -> "kft*lbf", "klb" -> "kip", "m/hr" -> "m/hour", "RPM" -> "rpm",
-    "kNm" -> "kN*m", "F" (LAS feet) -> "ft"; "" for no unit. Tokens it does not
-    know are passed on as written (pint decides)."""
+    "kNm" -> "kN*m", "F" (LAS feet) -> "ft", "usft" -> "survey_foot"; "" for no
+    unit. Tokens are matched without case, except those whose case is their
+    meaning ("mN" milli-, "MN" meganewton); tokens it does not know are passed
+    on as written (pint decides, but unit_factor refuses a prefix pint would
+    read off a non-SI unit: "uft", "Mft")."""
     s = unit.strip()
     while len(s) >= 2 and s[0] + s[-1] in ("()", "[]", "{}"):
         s = s[1:-1].strip()
@@ -138,7 +160,7 @@ def normalise_unit(unit: str) -> str:
     parts = []
     for part in re.split(r"\s*/\s*", s):
         tokens = [t for t in re.split(r"[.\-*\s]+", part) if t]
-        parts.append("*".join(_TOKENS.get(t.lower(), t) for t in tokens) or "1")
+        parts.append("*".join(_CASE_TOKENS.get(t) or _TOKENS.get(t.lower(), t) for t in tokens) or "1")
     return "/".join(parts)
 
 
@@ -166,6 +188,15 @@ def unit_factor(unit: str, quantity: str) -> float:
         q = ureg.Quantity(expr)
     except Exception:  # pint's parser raises several kinds (undefined unit, syntax, ...)
         raise InvalidInputError(f"unknown unit {unit!r} (needs {what})") from None
+    for name in re.findall(r"[^\W\d]\w*", expr):
+        if name in _OUR_NAMES:
+            continue
+        reads = ureg.parse_unit_name(name)
+        if reads and all(p for p, _, _ in reads) and any(b not in _PREFIXABLE for _, b, _ in reads):
+            prefix, base, _ = next(r for r in reads if r[1] not in _PREFIXABLE)
+            raise InvalidInputError(f"unit {unit!r}: {name!r} would be read as {prefix}-{base}, which no rig "
+                                    f"means: write it without the prefix, or by its rig name (usft: US survey "
+                                    f"foot)")
     if quantity in ("speed", "angle") and not _ANGLE_UNIT.search(str(q.units)):
         # pint's radian is dimensionless: "1/s", "Hz" or "%" would pass as rad/s or degrees
         raise InvalidInputError(f"unit {unit!r} is not {what}: it names no angle (rev, rad, deg)")
@@ -187,13 +218,16 @@ class Channel:
     """One quantity a log or survey can hold: its map key, SI column name,
     kind of quantity (QUANTITIES), the column names that find it without a map
     (aliases; compared without case, spaces or punctuation) and the unit an
-    alias implies (``RPM`` is rpm, ``t_s`` s)."""
+    alias implies (``RPM`` is rpm, ``t_s`` s). `stated`: the implied units a
+    name states (drillcpp's ``omega_td_rad_s``: a file unit that disagrees is
+    an error), not only suggests (``RPM`` alone means rpm: a file unit wins)."""
     key: str
     si: str
     quantity: str
     aliases: tuple[str, ...]
     implied: Mapping[str, str] = field(default_factory=dict)
     doc: str = ""
+    stated: frozenset[str] = frozenset()
 
 
 def _key(name: str) -> str:
@@ -201,8 +235,9 @@ def _key(name: str) -> str:
 
 
 def _channel(key, si, quantity, aliases, implied=None, doc=""):
+    stated = frozenset(_key(k) for k in (implied or {}) if "_" in k)  # t_s, omega_td_rad_s, md_ft: the unit in the name
     implied = {_key(k): v for k, v in (implied or {}).items()}
-    return Channel(key, si, quantity, tuple(aliases) + tuple(k for k in (implied or {})), implied, doc)
+    return Channel(key, si, quantity, tuple(aliases) + tuple(k for k in (implied or {})), implied, doc, stated)
 
 
 #: The channels of a time-based rig log, by map key.
@@ -380,7 +415,7 @@ def _resolve(names: Sequence[str], units: Sequence[str | None], cmap: ChannelMap
     for c in channels.values():
         for a in c.aliases:
             by_alias.setdefault(_key(a), c)
-    implied: dict[int, str] = {}
+    implied: dict[int, tuple[str, bool]] = {}  # column: (unit, stated by the name)
     for i, n in enumerate(names):
         if not n or i in found.values():
             continue
@@ -392,9 +427,9 @@ def _resolve(names: Sequence[str], units: Sequence[str | None], cmap: ChannelMap
             raise InvalidInputError(f"{where}: columns {names[found[c.key]]!r} and {n!r} both look like "
                                     f"{c.key} ({c.doc}): name one in the map ({c.key} = {{column = \"{n}\"}})")
         found[c.key] = i
-        u = c.implied.get(_key(n)) or c.implied.get(_key(base))
-        if u:
-            implied[i] = u
+        k = _key(n) if _key(n) in c.implied else _key(base)
+        if k in c.implied:
+            implied[i] = (c.implied[k], k in c.stated)
     for need in needs:
         alts = need if isinstance(need, tuple) else (need,)
         if not any(a in found for a in alts):
@@ -407,8 +442,17 @@ def _resolve(names: Sequence[str], units: Sequence[str | None], cmap: ChannelMap
     for key, i in found.items():
         c = channels[key]
         _, map_unit, fmt = cmap.entries.get(key, (None, None, None))
-        unit = next((u for u in (map_unit, units[i] if i < len(units) else None, _split_name(names[i])[1],
-                                 implied.get(i)) if u is not None), None)
+        # Every statement of the column's unit, strongest first: they must agree (_agree).
+        claims = [(map_unit, f"{cmap.where} {key}.unit")] if map_unit is not None else []
+        claims += _unit_claims(units[i] if i < len(units) else None)
+        if _split_name(names[i])[1] is not None:
+            claims.append((_split_name(names[i])[1], f"the header {names[i]!r}"))
+        if i in implied and implied[i][1]:
+            claims.append((implied[i][0], f"the name {names[i]!r}"))
+        elif i in implied and not claims:
+            claims.append((implied[i][0], f"the name {names[i]!r}"))
+        _agree(claims, c, names[i], where)
+        unit = claims[0][0] if claims else None
         if unit is None:
             unit = _DEFAULT_UNITS.get(c.quantity)
         col = _Col(c, i, names[i], unit, fmt)
@@ -426,6 +470,33 @@ def _resolve(names: Sequence[str], units: Sequence[str | None], cmap: ChannelMap
     used = {c.index for c in cols}
     ignored = [n for i, n in enumerate(names) if n and i not in used and n not in _KNOWN]
     return sorted(cols, key=lambda c: list(channels).index(c.channel.key)), ignored
+
+
+def _unit_claims(u: "str | None | Sequence[tuple[str, str]]") -> list[tuple[str, str]]:
+    """A reader's unit of a column as (unit, where it is stated) pairs: a string
+    is the CSV units row's; LAS and WITSML readers give the pairs."""
+    if u is None:
+        return []
+    return [(u, "the units row")] if isinstance(u, str) else [(x, w) for x, w in u if x is not None]
+
+
+def _agree(claims: Sequence[tuple[str, str]], c: Channel, name: str, where: str) -> None:
+    """Refuses a column whose unit is stated twice with different meanings ("ROP (ft/h)"
+    over a units row "m/h"); equal units spelled differently (ft/h, fph) agree. A
+    statement that is no unit of the channel's kind ("Torque (avg)") is no claim."""
+    if c.quantity == "flag" or len(claims) < 2:
+        return
+    known = []
+    for u, src in claims:
+        try:
+            known.append((u, src, unit_factor(u, c.quantity)))
+        except InvalidInputError:
+            continue
+    for u, src, f in known[1:]:
+        u0, src0, f0 = known[0]
+        if not math.isclose(f, f0, rel_tol=1e-9):
+            raise InvalidInputError(f"{where}: column {name!r} ({c.key}) has two different units: {u0!r} in "
+                                    f"{src0} and {u!r} in {src}: correct the wrong one", field=name)
 
 
 # ----------------------------------------------------------------- time ----
@@ -677,9 +748,12 @@ class CsvLog(Log):
     format = "csv"
 
     def __init__(self, path: str, cmap: ChannelMap, channels: Mapping[str, Channel], needs: Sequence,
-                 block: int = LOG_BLOCK_ROWS, follow: Follow | None = None):
+                 block: int = LOG_BLOCK_ROWS, follow: Follow | None = None,
+                 warn: Callable[[str], Any] | None = None):
         self.block = 1 if follow else block
         self.follow = follow
+        self._warn_fn = warn or _warn
+        self._live_lines = 0
         try:
             if path == "-" and follow:
                 self.f = _stdio.open(sys.stdin.fileno(), "rb", buffering=0, closefd=False)
@@ -704,34 +778,26 @@ class CsvLog(Log):
             except UnicodeDecodeError as e:
                 if e.start < len(head) - 4:  # not a UTF-8 sequence cut by the 64 KiB read: a Windows export?
                     self.encoding = "cp1252"
+            self.encoding = _bom_encoding(head) or self.encoding  # a UTF-16 export (Excel's "Unicode text")
             self.f.seek(0)
         self.text = _stdio.TextIOWrapper(self.f, encoding=self.encoding, newline="")
         self.path = path
-        pre = []
-        try:
-            if self.follow:  # only what has arrived: up to the header and one line after it
-                pre = self._live_head(cmap, channels)
-            else:
-                for raw in itertools.islice(self.text, HEADER_SEARCH_LINES):
-                    pre.append(raw)
-        except UnicodeDecodeError:
-            raise InvalidInputError(f"log {path} is not a text (UTF-8) CSV file") from None
+        try:  # live: only what has arrived (read as it comes); batch: the same lines
+            lines = iter(self._readline, "") if self.follow else iter(self.text)
+            pre, h = self._head(lines, cmap, channels)
+        except UnicodeDecodeError as e:
+            utf16 = " (a UTF-16 file? --follow reads UTF-8)" if _bom_encoding(e.object[:4]) else ""
+            raise InvalidInputError(f"log {path} is not a text (UTF-8) CSV file{utf16}") from None
+        nul = next((i for i, r in enumerate(pre) if "\x00" in r), None)
+        if nul is not None:
+            raise InvalidInputError(f"log {path} line {nul + 1} has NUL characters: a UTF-16 file without a "
+                                    f"byte-order mark, or not a text file? save it as UTF-8 CSV")
         candidates = [(i, r) for i, r in enumerate(pre) if r.strip() and not r.lstrip().startswith("#")]
         if not candidates:
             raise InvalidInputError(f"log {path} is empty: the first line must be a header naming the columns "
                                     f"(t_s, ...)")
-        delim = cmap.delimiter
-        by_alias = {_key(a) for c in channels.values() for a in c.aliases}
-        mapped = {col.strip().lower() for col, _, _ in cmap.entries.values() if col}
-        h = candidates[0][0]
-        for i, r in candidates:
-            cells = _cells(r, delim or _sniff_delimiter(r))
-            hits = sum(1 for c in cells if c.lower() in mapped or _key(c) in by_alias
-                       or _key(_split_name(c)[0]) in by_alias)
-            if hits >= 2:
-                h = i
-                break
-        delim = delim or _sniff_delimiter(pre[h])
+        h = candidates[0][0] if h is None else h
+        delim = cmap.delimiter or _sniff_delimiter(pre[h])
         header = _cells(pre[h], delim)
         if header and _is_number(header[0]):
             raise InvalidInputError(f"log {path}: the first line must be a header naming the columns (t_s, ...), "
@@ -740,15 +806,14 @@ class CsvLog(Log):
             header = header[:-1]  # a delimiter at the end of every line
         self.delim, self.ncols = delim, len(header)
         rest = [(i + 1, r) for i, r in enumerate(pre) if i > h]
-        data_lines = [r for _, r in rest if r.strip() and not r.lstrip().startswith("#")]
-        decimal_comma = delim != "," and any("," in r for r in data_lines[1:6])
+        data = [(j, r) for j, (_, r) in enumerate(rest) if r.strip() and not r.lstrip().startswith("#")]
         units: list[str | None] = []
-        if data_lines:
-            first = _cells(data_lines[0], delim)
-            if self._is_units_row(first, cmap, decimal_comma):
-                units = [u or None for u in first]
-                k = next(j for j, (_, r) in enumerate(rest) if r.strip() and not r.lstrip().startswith("#"))
-                rest = rest[k + 1:]
+        if data and self._is_units_row(_cells(data[0][1], delim), cmap, delim != ","):
+            units = [u or None for u in _cells(data[0][1], delim)]
+            rest = rest[data[0][0] + 1:]
+            data = data[1:]
+        # comma decimals: only in a ; or tab file, seen in the data lines read (live: the first one)
+        decimal_comma = delim != "," and any("," in r for _, r in data[:5])
         super().__init__(path, header, units, cmap, channels, needs, decimal_comma)
         self._pending = rest
         self._next_line = len(pre) + 1
@@ -771,40 +836,81 @@ class CsvLog(Log):
         self.text.close()
 
     def _readline(self) -> str:
-        """The next whole line; live: waits for it (a partial line for its end)."""
+        """The next whole line; live: waits for it. Live, only a line ended by a
+        newline is one: a partial line at the end of the feed (the pipe closed,
+        or the file idle past idle_exit_s, mid-line) is dropped with a warning."""
         if not self.follow:
             return self.text.readline()
         buf, idle = "", 0.0
         while True:
             raw = self.text.readline()
             buf += raw
-            if buf.endswith("\n") or (not raw and self.path == "-"):
-                return buf  # a line, or the end of the pipe
+            if buf.endswith("\n"):
+                self._live_lines += 1
+                return buf
             if not raw:
-                if self.follow.idle_exit_s is not None and idle >= self.follow.idle_exit_s:
-                    return buf
+                if self.path == "-" or (self.follow.idle_exit_s is not None and idle >= self.follow.idle_exit_s):
+                    if buf:
+                        self._warn_fn(f"log {self.path} line {self._live_lines + 1}: the feed ended in the middle "
+                                      f"of a line ({buf[:40]!r} without a newline): dropped, only a line ended by "
+                                      f"a newline is a sample")
+                    return ""
                 time.sleep(self.follow.poll_s)
                 idle += self.follow.poll_s
 
-    def _live_head(self, cmap: ChannelMap, channels: Mapping[str, Channel]) -> list[str]:
-        """Lines up to the header (the first naming two channels) and one line after it."""
+    def _head(self, lines: Iterator[str], cmap: ChannelMap, channels: Mapping[str, Channel]
+              ) -> tuple[list[str], int | None]:
+        """The lines read up to the header, its units row and the first data line (live)
+        or five (batch), and the header's index (None: no line names two channels). The
+        header is the first line naming two channels (aliases or the map's columns)
+        that is followed by a line of as many cells, or by a line naming as many
+        channels (then a vendor preamble named them, "Export of Time, RPM, Torque")."""
         by_alias = {_key(a) for c in channels.values() for a in c.aliases}
         mapped = {col.strip().lower() for col, _, _ in cmap.entries.values() if col}
+
+        def hits(r: str) -> int:
+            cells = _cells(r, cmap.delimiter or _sniff_delimiter(r))
+            return sum(1 for c in cells if c.lower() in mapped or _key(c) in by_alias
+                       or _key(_split_name(c)[0]) in by_alias)
+
+        def width(r: str, d: str) -> int:
+            cells = _cells(r, d)
+            return len(cells) - (len(cells) > 1 and cells[-1] == "")
+
+        want = 1 if self.follow else 5
         pre: list[str] = []
-        found = False
-        while len(pre) < HEADER_SEARCH_LINES:
-            raw = self._readline()
-            if not raw:
-                break
+        h = first = None
+        units = data = content = 0
+        for raw in lines:
             pre.append(raw)
+            i = len(pre) - 1
             if not raw.strip() or raw.lstrip().startswith("#"):
                 continue
-            if found:
+            content += 1
+            if self.follow and content == 1 and raw.lstrip()[:1] in ("~", "<"):
+                raise InvalidInputError(f"log {self.path}: --follow reads CSV rows only, and this looks like "
+                                        f"{'LAS' if raw.lstrip()[:1] == '~' else 'XML (WITSML)'} (first line "
+                                        f"{raw.strip()[:40]!r}): read it without --follow, or feed CSV")
+            k = hits(raw)
+            if h is not None and not (units or data):
+                d = cmap.delimiter or _sniff_delimiter(pre[h])
+                if (k >= 2 and k >= hits(pre[h])) or width(raw, d) != width(pre[h], d):
+                    h = None  # the line taken for the header was a preamble's: look on from this one
+            if h is None:
+                if k >= 2:
+                    h = i
+                    first = i if first is None else first
+                elif len(pre) >= HEADER_SEARCH_LINES:
+                    break
+                continue
+            d = cmap.delimiter or _sniff_delimiter(pre[h])
+            if not (units or data) and self._is_units_row(_cells(raw, d), cmap, d != ","):
+                units = 1
+                continue
+            data += 1
+            if data >= want or len(pre) >= 2 * HEADER_SEARCH_LINES:
                 break
-            cells = _cells(raw, cmap.delimiter or _sniff_delimiter(raw))
-            found = sum(1 for c in cells if c.lower() in mapped or _key(c) in by_alias
-                        or _key(_split_name(c)[0]) in by_alias) >= 2
-        return pre
+        return pre, (h if h is not None else first)
 
     def _lines(self) -> Iterator[tuple[int, str]]:
         yield from self._pending
@@ -899,9 +1005,62 @@ def _check_whole_size(path: str, what: str) -> None:
                                 f"{MAX_WHOLE_FILE_BYTES >> 20} MiB (split it, or export CSV, which is streamed)")
 
 
+def _bom_encoding(head: bytes) -> str | None:
+    """The encoding a UTF-16 or UTF-32 byte-order mark at the start of `head` names."""
+    if head[:4] in (b"\xff\xfe\x00\x00", b"\x00\x00\xfe\xff"):
+        return "utf-32"
+    if head[:2] in (b"\xff\xfe", b"\xfe\xff"):
+        return "utf-16"
+    return None
+
+
+def _las_header_check(path: str, encoding: str) -> None:
+    """Refuses, before lasio reads it, a LAS header that lasio would take minutes over
+    (a line over MAX_LAS_HEADER_LINE characters, more than MAX_LAS_HEADER_ITEMS items)
+    or a VERS that is no LAS version (lasio's message is "np.float64(7.0)")."""
+    section, items, n, line_start = "", 0, 0, True
+    with open(path, encoding=encoding, errors="replace", newline=None) as f:
+        while True:
+            chunk = f.readline(MAX_LAS_HEADER_LINE + 2)
+            if not chunk:
+                return
+            n += line_start
+            start, line_start = line_start, chunk.endswith("\n")
+            s = chunk.strip()
+            if start and s.startswith("~"):
+                section = s[1:2].upper()
+                if section == "A":
+                    return  # the data: lasio reads it with numpy
+                continue
+            if section in ("", "O") or not s or s.startswith("#"):
+                continue  # free text (~Other) is read fast whatever its length
+            if not start or len(chunk.rstrip("\r\n")) > MAX_LAS_HEADER_LINE:
+                raise InvalidInputError(f"log {path} line {n}: a LAS header line (~{section} section) of more "
+                                        f"than {MAX_LAS_HEADER_LINE} characters: not a header item (MNEM.UNIT "
+                                        f"VALUE : DESCRIPTION); is the file cut or joined?")
+            items += 1
+            if items > MAX_LAS_HEADER_ITEMS:
+                raise InvalidInputError(f"log {path} line {n}: more than {MAX_LAS_HEADER_ITEMS} LAS header items "
+                                        f"(~Version, ~Well, ~Curve, ~Parameter lines): not a LAS header drillcpp "
+                                        f"reads (is ~A missing?)")
+            m = re.match(r"\s*VERS\s*\.\S*\s+(.*?)\s*:", chunk) if section == "V" else None
+            if m and m.group(1):
+                try:
+                    ok = float(m.group(1)) in LAS_VERSIONS
+                except ValueError:
+                    ok = False
+                if not ok:
+                    raise InvalidInputError(f"log {path} line {n}: LAS version VERS = {m.group(1)[:20]} is not one "
+                                            f"drillcpp reads: LAS " + ", ".join(f"{v:.1f}" for v in LAS_VERSIONS),
+                                            field="VERS")
+
+
 def _las(path: str):
     """lasio's reading of a LAS file (its log messages silenced: errors are ours)."""
     _check_whole_size(path, "LAS")
+    with open(path, "rb") as f:
+        encoding = _bom_encoding(f.read(4))
+    _las_header_check(path, encoding or "utf-8-sig")
     try:
         import lasio
     except ImportError:
@@ -912,7 +1071,7 @@ def _las(path: str):
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            return lasio.read(path, ignore_header_errors=False)
+            return lasio.read(path, ignore_header_errors=False, **({"encoding": encoding} if encoding else {}))
     except Exception as e:  # lasio raises many kinds (KeyError, ValueError, LASHeaderError, ...)
         msg = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
         raise InvalidInputError(f"log {path} is not a LAS 2.0 file lasio can read: {msg}") from None
@@ -920,13 +1079,13 @@ def _las(path: str):
         log.setLevel(level)
 
 
-def _las_columns(path: str) -> tuple[list[str], list[str | None], list, Callable[[], list[int] | None], tuple]:
+def _las_columns(path: str) -> tuple[list[str], list[list[tuple[str | None, str]]], list, Callable[[], list[int] | None], tuple]:
     las = _las(path)
     names = [c.mnemonic for c in las.curves]
     repeated = [m.group(1) for m in map(re.compile(r"^(.*):\d+$").match, names) if m]  # lasio's RPM:1, RPM:2
     if repeated:
         raise InvalidInputError(f"log {path}: the ~Curve section names {repeated[0]} more than once")
-    units = [c.unit or None for c in las.curves]
+    units = [[(c.unit or None, "the ~Curve section")] for c in las.curves]
     columns = [np.asarray(c.data) for c in las.curves]
     columns = [c.astype(str) if c.dtype.kind not in "fiu" else c.astype(np.float64) for c in columns]
     null = getattr(las.well.get("NULL", None), "value", None)
@@ -936,7 +1095,9 @@ def _las_columns(path: str) -> tuple[list[str], list[str | None], list, Callable
         if wrapped:
             return None
         out, in_data = [], False
-        with open(path, encoding="utf-8", errors="replace") as f:
+        with open(path, "rb") as f:
+            encoding = _bom_encoding(f.read(4)) or "utf-8"
+        with open(path, encoding=encoding, errors="replace") as f:
             for n, line in enumerate(f, 1):
                 s = line.strip()
                 if s.startswith("~"):
@@ -950,62 +1111,150 @@ def _las_columns(path: str) -> tuple[list[str], list[str | None], list, Callable
 _DATA_TAG = re.compile(rb"<(?:[\w.-]+:)?data[\s>]")
 
 
-def _witsml_columns(path: str) -> tuple[list[str], list[str | None], list, Callable[[], list[int]], tuple]:
+#: WITSML <data> rows parsed per chunk (their text is held until then).
+_WITSML_CHUNK = 2000
+
+
+def _witsml_columns(path: str) -> tuple[list[str], list[list[tuple[str | None, str]]], list, Callable[[], list[int]], tuple]:
+    """The first <log> of a WITSML file, parsed as it streams (defusedxml iterparse):
+    each <data> row is dropped once read and every chunk of rows becomes float
+    columns (text kept only for a column of stamps or null words), so the memory
+    is about that of the numbers (a 52 MB file needed 450 MB read as a tree)."""
     _check_whole_size(path, "WITSML")
     try:
         from defusedxml import DefusedXmlException
         from defusedxml import ElementTree as ET
     except ImportError:
         raise MissingDependencyError("reading WITSML needs defusedxml: pip install defusedxml") from None
-    try:
-        root = ET.parse(path, forbid_dtd=True).getroot()
-    except DefusedXmlException as e:
-        raise InvalidInputError(f"log {path}: refused XML ({type(e).__name__}: a DTD or entities; WITSML "
-                                f"needs neither)") from None
-    except (ET.ParseError, LookupError, ValueError) as e:  # LookupError: an unknown encoding declared
-        raise InvalidInputError(f"log {path} is not well-formed XML: {e}") from None
-    except OSError as e:
-        raise InvalidInputError(f"cannot read log {path}: {e.strerror}") from None
 
     def tag(e):
         return e.tag.rsplit("}", 1)[-1] if isinstance(e.tag, str) else ""
 
-    def child(e, name):
-        return next((c for c in e if tag(c) == name), None)
+    def text(e):
+        return (e.text or "").strip()
 
-    def text(e, name):
-        c = child(e, name) if e is not None else None
-        return (c.text or "").strip() if c is not None else None
-    logs = [e for e in root.iter() if tag(e) == "log"]
-    if not logs:
-        raise InvalidInputError(f"log {path}: no WITSML <log> element (root <{tag(root)}>)")
-    lg = logs[0]
-    info = [c for c in lg if tag(c) == "logCurveInfo"]
-    data_el = child(lg, "logData")
-    if data_el is None:
+    lg: dict[str, str] = {}            # the log's dataDelimiter, nullValue (first of each)
+    data_el: dict[str, str] = {}       # the first logData's mnemonicList, unitList
+    info: list[dict[str, str]] = []    # each logCurveInfo's mnemonic, unit, nullValue
+    parts: list[list] = []             # per column: chunks (float arrays, or lists of cells)
+    chunk: list[str] = []
+    head: dict[str, Any] = {}          # names and delimiter, fixed by the first chunk of rows
+    nrows = 0
+
+    def header() -> tuple[list[str], str]:
+        mnemonics = data_el.get("mnemonicList")
+        names = ([m.strip() for m in mnemonics.split(",")] if mnemonics
+                 else [c.get("mnemonic", "") for c in info])
+        return names, lg.get("dataDelimiter") or ","
+
+    def flush() -> None:
+        nonlocal nrows
+        if not chunk:
+            return
+        if not head:
+            head["names"], head["delim"] = header()
+            parts.extend([] for _ in head["names"])
+        names, delim = head["names"], head["delim"]
+        split = [[c.strip() for c in r.split(delim)] for r in chunk]
+        for k, r in enumerate(split):
+            if len(r) != len(names):
+                lines = _witsml_lines(path)
+                where = f"line {lines[nrows + k]}" if nrows + k < len(lines) else f"data row {nrows + k + 1}"
+                raise InvalidInputError(f"log {path} {where}: {len(r)} values but the log names {len(names)} "
+                                        f"curves")
+        for i in range(len(names)):
+            cells = [r[i] for r in split]
+            try:
+                parts[i].append(np.array(cells, dtype=np.float64))
+            except ValueError:
+                parts[i].append(cells)
+        nrows += len(chunk)
+        chunk.clear()
+
+    stack: list[str] = []
+    log_depth = None    # the depth of the first <log>
+    in_data = None      # the first logData of that log, while it is open
+    seen_data = done = False
+    root = ""
+    try:
+        for event, e in ET.iterparse(path, events=("start", "end"), forbid_dtd=True):
+            if event == "start":
+                root = root or tag(e)
+                stack.append(tag(e))
+                if log_depth is None and stack[-1] == "log":
+                    log_depth = len(stack)
+                elif (not done and log_depth is not None and len(stack) == log_depth + 1 and stack[-1] == "logData"
+                      and not seen_data):
+                    in_data, seen_data = e, True
+                continue
+            t, depth = tag(e), len(stack)
+            stack.pop()
+            if done or log_depth is None or depth <= log_depth:
+                if depth == log_depth and t == "log":
+                    done = True
+                    flush()
+                if done:
+                    e.clear()
+                continue
+            parent = stack[-1] if stack else ""
+            if depth == log_depth + 1 and t in ("dataDelimiter", "nullValue"):
+                lg.setdefault(t, text(e))
+            elif depth == log_depth + 1 and t == "logCurveInfo":
+                c: dict[str, str] = {}
+                for x in e:
+                    c.setdefault(tag(x), text(x))
+                info.append(c)
+                e.clear()
+            elif depth == log_depth + 1 and t == "logData" and e is in_data:
+                in_data = None
+            elif in_data is not None and depth == log_depth + 2 and parent == "logData":
+                if t == "data":
+                    chunk.append(e.text or "")
+                    in_data.clear()  # the row's text is in the chunk: drop its element
+                    if len(chunk) >= _WITSML_CHUNK:
+                        flush()
+                elif t in ("mnemonicList", "unitList"):
+                    data_el.setdefault(t, text(e))
+            if head and t in ("mnemonicList", "logCurveInfo", "dataDelimiter") and \
+                    header() != (head["names"], head["delim"]):
+                raise InvalidInputError(f"log {path}: the WITSML log's curves or delimiter (<mnemonicList>, "
+                                        f"<logCurveInfo>, <dataDelimiter>) come after its first <data> rows: "
+                                        f"they must come before them (WITSML 1.4.1)")
+    except DefusedXmlException as e:
+        raise InvalidInputError(f"log {path}: refused XML ({type(e).__name__}: a DTD or entities; WITSML "
+                                f"needs neither)") from None
+    except (ET.ParseError, LookupError, ValueError) as e:  # LookupError: an unknown encoding declared
+        if isinstance(e, InvalidInputError):
+            raise
+        raise InvalidInputError(f"log {path} is not well-formed XML: {e}") from None
+    except OSError as e:
+        raise InvalidInputError(f"cannot read log {path}: {e.strerror}") from None
+    if log_depth is None:
+        raise InvalidInputError(f"log {path}: no WITSML <log> element (root <{root}>)")
+    if not seen_data:
         raise InvalidInputError(f"log {path}: the WITSML log has no <logData>")
-    mnemonics = text(data_el, "mnemonicList")
-    delim = text(lg, "dataDelimiter") or ","
+    flush()
+    names, _ = header()
+    mnemonics = data_el.get("mnemonicList")
     if mnemonics:
-        names = [m.strip() for m in mnemonics.split(",")]
-        ulist = text(data_el, "unitList")
+        ulist = data_el.get("unitList")
         units = [u.strip() or None for u in ulist.split(",")] if ulist is not None else [None] * len(names)
     else:
-        names = [text(c, "mnemonic") or "" for c in info]
-        units = [text(c, "unit") or None for c in info]
-    info_units = {text(c, "mnemonic"): text(c, "unit") or None for c in info}
+        units = [c.get("unit") or None for c in info]
+    info_units = {c.get("mnemonic"): c.get("unit") or None for c in info}
     units = (list(units) + [None] * len(names))[:len(names)]
-    units = [u if u is not None else info_units.get(n) for n, u in zip(names, units)]  # logCurveInfo fills gaps
-    nulls = {text(c, "nullValue") for c in info} | {text(lg, "nullValue")}
-    rows = [(d.text or "") for d in data_el if tag(d) == "data"]
-    split = [[c.strip() for c in r.split(delim)] for r in rows]
-    for k, r in enumerate(split):
-        if len(r) != len(names):
-            lines = _witsml_lines(path)
-            where = f"line {lines[k]}" if k < len(lines) else f"data row {k + 1}"
-            raise InvalidInputError(f"log {path} {where}: {len(r)} values but the log names {len(names)} curves")
-    columns = [[r[i] for r in split] for i in range(len(names))]
-    return names, units, columns, lambda: _witsml_lines(path), tuple(n for n in nulls if n)
+    claims = [[(u, "<unitList>")] if mnemonics else [(u, "<logCurveInfo>")] for u in units]
+    if mnemonics:  # logCurveInfo fills gaps, and must agree
+        claims = [cl + [(info_units.get(n), f"<logCurveInfo> of {n}")] for n, cl in zip(names, claims)]
+    nulls = {c.get("nullValue") for c in info} | {lg.get("nullValue")}
+    columns: list = []
+    for i in range(len(names)):
+        ps = parts[i] if i < len(parts) else []
+        if all(isinstance(x, np.ndarray) for x in ps):
+            columns.append(np.concatenate(ps) if ps else np.empty(0))
+        else:  # a column of text (stamps, null words): every chunk as cells
+            columns.append([c for x in ps for c in (x if isinstance(x, list) else map(repr, x.tolist()))])
+    return names, claims, columns, lambda: _witsml_lines(path), tuple(n for n in nulls if n)
 
 
 def _witsml_lines(path: str) -> list[int]:
@@ -1029,6 +1278,9 @@ def sniff_format(path: str) -> str:
             head = f.read(4096)
     except OSError as e:
         raise InvalidInputError(f"cannot read log {path}: {e.strerror}") from None
+    enc = _bom_encoding(head)
+    if enc:  # UTF-16 or UTF-32: the first characters as text
+        head = head.decode(enc, errors="ignore").encode("utf-8")
     s = head.lstrip(b"\xef\xbb\xbf \t\r\n")
     while s.startswith(b"#"):  # LAS comment lines before ~Version
         s = s.split(b"\n", 1)[1].lstrip() if b"\n" in s else b""
@@ -1049,7 +1301,7 @@ def open_log(path: str, channel_map: ChannelMap | None = None, needs: Sequence[s
     standard input), read row by row as it grows."""
     cmap = channel_map or ChannelMap()
     if follow:
-        log: Log = CsvLog(path, cmap, channels, needs, block, follow)
+        log: Log = CsvLog(path, cmap, channels, needs, block, follow, warn)
         if log.ignored:
             (warn or _warn)(f"log {path}: columns not used: {', '.join(log.ignored)}")
         return log
