@@ -3,6 +3,7 @@ decimated copy of a series for plotting, early size and disk-space checks."""
 from __future__ import annotations
 
 import os
+import secrets
 import shutil
 
 import numpy as np
@@ -68,14 +69,15 @@ class Committed:
 
 
 class PartFile(Committed):
-    """An output file written as PATH.part and renamed to PATH when complete, so a
-    failed run leaves no truncated file under the output name."""
+    """An output file written as PATH.part (PATH.<pid>-<random>.part: two writers of
+    one path never share it) and renamed to PATH when complete, so a failed run
+    leaves no truncated file under the output name."""
 
     def __init__(self, path: str, example: str = "out.csv"):
         if os.path.isdir(path):
             raise InvalidInputError(f"output {path} is a directory: give a file name (-o DIR/{example})")
         os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-        self.path, self.tmp = path, path + ".part"
+        self.path, self.tmp = path, f"{path}.{os.getpid()}-{secrets.token_hex(4)}.part"
 
     def _commit(self) -> None:
         os.replace(self.tmp, self.path)

@@ -10,6 +10,7 @@ import importlib.metadata
 import math
 import os
 import sys
+import threading
 from typing import Any, NoReturn, TextIO
 
 from . import io
@@ -85,13 +86,31 @@ def cmd_estimate(args: argparse.Namespace) -> int:
     line = estimate_line(estimate_file(args.case, args.data, args.output, args.plot,
                                        progress=Progress("estimating"), channel_map=args.map, units=args.units,
                                        state_path=args.state, follow=follow, formation_path=args.formation_log,
-                                       formation_bin=args.formation_bin, formation_plot=args.formation_plot))
+                                       formation_bin=args.formation_bin, formation_plot=args.formation_plot,
+                                       state_every=args.state_every))
     print(line, file=sys.stderr if args.output == "-" else sys.stdout)
     return 0
 
 
+def check_survey(survey: Any, path: str) -> None:
+    """Refuses a survey the core would refuse, naming the station: fewer than two
+    stations, an inclination outside [0, 180] deg, an azimuth outside [-360, 360] deg."""
+    md, inc, azi = survey.md_m, survey.inclination_deg, survey.azimuth_deg
+    if len(md) < 2:
+        raise InvalidInputError(f"survey {path} has {len(md)} station(s): a survey needs at least two (MD, "
+                                f"inclination and azimuth at the top and deeper)")
+    for i, (m, a, z) in enumerate(zip(md, inc, azi), start=1):
+        if not 0.0 <= a <= 180.0:
+            raise InvalidInputError(f"survey {path}: station {i} (MD {m:.6g} m): inclination {a:.6g} deg is outside "
+                                    f"[0, 180] deg (radians or gradians? a unit in the header or the map says so)")
+        if not -360.0 <= z <= 360.0:
+            raise InvalidInputError(f"survey {path}: station {i} (MD {m:.6g} m): azimuth {z:.6g} deg is outside "
+                                    f"[-360, 360] deg (another unit, or a column that is not the azimuth?)")
+
+
 def cmd_survey(args: argparse.Namespace) -> int:
     survey = io.read_survey(args.survey, args.map)
+    check_survey(survey, args.survey)
     n = io.write_survey(survey, args.output)
     md = survey.md_m
     print(f"wrote {n} stations (MD {md[0]:.6g} to {md[-1]:.6g} m) to {args.output}")
@@ -119,16 +138,20 @@ def cmd_map(args: argparse.Namespace) -> int:
         case = sweeps.with_estimates(case, est)
         print(f"from {args.from_}: " + ", ".join(f"{k} {v:.4g}" for k, v in est.items()))
     modes = [m.strip() for m in args.top_drive.split(",")] if args.top_drive else None
-    axis = {"wob_kN": sweeps.parse_range(args.wob)} if args.wob else {"rop_m_h": sweeps.parse_range(args.rop)}
+    axis = {"wob_kN": sweeps.parse_range(args.wob, "--wob")} if args.wob else \
+        {"rop_m_h": sweeps.parse_range(args.rop, "--rop")}
     if not args.no_plot:
         check_plot_path(os.path.join(args.out, "map.png"))
-    maps = sweeps.stick_slip_map(case, sweeps.parse_range(args.rpm), top_drive=modes, duration_s=args.duration,
-                                 transient_s=args.transient, engage_s=args.engage, scheduler=args.scheduler,
-                                 workers=args.workers,
+    maps = sweeps.stick_slip_map(case, sweeps.parse_range(args.rpm, "--rpm"), top_drive=modes,
+                                 duration_s=args.duration, transient_s=args.transient, engage_s=args.engage,
+                                 scheduler=args.scheduler, workers=args.workers, wait_s=args.task_timeout,
                                  progress=Progress("map"), **axis)
     from .plotting import plot_map
     os.makedirs(args.out, exist_ok=True)
     unit = "WOB kN" if args.wob else "ROP m/h"
+    for mode, res in maps.items():
+        if "ssi" not in res:  # every point failed: no metric to map
+            raise DrillcppError(f"map {mode}: every one of its {res.rows} points failed; the first: {res['error'][0]}")
     for mode, res in maps.items():
         csv = os.path.join(args.out, f"map_{mode}.csv")
         res.to_csv(csv)
@@ -147,7 +170,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
     from . import sweeps
     failed = 0
     for s in sweeps.replay(Case.load(args.case), args.folder, args.output, scheduler=args.scheduler,
-                           workers=args.workers, progress=Progress("replay")):
+                           workers=args.workers, progress=Progress("replay"), wait_s=args.task_timeout):
         for w in s["warnings"]:
             print(f"drillcpp: warning: {s['log']}: {w}", file=sys.stderr)
         if s["error"]:
@@ -158,8 +181,17 @@ def cmd_replay(args: argparse.Namespace) -> int:
     return 2 if failed else 0
 
 
+def sweeps_timeouts() -> tuple[float, float]:
+    """(the Dask scheduler's answer, the wait per task) [s] (drillcpp.sweeps)."""
+    from . import sweeps
+    return sweeps.CONNECT_TIMEOUT_S, sweeps.TASK_WAIT_S
+
+
 def _add_sweep_commands(sub: Any) -> None:
-    where = dict(help="Dask scheduler [address tcp://HOST:PORT; default: local processes]")
+    where = dict(help="Dask scheduler [address tcp://HOST:PORT; default: local processes]; it must answer "
+                      f"within {sweeps_timeouts()[0]:g} s")
+    waits = dict(type=float, metavar="S", help="on a Dask cluster: the longest wait for the next task to finish [s] "
+                                               f"(default: {sweeps_timeouts()[1]:g})")
     m = sub.add_parser("map", help="the stick-slip map: stick-slip index over set point and WOB (or ROP)",
                        description="Drills each point on bottom from rest at a constant set point and WOB (or "
                                    "ROP), leaves out the transient and reports the stick-slip index, mean and "
@@ -184,6 +216,7 @@ def _add_sweep_commands(sub: Any) -> None:
                         "[top_drive] engage_s wins)")
     m.add_argument("--scheduler", **where)
     m.add_argument("--workers", type=int, help="local processes [count; default: one per core]")
+    m.add_argument("--task-timeout", **waits)
     m.add_argument("--no-plot", action="store_true", help="only the CSV files [flag]")
     m.set_defaults(func=cmd_map)
     r = sub.add_parser("replay", help="run the observer over every log of a folder, in parallel",
@@ -194,6 +227,7 @@ def _add_sweep_commands(sub: Any) -> None:
     r.add_argument("-o", "--output", required=True, help="estimates [directory: NAME_est.csv per log]")
     r.add_argument("--scheduler", **where)
     r.add_argument("--workers", type=int, help="local processes [count; default: one per core]")
+    r.add_argument("--task-timeout", **waits)
     r.set_defaults(func=cmd_replay)
 
 
@@ -282,6 +316,9 @@ def parser() -> argparse.ArgumentParser:
     e.add_argument("--state", metavar="FILE",
                    help="checkpoint file [binary]: continue from it when it exists (rows up to its last sample "
                         "are skipped), write it after the run, so a restarted process carries on")
+    e.add_argument("--state-every", type=int, metavar="N",
+                   help="with --follow and --state: also write the checkpoint every N rows [count] (it is always "
+                        "written at the end and when stopped by Ctrl-C or SIGTERM)")
     e.add_argument("--formation-log", metavar="FLOG",
                    help="also write a formation log [CSV file, LAS 2.0 if it ends .las: per bit-depth bin depth_m, "
                         "eps_Pa (a1/(pi a^2)), its std, contact_N_m (a2/a^2), samples, Teale mse_Pa; "
@@ -310,23 +347,42 @@ def parser() -> argparse.ArgumentParser:
     return p
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread: a stop like Ctrl-C (a live feed saves its --state)."""
+
+
+def _terminate(signum: int, frame: Any) -> NoReturn:
+    raise Terminated()
+
+
 def main(argv: list[str] | None = None) -> int:
     """Runs the command line on argv (default sys.argv[1:]); returns the exit code
-    (0 success, 2 an error, printed as one line, 1 an internal error, 130 interrupted)."""
+    (0 success, 2 an error, printed as one line, 1 an internal error, 130 interrupted,
+    143 terminated by SIGTERM)."""
     args = parser().parse_args(argv)
+    import signal
     import warnings
     warnings.showwarning = lambda message, *a, **k: print(f"drillcpp: warning: {message}", file=sys.stderr)
+    old_term = None
+    if threading.current_thread() is threading.main_thread():
+        old_term = signal.signal(signal.SIGTERM, _terminate)
     try:
         return args.func(args)
     except (DrillcppError, OSError, ValueError) as e:
         print(f"drillcpp: error: {_one_line(e)}", file=sys.stderr)
         return 2
+    except Terminated:
+        print("drillcpp: terminated", file=sys.stderr)
+        return 143
     except KeyboardInterrupt:
         print("drillcpp: interrupted", file=sys.stderr)
         return 130
     except Exception as e:  # a bug: one line, not a traceback
         print(f"drillcpp: internal error: {type(e).__name__}: {_one_line(e)} (please report)", file=sys.stderr)
         return 1
+    finally:
+        if old_term is not None:
+            signal.signal(signal.SIGTERM, old_term)
 
 
 if __name__ == "__main__":

@@ -5,8 +5,16 @@ SI units (t_s [s], omega_td_rad_s [rad/s], tau_top_Nm or tau_motor_Nm [N m],
 ...); files are read by drillcpp.io (CSV, LAS, WITSML; rig names and units)."""
 from __future__ import annotations
 
+import contextlib
+import datetime as _dt
+import json
+import math
 import os
 import re
+import signal
+import stat
+import tempfile
+import threading
 import warnings
 from collections.abc import Callable, Iterable
 from typing import Any
@@ -18,7 +26,7 @@ from ._lib import DrillcppError, DrillcppWarning, InvalidInputError
 from ._stream import Decimator, check_array_size, check_disk
 from ._table import EST_COLUMNS, MEAS_COLUMNS, ColumnData, Table, as_columns
 from .case import Case
-from .observer import Observer
+from .observer import FLAG_CLOCK_STALLED, Observer
 from .plotting import plot_estimates
 from .simulator import Progress
 
@@ -100,11 +108,18 @@ class _Run:
         self.health = np.zeros(3, dtype=np.int64)
         self.rows = 0
         self.kept = None
+        self.first_t = None      # the first row's time, and whether a later row's is later
+        self.advanced = False
+        self.stalled = 0         # rows whose time is the row before's (flagged clock_stalled)
+        self._first_stall: list = []  # [first row, its time, last row, rows] of the first run of stalled rows
+        self._stall_count = 0          # runs of stalled rows
+        self._prev_stalled = False
         self._pending: list[str] = []  # warnings held until the skipped rows prove to be lone bad rows
 
     def __call__(self, meas: np.ndarray, ids: np.ndarray, out: np.ndarray) -> np.ndarray:
         """Estimates for the rows kept: all, unless a row was skipped (then self.kept
         is the mask of the rows kept; None when all were)."""
+        before = self.last_t
         try:
             est = self.obs.run(meas, out=out[:len(meas)])
             self.kept = None
@@ -114,6 +129,7 @@ class _Run:
                 self.flush()
         except InvalidInputError:
             est = self._row_by_row(meas, ids, out)
+        self._stalls(est, before, ids if self.kept is None else ids[self.kept])
         h = est["health"]
         self.health += np.bincount(np.clip(h, 0, 2).astype(np.int64), minlength=3)
         self.rows += len(est)
@@ -160,6 +176,51 @@ class _Run:
             self.warn(w)
         self._pending.clear()
 
+    def _stalls(self, est: np.ndarray, before: float | None, ids: np.ndarray) -> None:
+        """Flags (clock_stalled, health degraded) the rows whose time is the row before's:
+        the core takes a repeated time as no time passed, so a stopped clock would hold
+        the model still and its rows would look healthy."""
+        arr = est.view(np.ndarray)
+        t = arr[:, EST_COLUMNS.index("t_s")]
+        if not len(t):
+            return
+        if self.first_t is None:
+            self.first_t = t[0]
+        self.advanced = self.advanced or bool(np.any(t > self.first_t))
+        prev = np.concatenate([[np.nan if before is None else before], t[:-1]])
+        stalled = t == prev
+        carried, self._prev_stalled = self._prev_stalled, bool(stalled[-1])
+        if not stalled.any():
+            return
+        fi, hi = EST_COLUMNS.index("flags"), EST_COLUMNS.index("health")
+        arr[stalled, fi] = (arr[stalled, fi].astype(np.int64) | FLAG_CLOCK_STALLED).astype(np.float64)
+        arr[stalled, hi] = np.maximum(arr[stalled, hi], 1)
+        self.stalled += int(stalled.sum())
+        for r in np.flatnonzero(stalled):
+            if stalled[r - 1] if r else carried:
+                if self._stall_count == 1:    # the first stall goes on
+                    self._first_stall[2:] = [ids[r], self._first_stall[3] + 1]
+            else:
+                self._stall_count += 1
+                if self._stall_count == 1:
+                    self._first_stall = [ids[r], t[r], ids[r], 1]
+
+    def finish(self, what: str) -> None:
+        """At the end of the log (what: "log PATH"): refuses a clock that never advanced,
+        warns (one line) of the rows whose clock stopped."""
+        name = self.time_name
+        if self.rows > 1 and not self.advanced:
+            raise InvalidInputError(f"{what}: {name} never advances: all {self.rows} rows are at "
+                                    f"{self.show(self.first_t)} (a date without a time of day, or a clock that "
+                                    f"stopped?): the observer needs each row's time", field=name)
+        if self.stalled:
+            first, last, n = self._first_stall[0], self._first_stall[2], self._first_stall[3]
+            more = f"; {self._stall_count - 1} more such run(s)" if self._stall_count > 1 else ""
+            self.warn(f"{self.where(first)}: {name} stops advancing at {self.show(self._first_stall[1])}: "
+                      f"{n} row(s) repeat the time of the row before, through {self.where(last)}{more}; "
+                      f"{self.stalled} row(s) in all flagged clock_stalled (health degraded): a clock that "
+                      f"stopped, or stamps without their time of day?")
+
 
 def _strip_row(msg: str) -> str:
     """The C message (or field) names the row of a one-row batch ("measurements[0].t_s = ..."): drop that."""
@@ -187,6 +248,7 @@ def estimate(case: Case, data: ColumnData, progress: Progress | None = None) -> 
             run(block, np.arange(i, i + len(block)), out[i:i + chunk])
             if progress:
                 progress(min(i + chunk, meas.shape[0]), meas.shape[0])
+        run.finish("estimate: the data")
     return out
 
 
@@ -195,7 +257,7 @@ def estimate_file(case_path: str, data_path: str, out_path: str, plot_path: str 
                   channel_map: io.ChannelMap | str | None = None, units: str = "si",
                   state_path: str | None = None, follow: "io.Follow | None" = None,
                   formation_path: str | None = None, formation_bin: str | float | None = None,
-                  formation_plot: str | None = None) -> dict[str, Any]:
+                  formation_plot: str | None = None, state_every: int | None = None) -> dict[str, Any]:
     """The CLI's estimate: reads the log (drillcpp.io.open_log: CSV, LAS or WITSML;
     columns by the case's [log] map, then channel_map (a ChannelMap or a map
     file's path) on top, then the built-in aliases), runs the observer and writes
@@ -217,9 +279,16 @@ def estimate_file(case_path: str, data_path: str, out_path: str, plot_path: str 
 
     state_path: a checkpoint file (Observer.save). When it exists the observer
     continues from it and the log's rows up to its last sample are skipped
-    (the log may be the same file, grown since); after the run the state is
-    written there again (atomically), so a restarted process carries on with
-    outputs bit-identical to an uninterrupted run.
+    (the log may be the same file, grown since, or the next file of the same
+    clock); after the run the state is written there again (atomically: a
+    temporary file in the same folder, fsync, rename), so a restarted process
+    carries on with outputs bit-identical to an uninterrupted run. Beside it,
+    STATE.json records the time of t_s = 0 (absolute times) and the state's
+    last time: a log with absolute times has its t_s shifted onto the state's
+    clock; a log whose clock cannot be related to the state's (elapsed times
+    after absolute ones or the reverse, no record) is refused. With follow,
+    the state is also written when the feed is stopped (Ctrl-C, SIGTERM) and
+    every state_every rows.
 
     follow: a live feed (an io.Follow): the CSV log (data_path "-": standard
     input) is read row by row as it arrives and every estimate row is written
@@ -234,6 +303,14 @@ def estimate_file(case_path: str, data_path: str, out_path: str, plot_path: str 
     "formation_bins" counts its rows."""
     case = Case.load(case_path)
     warn = warn or _warn
+    _distinct_outputs(data_path, {"-o": out_path, "--plot": plot_path, "--formation-log": formation_path,
+                                  "--formation-plot": formation_plot, "--state": state_path})
+    state = _StateFile(state_path) if state_path else None
+    if state_every is not None and not (follow and state):
+        raise InvalidInputError("--state-every needs --follow and --state (a batch run writes its output, and so "
+                                "its state, only at the end)")
+    if state_every is not None and not (isinstance(state_every, int) and state_every >= 1):
+        raise InvalidInputError(f"--state-every must be a number of rows >= 1, got {state_every!r}")
     cmap = io.case_log_map(case, f"case {case_path}") or io.ChannelMap()
     cmap = cmap.merged(io.load_map(channel_map) if isinstance(channel_map, str) else channel_map)
     io.output_column("t_s", units)  # a bad unit system fails before the run
@@ -251,17 +328,27 @@ def estimate_file(case_path: str, data_path: str, out_path: str, plot_path: str 
         last = None
         tcol = log.cols[log.names.index("t_s")].name
         with Observer(case) as obs:  # model warnings: DrillcppWarning at creation
-            resumed = _resume(obs, state_path)
+            resumed = state.load(obs) if state else None
             run = _Run(obs, log.where, skip_jumps=True, warn=warn, time_name=tcol, show=log.clock.show)
             writer = None
+            shift = None      # added to the log's t_s: the state's clock (0 without a state)
+            origin = None     # the time of t_s = 0 when the times are absolute
+            unsaved = 0       # rows estimated since the state file was last written
+            live_state = bool(follow and state)
             try:
                 for lines, data in log.blocks():
+                    if shift is None:  # the first block: the log's clock is known now
+                        shift, origin = state.relate(log, data_path) if state else (0.0, log.time_origin)
+                        run.show = _shown(log.clock, origin)
+                    if shift:
+                        t = data[:, src[0]] + shift
+                        data[:, src[0]] = np.round(t, 6) if log.clock.mode == "stamp" else t  # stamps: whole us
                     if writer is None:  # early: rows estimated from the first block's share of the file
                         if not follow:
                             rows = int(len(data) * log.size / max(1, log.consumed)) + 1
                             check_disk(out_path, rows, ne)
-                        writer = io.open_output(out_path, EST_COLUMNS, units, _meta(case_path, data_path, log),
-                                                live=bool(follow))
+                        writer = io.open_output(out_path, EST_COLUMNS, units,
+                                                _meta(case_path, data_path, origin), live=bool(follow))
                     if resumed is not None:  # rows the saved state has seen already
                         new = data[:, src[0]] > resumed
                         lines, data = lines[new], data[new]
@@ -269,8 +356,9 @@ def estimate_file(case_path: str, data_path: str, out_path: str, plot_path: str 
                             continue
                     meas = np.full((len(data), len(MEAS_COLUMNS)), np.nan)
                     meas[:, dst] = data[:, src]
-                    est = run(meas, lines, out)
-                    writer.write(est)
+                    with _signals_held(live_state):  # a stop lands between rows: the state matches the output
+                        est = run(meas, lines, out)
+                        writer.write(est)
                     if len(est):
                         last = est[-1].copy()
                     if dec is not None and len(est):
@@ -279,6 +367,10 @@ def estimate_file(case_path: str, data_path: str, out_path: str, plot_path: str 
                     if flog is not None and len(est):
                         rows = data if run.kept is None else data[run.kept]
                         flog.add(est, {k: rows[:, i] for i, k in enumerate(log.names)})
+                    unsaved += len(est)
+                    if state_every is not None and unsaved >= state_every:
+                        state.save(obs, origin)
+                        unsaved = 0
                     if progress and not follow:
                         progress(min(log.consumed, log.size), log.size)
                 if writer is None:
@@ -286,15 +378,19 @@ def estimate_file(case_path: str, data_path: str, out_path: str, plot_path: str 
                 run.flush()
                 if last is None and resumed is None:
                     raise InvalidInputError(f"log {data_path}: every row was refused (bad times)")
-                if state_path:
-                    _save_state(obs, state_path)
+                run.finish(f"log {data_path}")
+                if state:
+                    state.save(obs, origin)
                 events = sorted({name for _, name, _ in obs.events()} - {"warm_start"})
-            except BaseException:
+            except BaseException as e:
+                # A live feed stopped (Ctrl-C, SIGTERM): its output stays, so does the state of its rows.
+                if live_state and isinstance(e, KeyboardInterrupt) and unsaved:
+                    state.save(obs, origin)
                 if writer is not None:
                     writer.abort()
                 raise
             writer.close()
-        origin = io.iso(log.time_origin) if log.time_origin is not None else None
+        origin = io.iso(origin) if origin is not None else None
         columns = dict(log.columns)
     if dec is not None:
         d = dec.rows
@@ -303,9 +399,10 @@ def estimate_file(case_path: str, data_path: str, out_path: str, plot_path: str 
     if flog is not None:
         from . import formation
         ft = flog.table()
+        flog.report(warn, formation_path or formation_plot)
         if formation_path:
             io.write_table(formation_path, formation.COLUMNS, ft, units,
-                           {**_meta(case_path, data_path, log), "bin": f"{flog.bin:g} m"})
+                           {**_meta(case_path, data_path, log.time_origin), "bin": f"{flog.bin:g} m"})
         if formation_plot:
             from .plotting import plot_formation
             plot_formation(ft, formation_plot, title=os.path.basename(data_path))
@@ -331,36 +428,158 @@ def _formation_log(case: Case, names: Iterable[str], bin_len: str | float | None
                         float(case.observer.rop_threshold_m_h) / 3600.0)
 
 
-def _resume(obs: Observer, state_path: str | None) -> float | None:
-    """Loads a state file into obs when it exists; the time of its last sample, or None."""
-    if not state_path or not os.path.exists(state_path):
-        return None
+class _StateFile:
+    """--state FILE: the observer's checkpoint, and FILE.json beside it with the
+    time of t_s = 0 (ISO 8601, null for elapsed times) and the checkpoint's last
+    time, so the next log's clock is related to the state's, not to its own
+    first row."""
+
+    def __init__(self, path: str):
+        self.path, self.meta_path = path, path + ".json"
+        for p in (self.path, self.meta_path):
+            _regular_or_missing(p, f"--state {path}" if p == path else f"--state {path}: its time record {p}")
+        self.meta: dict[str, Any] | None = None
+        self.last: float | None = None
+
+    def load(self, obs: Observer) -> float | None:
+        """Loads the checkpoint into obs when it exists; the time of its last sample, or None."""
+        if not os.path.exists(self.path):
+            return None
+        try:
+            with open(self.path, "rb") as f:
+                data = f.read()
+        except OSError as e:
+            raise InvalidInputError(f"--state {self.path}: cannot read: {e.strerror}") from None
+        try:
+            obs.load(data)
+        except DrillcppError as e:
+            raise InvalidInputError(f"--state {self.path}: {e} (delete it to start afresh)") from None
+        self.last = obs.last_time
+        if os.path.exists(self.meta_path):
+            try:
+                with open(self.meta_path, encoding="utf-8") as f:
+                    meta = json.load(f)
+                origin = meta["time_origin"]
+                meta["origin"] = None if origin is None else _dt.datetime.fromisoformat(origin)
+                last = float(meta["last_time_s"])
+            except (OSError, ValueError, KeyError, TypeError) as e:
+                raise InvalidInputError(f"--state {self.path}: its time record {self.meta_path} is damaged ({e}): "
+                                        f"delete both to start afresh") from None
+            if not (last == self.last or (math.isnan(last) and math.isnan(self.last))):
+                raise InvalidInputError(f"--state {self.path}: its time record {self.meta_path} is for a state "
+                                        f"ending at t_s = {last:.9g} s, the state ends at {self.last:.9g} s (one "
+                                        f"of them replaced?): delete both to start afresh")
+            self.meta = meta
+        return self.last
+
+    def relate(self, log: io.Log, data_path: str) -> tuple[float, _dt.datetime | None]:
+        """(shift [s] to add to the log's t_s, time of t_s = 0) for a log whose clock is now known."""
+        mine = log.time_origin
+        if self.last is None:
+            return 0.0, mine
+        if self.meta is None:
+            if mine is None:
+                return 0.0, None  # elapsed times, a state from before the time record: as before
+            raise InvalidInputError(f"--state {self.path} has no time record {self.meta_path} (written by an older "
+                                    f"drillcpp, or copied alone) and log {data_path} has absolute times: its rows "
+                                    f"cannot be placed on the state's clock; delete the state to start afresh")
+        theirs = self.meta["origin"]
+        if (theirs is None) != (mine is None):
+            have = "elapsed times (no date)" if mine is None else f"absolute times (from {io.iso(mine)})"
+            was = "absolute times" if theirs is not None else "elapsed times"
+            raise InvalidInputError(f"--state {self.path} continues a log with {was}; log {data_path} has {have}: "
+                                    f"the two clocks cannot be related (a log of another well or run?); delete "
+                                    f"the state to start afresh")
+        if mine is None:
+            return 0.0, None
+        return (mine - theirs).total_seconds(), theirs
+
+    def save(self, obs: Observer, origin: _dt.datetime | None) -> None:
+        """Writes the checkpoint and its time record, each atomically."""
+        meta = {"time_origin": None if origin is None else origin.isoformat(), "last_time_s": obs.last_time}
+        _atomic_write(self.meta_path, json.dumps(meta).encode(), f"--state {self.path}")
+        _atomic_write(self.path, obs.save(), f"--state {self.path}")
+
+
+def _regular_or_missing(path: str, what: str) -> None:
+    """Refuses a path that exists and is not a regular file (a FIFO would block, a device never end)."""
     try:
-        with open(state_path, "rb") as f:
-            data = f.read()
+        st = os.stat(path)
+    except FileNotFoundError:
+        return
     except OSError as e:
-        raise InvalidInputError(f"--state {state_path}: cannot read: {e.strerror}") from None
-    try:
-        obs.load(data)
-    except DrillcppError as e:
-        raise InvalidInputError(f"--state {state_path}: {e} (delete it to start afresh)") from None
-    return obs.last_time
+        raise InvalidInputError(f"{what}: cannot use it: {e.strerror}") from None
+    if not stat.S_ISREG(st.st_mode):
+        kind = "a directory" if stat.S_ISDIR(st.st_mode) else "a FIFO" if stat.S_ISFIFO(st.st_mode) else \
+            "a device or socket"
+        raise InvalidInputError(f"{what} is {kind}, not a regular file: give a file path for the checkpoint")
 
 
-def _save_state(obs: Observer, state_path: str) -> None:
-    """The observer's checkpoint, written to state_path.part then renamed (never half-written)."""
-    tmp = state_path + ".part"
+def _atomic_write(path: str, data: bytes, what: str) -> None:
+    """data to path through a temporary file of its folder, fsynced and renamed over it."""
+    d = os.path.dirname(os.path.abspath(path))
     try:
-        with open(tmp, "wb") as f:
-            f.write(obs.save())
-        os.replace(tmp, state_path)
+        fd, tmp = tempfile.mkstemp(dir=d, prefix=os.path.basename(path) + ".", suffix=".part")
     except OSError as e:
-        raise InvalidInputError(f"--state {state_path}: cannot write: {e.strerror}") from None
+        raise InvalidInputError(f"{what}: cannot write in {d}: {e.strerror}") from None
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except OSError as e:
+        with contextlib.suppress(OSError):
+            os.remove(tmp)
+        raise InvalidInputError(f"{what}: cannot write: {e.strerror}") from None
+    with contextlib.suppress(OSError):  # the rename itself made durable
+        dfd = os.open(d, os.O_RDONLY)
+        try:
+            os.fsync(dfd)
+        finally:
+            os.close(dfd)
 
 
-def _meta(case_path: str, data_path: str, log: io.Log) -> dict[str, str]:
-    """What a LAS output's ~Parameter section records about the run."""
+@contextlib.contextmanager
+def _signals_held(on: bool):
+    """SIGINT and SIGTERM held (delivered at the end) while on: the observer's step and
+    the output row of a live feed happen both or neither."""
+    if not (on and hasattr(signal, "pthread_sigmask") and threading.current_thread() is threading.main_thread()):
+        yield
+        return
+    held = {signal.SIGINT, signal.SIGTERM}
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def _distinct_outputs(data_path: str, paths: dict[str, str | None]) -> None:
+    """Refuses two outputs on one path (one would replace the other) and an output on the log."""
+    seen: dict[str, str] = {}
+    if data_path and data_path != "-":
+        seen[os.path.realpath(data_path)] = "--data"
+    for flag, p in paths.items():
+        if not p or p == "-":
+            continue
+        key = os.path.realpath(p)
+        if key in seen:
+            raise InvalidInputError(f"{flag} {p} is the same file as {seen[key]}: one would replace the other; "
+                                    f"give each output its own file")
+        seen[key] = flag
+
+
+def _shown(clock: Any, origin: _dt.datetime | None) -> Callable[[float], str]:
+    """How a time on the run's clock (t_s from origin) is written in messages."""
+    if origin is None or origin == getattr(clock, "origin", None):
+        return clock.show
+    return lambda t: io.iso(origin + _dt.timedelta(seconds=t)) if math.isfinite(t) else "empty or null"
+
+
+def _meta(case_path: str, data_path: str, origin: _dt.datetime | None) -> dict[str, str]:
+    """What a LAS output's ~Parameter section records about the run (origin: the time of t_s = 0)."""
     meta = {"case": os.path.basename(case_path), "log": os.path.basename(data_path)}
-    if log.time_origin is not None:
-        meta["time0"] = io.iso(log.time_origin) + " (t_s = 0)"
+    if origin is not None:
+        meta["time0"] = io.iso(origin) + " (t_s = 0)"
     return meta

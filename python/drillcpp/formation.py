@@ -34,11 +34,12 @@ from __future__ import annotations
 
 import math
 import re
+import warnings
 from collections.abc import Mapping
 
 import numpy as np
 
-from ._lib import InvalidInputError
+from ._lib import DrillcppWarning, InvalidInputError
 from ._table import EST_COLUMNS, Table
 
 #: The formation log's columns (SI; io.open_output gives ft, psi, lbf/ft in field units).
@@ -47,6 +48,9 @@ COLUMNS = ["depth_m", "eps_Pa", "eps_std_Pa", "contact_N_m", "contact_std_N_m", 
 #: The phase code of on-bottom tuning (observer.PHASES).
 ON_BOTTOM_TUNING = 4
 FT = 0.3048
+#: Bit depths [m MD] outside [0, MAX_DEPTH_M] are not a place in a well (a null
+#: value, a unit slip): their rows are left out of the log, counted and warned.
+MAX_DEPTH_M = 1e5
 
 
 def parse_bin(text: str | float) -> float:
@@ -133,6 +137,8 @@ class FormationLog:
         self.area = math.pi * self.radius ** 2
         self._eps, self._contact = _Stats(), _Stats()
         self._mse: dict[int, np.ndarray] = {}  # bin: [rows, sum WOB, sum omega T, sum ROP]
+        self.dropped = 0          # rows with a bit depth outside [0, MAX_DEPTH_M]
+        self.dropped_example = math.nan
 
     def add(self, est: np.ndarray, log: Mapping[str, np.ndarray]) -> None:
         """Adds the rows of one block."""
@@ -142,8 +148,14 @@ class FormationLog:
         if depth is None:
             raise InvalidInputError("a formation log needs the bit depth: the log has no bit_depth_m or "
                                     "hole_depth_m column")
-        key = np.floor(depth / self.bin)
-        ok = np.isfinite(key)
+        finite = np.isfinite(depth)
+        ok = finite & (depth >= 0) & (depth <= MAX_DEPTH_M)
+        bad = finite & ~ok
+        if bad.any():
+            if not self.dropped:
+                self.dropped_example = float(depth[bad][0])
+            self.dropped += int(bad.sum())
+        key = np.floor(np.where(ok, depth, 0.0) / self.bin)
         a1, a2 = np.asarray(est["a1_N"]), np.asarray(est["a2_Nm"])
         tuned = (ok & (np.asarray(est["health"]) == 0) & (np.asarray(est["phase"]) == ON_BOTTOM_TUNING)
                  & (np.asarray(est["a1_excited"]) == 1) & np.isfinite(a1) & np.isfinite(a2))
@@ -165,6 +177,15 @@ class FormationLog:
         for k, s in zip(uk.tolist(), sums):
             self._mse[k] = self._mse[k] + s if k in self._mse else s
 
+    def report(self, warn, where: str = "formation log") -> None:
+        """warn(message) of the rows left out (a non-physical depth) and of a log with no bin."""
+        if self.dropped:
+            warn(f"{where}: {self.dropped} row(s) with a bit depth outside [0, {MAX_DEPTH_M:g}] m (such as "
+                 f"{self.dropped_example:.6g} m: a null value or a unit slip?) left out")
+        if not (self._eps.n or self._mse):
+            warn(f"{where}: no bin: no row was drilling ahead (on bottom, ROP above the threshold) nor tuned on "
+                 f"bottom with health ok; the formation log has only its header")
+
     def table(self) -> Table:
         """One row per bin with any accepted sample, by depth (COLUMNS; depth_m is the bin's centre)."""
         keys = sorted(set(self._eps.n) | set(self._mse))
@@ -183,4 +204,5 @@ def formation_log(est: np.ndarray, log: Mapping[str, np.ndarray], radius_m: floa
     (drillcpp.estimate's Table), log the log's columns of the same rows."""
     f = FormationLog(radius_m, parse_bin(bin_m), rop_min_m_s)
     f.add(est, log)
+    f.report(lambda m: warnings.warn(m, DrillcppWarning, stacklevel=3))
     return f.table()

@@ -323,6 +323,9 @@ def load_map(path: str, channels: Mapping[str, Channel] = LOG_CHANNELS) -> Chann
         raise InvalidInputError(f"--map {path}: cannot read it: {e.strerror}") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
         raise InvalidInputError(f"--map {path} is not valid TOML: {e}") from None
+    except RecursionError:
+        raise InvalidInputError(f"--map {path} nests tables or arrays too deeply to read: a map is one level of "
+                                f"channel entries") from None
     if set(d) & {"log", "survey"} and not set(d) & set(channels):
         d = d.get("survey" if channels is SURVEY_CHANNELS else "log", {})
     return parse_map(d, f"--map {path}", channels)

@@ -15,6 +15,11 @@ assert len(MEAS_COLUMNS) == lib.DRILLCPP_MEAS_COLUMNS and len(EST_COLUMNS) == li
 HEALTH = [name.lower() for name in constants("HEALTH")]
 #: DRILLCPP_FLAG_* bits of the "flags" column and event codes, by name.
 FLAGS = {name.lower(): bit for name, bit in constants("FLAG").items()}
+#: A flag of the log readers, not of the core: the row's time is the row before's
+#: (a clock that stopped, or stamps without a time of day); its health is degraded.
+FLAG_CLOCK_STALLED = 1 << 30
+assert FLAG_CLOCK_STALLED not in FLAGS.values()
+FLAGS["clock_stalled"] = FLAG_CLOCK_STALLED
 #: Names of the phase column's values (DRILLCPP_PHASE_*, paper section III.B), by value.
 PHASES = ["idle", "off-bottom tuning", "axial motion", "on-bottom settling", "on-bottom tuning"]
 assert len(PHASES) == len(constants("PHASE"))
@@ -23,7 +28,7 @@ GROUPS = {name.lower().replace("_", "-"): v for name, v in constants("GROUP").it
 
 
 def flag_names(flags: float) -> list[str]:
-    """The names of the DRILLCPP_FLAG_* bits set in a row's flags value (FLAGS)."""
+    """The names of the DRILLCPP_FLAG_* bits (and clock_stalled) set in a row's flags value (FLAGS)."""
     f = int(flags)
     return [name for name, bit in FLAGS.items() if f & bit]
 

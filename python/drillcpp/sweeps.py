@@ -112,6 +112,60 @@ def _simulate_task(args: tuple) -> tuple[dict[str, float], str, list[str]]:
 
 
 # ---- running tasks ----
+#: A Dask scheduler must answer within this [s] (the connection and its first reply).
+CONNECT_TIMEOUT_S = 10.0
+#: The longest wait [s] for the next task of a batch to finish (each is one simulation or one log).
+TASK_WAIT_S = 1800.0
+_ADDRESS = re.compile(r"^(tcp://)?(\[[0-9A-Fa-f:.]+\]|[^/:\[\]\s]+):(\d{1,5})$")
+
+
+class ClusterError(DrillcppError):
+    """The Dask cluster failed a batch: its workers died, or no task finished in time."""
+
+
+def _probe(address: str, timeout: float) -> None:
+    """Connects to a Dask scheduler and waits for its identity, all within timeout [s]
+    (distributed.Client's own timeout covers only the connection: a server that
+    accepts it and never answers would hold the Client forever)."""
+    import asyncio
+    from distributed.comm import connect
+
+    async def ask():
+        comm = await connect(address, timeout=timeout)
+        try:
+            await comm.write({"op": "identity"})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    box: dict[str, Any] = {}
+
+    def target():  # its own thread and event loop: the caller may be running one (Jupyter)
+        try:
+            box["reply"] = asyncio.run(asyncio.wait_for(ask(), timeout))
+        except BaseException as e:  # noqa: BLE001 - reported below
+            box["error"] = e
+
+    t = threading.Thread(target=target, name="drillcpp-dask-probe", daemon=True)
+    t.start()
+    t.join(timeout + 5.0)
+    reply, err = box.get("reply"), box.get("error")
+    if "reply" not in box and (err is None or isinstance(err, (TimeoutError, asyncio.TimeoutError))):
+        raise InvalidInputError(f"the Dask scheduler at {address} accepted the connection but did not answer in "
+                                f"{timeout:g} s: is it a Dask scheduler (its port, not the dashboard's), and "
+                                f"not overloaded?")
+    if err is not None:
+        raise InvalidInputError(f"cannot reach the Dask scheduler at {address}: {_one_line(err)}")
+    if not (isinstance(reply, dict) and reply.get("type") == "Scheduler"):
+        raise InvalidInputError(f"{address} answered, but not as a Dask scheduler (it says "
+                                f"{str(reply)[:60]!r}): give the scheduler's address tcp://HOST:PORT")
+
+
+def _one_line(e: BaseException) -> str:
+    text = str(e).strip()
+    return f"{type(e).__name__}: {text.splitlines()[0]}" if text else type(e).__name__
+
+
 def _client(scheduler: Any):
     """(a distributed.Client, whether we made it) for an address or a Client."""
     try:
@@ -121,10 +175,41 @@ def _client(scheduler: Any):
             from None
     if isinstance(scheduler, distributed.Client):
         return scheduler, False
+    if not (isinstance(scheduler, str) and _ADDRESS.match(scheduler.strip())):
+        raise InvalidInputError(f"scheduler {scheduler!r} is not a Dask scheduler address: give tcp://HOST:PORT "
+                                f"(e.g. tcp://10.0.0.5:8786)")
+    scheduler = scheduler.strip()
+    _probe(scheduler, CONNECT_TIMEOUT_S)
     try:
-        return distributed.Client(scheduler, timeout="10s"), True
+        return distributed.Client(scheduler, timeout=f"{CONNECT_TIMEOUT_S}s"), True
     except (OSError, TimeoutError) as e:
         raise InvalidInputError(f"cannot reach the Dask scheduler at {scheduler}: {e}") from None
+
+
+def _dask_results(futures: list, results: list, tick: Callable[[], None], wait_s: float) -> None:
+    """Fills results[i] from futures[i] as they finish, each wait bounded by wait_s [s]."""
+    import distributed
+    index = {f.key: i for i, f in enumerate(futures)}
+    pending = set(futures)
+    while pending:
+        done, pending = _wait_some(pending, wait_s)
+        for f in done:
+            try:
+                results[index[f.key]] = f.result()
+            except distributed.KilledWorker as e:
+                raise ClusterError(f"the Dask workers died running a task ({_one_line(e)}): a worker that "
+                                   f"crashes or runs out of memory is restarted and the task retried, then "
+                                   f"given up; see the workers' logs (memory limit, a core dump)") from None
+            tick()
+
+
+def _wait_some(pending: set, wait_s: float) -> tuple[set, set]:
+    import distributed
+    try:
+        return distributed.wait(pending, timeout=wait_s, return_when="FIRST_COMPLETED")
+    except TimeoutError:
+        raise ClusterError(f"no task finished in {wait_s:g} s ({len(pending)} waiting): does the Dask cluster "
+                           f"have workers, and are they alive? (the wait per task: --task-timeout)") from None
 
 
 def _mp_context() -> multiprocessing.context.BaseContext:
@@ -137,12 +222,14 @@ def _mp_context() -> multiprocessing.context.BaseContext:
 
 
 def run_tasks(fn: Callable[[Any], Any], items: Sequence[Any], scheduler: Any = None, workers: int | None = None,
-              progress: Progress | None = None) -> list[Any]:
+              progress: Progress | None = None, wait_s: float | None = None) -> list[Any]:
     """[fn(item) for item in items], in order, computed in parallel: on the Dask
     cluster of `scheduler` (an address "tcp://HOST:PORT" or a distributed.Client),
     else in `workers` local processes (default: one per core; 1: in this process).
     fn must be a module-level function (it is pickled). progress(done, total)
-    after each task."""
+    after each task. On Dask, the scheduler must answer within CONNECT_TIMEOUT_S
+    and each wait for the next task is bounded by wait_s [s] (default
+    TASK_WAIT_S); a timeout or workers that keep dying raise ClusterError."""
     items = list(items)
     n = len(items)
     results: list[Any] = [None] * n
@@ -156,13 +243,13 @@ def run_tasks(fn: Callable[[Any], Any], items: Sequence[Any], scheduler: Any = N
 
     if scheduler is not None:
         client, own = _client(scheduler)
-        import distributed
         try:
             futures = client.map(fn, items, pure=False)
-            index = {f.key: i for i, f in enumerate(futures)}
-            for f in distributed.as_completed(futures):
-                results[index[f.key]] = f.result()
-                tick()
+            try:
+                _dask_results(futures, results, tick, TASK_WAIT_S if wait_s is None else float(wait_s))
+            except BaseException:
+                client.cancel(futures)
+                raise
         finally:
             if own:
                 client.close()
@@ -175,12 +262,35 @@ def run_tasks(fn: Callable[[Any], Any], items: Sequence[Any], scheduler: Any = N
             results[i] = fn(item)
             tick()
         return results
-    with concurrent.futures.ProcessPoolExecutor(max_workers=min(workers, n), mp_context=_mp_context()) as pool:
+    pool = concurrent.futures.ProcessPoolExecutor(max_workers=min(workers, n), mp_context=_mp_context(),
+                                                  initializer=_quiet_worker)
+    try:
         futures = {pool.submit(fn, item): i for i, item in enumerate(items)}
         for f in concurrent.futures.as_completed(futures):
             results[futures[f]] = f.result()
             tick()
+    except BaseException:  # Ctrl-C, an error: stop the workers now, without waiting for their tasks
+        _stop(pool)
+        raise
+    pool.shutdown()
     return results
+
+
+def _quiet_worker() -> None:
+    """A local worker leaves Ctrl-C (SIGINT to the terminal's process group) to the
+    parent, which stops the workers: no traceback from each of them."""
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _stop(pool: concurrent.futures.ProcessPoolExecutor) -> None:
+    procs = list((getattr(pool, "_processes", None) or {}).values())  # the executor's own processes
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        if p.is_alive():
+            p.terminate()
+    for p in procs:
+        p.join(5.0)
 
 
 # ---- setting case values by name ----
@@ -326,7 +436,8 @@ def _collect(points: list[dict[str, Any]], outs: list[tuple], keys: Sequence[str
 
 
 def _run_cases(cases: list[Case], duration_s: float, transient_s: float, summarize: Summarize | None,
-               scheduler: Any, workers: int | None, progress: Progress | None) -> list[tuple]:
+               scheduler: Any, workers: int | None, progress: Progress | None,
+               wait_s: float | None = None) -> list[tuple]:
     if not (math.isfinite(duration_s) and duration_s > 0):
         raise InvalidInputError(f"duration_s must be a number of seconds > 0, got {duration_s}")
     if not (math.isfinite(transient_s) and 0 <= transient_s < duration_s):
@@ -334,7 +445,7 @@ def _run_cases(cases: list[Case], duration_s: float, transient_s: float, summari
     if cases:
         cases[0].build_handle()  # a mistake common to every point fails here, once
     items = [(c.to_toml(), float(duration_s), float(transient_s), summarize) for c in cases]
-    return run_tasks(_simulate_task, items, scheduler, workers, progress)
+    return run_tasks(_simulate_task, items, scheduler, workers, progress, wait_s)
 
 
 def sweep(case: Case, grid: Mapping[str, Iterable[Any]] | Sequence[Mapping[str, Any]], *,
@@ -361,22 +472,39 @@ def sweep(case: Case, grid: Mapping[str, Iterable[Any]] | Sequence[Mapping[str, 
 
 
 # ---- the stick-slip map ----
-def parse_range(text: str) -> np.ndarray:
-    """"start:stop:step" (stop included when on the step), "a,b,c" or one number."""
+#: The most values one range of a map may have (--rpm, --wob, --rop) and the most
+#: points a map may run (set points x WOB/ROP values x controllers): each point is a
+#: whole simulation, and the cases of every point are held until the map is done.
+MAX_RANGE_VALUES = 10_000
+MAX_MAP_POINTS = 100_000
+
+
+def parse_range(text: str, flag: str = "range") -> np.ndarray:
+    """"start:stop:step" (stop included when on the step), "a,b,c" or one number;
+    finite numbers, at most MAX_RANGE_VALUES of them (flag names the option in
+    messages: "--rpm")."""
+    bad = (f"{flag} {text!r}: write start:stop:step (finite numbers, step > 0, stop >= start), "
+           f"a,b,c or a number")
     try:
         if ":" in text:
             parts = [float(x) for x in text.split(":")]
-            if len(parts) != 3 or not parts[2] > 0 or parts[1] < parts[0]:
+            if len(parts) != 3 or not all(math.isfinite(x) for x in parts) or not parts[2] > 0 \
+                    or parts[1] < parts[0]:
                 raise ValueError
-            n = int(math.floor((parts[1] - parts[0]) / parts[2] + 1e-9)) + 1
-            return parts[0] + parts[2] * np.arange(n)
-        vals = np.asarray([float(x) for x in text.split(",")])
-        if vals.size == 0 or not np.all(np.isfinite(vals)):
-            raise ValueError
-        return vals
-    except ValueError:
-        raise InvalidInputError(f"range {text!r}: write start:stop:step (step > 0, stop >= start), "
-                                f"a,b,c or a number") from None
+            n = math.floor((parts[1] - parts[0]) / parts[2] + 1e-9) + 1 if parts[1] > parts[0] else 1
+        else:
+            parts = [float(x) for x in text.split(",")]
+            if not parts or not all(math.isfinite(x) for x in parts):
+                raise ValueError
+            n = len(parts)
+    except (ValueError, OverflowError):
+        raise InvalidInputError(bad) from None
+    if n > MAX_RANGE_VALUES:
+        raise InvalidInputError(f"{flag} {text!r} has {n:.4g} values, more than the {MAX_RANGE_VALUES} a map "
+                                f"takes (each is a whole simulation): use a larger step")
+    if ":" in text:
+        return parts[0] + parts[2] * np.arange(n)
+    return np.asarray(parts)
 
 
 def _string_length(case: Case) -> float:
@@ -443,7 +571,7 @@ def stick_slip_map(case: Case, rpm: Iterable[float], wob_kN: Iterable[float] | N
                    rop_m_h: Iterable[float] | None = None, top_drive: Iterable[str] | str | None = None, *,
                    duration_s: float = DURATION_S, transient_s: float = TRANSIENT_S, zeta_cut: float = ZETA_CUT,
                    engage_s: float | None = ENGAGE_S, scheduler: Any = None, workers: int | None = None,
-                   progress: Progress | None = None) -> dict[str, SweepResult]:
+                   progress: Progress | None = None, wait_s: float | None = None) -> dict[str, SweepResult]:
     """The stick-slip map: {controller: SweepResult} over every set point rpm [RPM]
     and WOB wob_kN [kN] (or ROP rop_m_h [m/h]), for each top-drive mode in top_drive
     (default: the case's). Each point drills from rest (drilling_case; a mitigation
@@ -460,10 +588,17 @@ def stick_slip_map(case: Case, rpm: Iterable[float], wob_kN: Iterable[float] | N
     if not rpm or not axis or not modes:
         raise InvalidInputError("stick_slip_map: empty rpm, wob/rop or top_drive list")
     key = "wob_kN" if wob_kN is not None else "rop_m_h"
+    total = len(rpm) * len(axis) * len(modes)
+    if total > MAX_MAP_POINTS:
+        raise InvalidInputError(f"stick_slip_map: {len(rpm)} set points x {len(axis)} {key} values x {len(modes)} "
+                                f"controllers = {total} points, more than the {MAX_MAP_POINTS} a map runs: use "
+                                f"larger steps (--rpm, --wob/--rop) or fewer controllers (--top-drive)")
     points = [{"setpoint_rpm": r, key: x} for r in rpm for x in axis]
     cases = [drilling_case(case, p["setpoint_rpm"], top_drive=m, duration_s=duration_s, zeta_cut=zeta_cut,
                            engage_s=engage_s, **{key: p[key]}) for m in modes for p in points]
-    outs = _run_cases(cases, duration_s, transient_s, None, scheduler, workers, progress)
+    for i in range(1, len(modes)):  # each controller's mistake fails here, once (_run_cases checks the first)
+        cases[i * len(points)].build_handle()
+    outs = _run_cases(cases, duration_s, transient_s, None, scheduler, workers, progress, wait_s)
     keys = ["setpoint_rpm"] + (["wob_kN"] if key == "wob_kN" else [])
     res = {}
     for i, m in enumerate(modes):
@@ -619,10 +754,10 @@ def _replay_task(args: tuple[str, str, str]) -> dict[str, Any]:
 
 
 def replay(case: Case, folder: str, out_dir: str, scheduler: Any = None, workers: int | None = None,
-           progress: Progress | None = None) -> list[dict[str, Any]]:
+           progress: Progress | None = None, wait_s: float | None = None) -> list[dict[str, Any]]:
     """Runs the observer (drillcpp.estimate's estimate_file) over every log in folder
     (*.csv, *.las, *.xml: the formats drillcpp.io reads), writing out_dir/NAME_est.csv
-    for each, in parallel (run_tasks; on a Dask
+    for each (NAME_EXT_est.csv when two logs differ only in the extension), in parallel (run_tasks; on a Dask
     cluster the paths must be visible to the workers, a shared file system).
     Returns one summary per log, in name order: estimate_file's, with "log",
     "warnings" and "error" ("" when it ran)."""
@@ -634,7 +769,22 @@ def replay(case: Case, folder: str, out_dir: str, scheduler: Any = None, workers
     os.makedirs(out_dir, exist_ok=True)
     case.build_handle()
     text = case.to_toml()
-    items = [(text, os.path.abspath(p),
-              os.path.abspath(os.path.join(out_dir, os.path.splitext(os.path.basename(p))[0] + "_est.csv")))
-             for p in logs]
-    return run_tasks(_replay_task, items, scheduler, workers, progress)
+    items = [(text, os.path.abspath(p), os.path.abspath(os.path.join(out_dir, name)))
+             for p, name in zip(logs, replay_names(logs))]
+    return run_tasks(_replay_task, items, scheduler, workers, progress, wait_s)
+
+
+def replay_names(logs: Sequence[str]) -> list[str]:
+    """The output name of each log: NAME_est.csv, or NAME_EXT_est.csv for logs whose
+    names differ only in the extension (well.csv, well.las: well_csv_est.csv,
+    well_las_est.csv), so no two logs write one file."""
+    stems = [os.path.splitext(os.path.basename(p))[0] for p in logs]
+    count: dict[str, int] = {}
+    for st in stems:
+        count[st.lower()] = count.get(st.lower(), 0) + 1
+    names = [f"{st}_{os.path.splitext(p)[1][1:].lower()}_est.csv" if count[st.lower()] > 1 else f"{st}_est.csv"
+             for p, st in zip(logs, stems)]
+    if len({n.lower() for n in names}) != len(names):  # "a_csv.csv" beside "a.csv" and "a.CSV": refused
+        dup = next(n for n in names if sum(m.lower() == n.lower() for m in names) > 1)
+        raise InvalidInputError(f"replay: two logs would both write {dup}: rename one of them")
+    return names
