@@ -150,7 +150,7 @@ def cmd_map(args: argparse.Namespace) -> int:
     os.makedirs(args.out, exist_ok=True)
     unit = "WOB kN" if args.wob else "ROP m/h"
     for mode, res in maps.items():
-        if "ssi" not in res:  # every point failed: no metric to map
+        if "ssi" not in res.columns:  # every point failed: no metric to map
             raise DrillcppError(f"map {mode}: every one of its {res.rows} points failed; the first: {res['error'][0]}")
     for mode, res in maps.items():
         csv = os.path.join(args.out, f"map_{mode}.csv")
@@ -359,7 +359,11 @@ def main(argv: list[str] | None = None) -> int:
     """Runs the command line on argv (default sys.argv[1:]); returns the exit code
     (0 success, 2 an error, printed as one line, 1 an internal error, 130 interrupted,
     143 terminated by SIGTERM)."""
-    args = parser().parse_args(argv)
+    try:
+        args = parser().parse_args(argv)
+    except KeyboardInterrupt:  # Ctrl-C while starting up
+        print("drillcpp: interrupted", file=sys.stderr)
+        return 130
     import signal
     import warnings
     warnings.showwarning = lambda message, *a, **k: print(f"drillcpp: warning: {message}", file=sys.stderr)

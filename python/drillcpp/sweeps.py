@@ -491,7 +491,8 @@ def parse_range(text: str, flag: str = "range") -> np.ndarray:
             if len(parts) != 3 or not all(math.isfinite(x) for x in parts) or not parts[2] > 0 \
                     or parts[1] < parts[0]:
                 raise ValueError
-            n = math.floor((parts[1] - parts[0]) / parts[2] + 1e-9) + 1 if parts[1] > parts[0] else 1
+            q = (parts[1] - parts[0]) / parts[2] + 1e-9
+            n = math.floor(q) + 1 if q <= MAX_RANGE_VALUES else q  # a step too small for its span: counted only
         else:
             parts = [float(x) for x in text.split(",")]
             if not parts or not all(math.isfinite(x) for x in parts):
@@ -596,8 +597,9 @@ def stick_slip_map(case: Case, rpm: Iterable[float], wob_kN: Iterable[float] | N
     points = [{"setpoint_rpm": r, key: x} for r in rpm for x in axis]
     cases = [drilling_case(case, p["setpoint_rpm"], top_drive=m, duration_s=duration_s, zeta_cut=zeta_cut,
                            engage_s=engage_s, **{key: p[key]}) for m in modes for p in points]
-    for i in range(1, len(modes)):  # each controller's mistake fails here, once (_run_cases checks the first)
-        cases[i * len(points)].build_handle()
+    for i in range(len(modes)):  # a mistake common to a controller's points fails here, once
+        with Simulator(cases[i * len(points)]):
+            pass
     outs = _run_cases(cases, duration_s, transient_s, None, scheduler, workers, progress, wait_s)
     keys = ["setpoint_rpm"] + (["wob_kN"] if key == "wob_kN" else [])
     res = {}
