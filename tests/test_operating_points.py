@@ -126,7 +126,20 @@ def test_a_building_wob_is_not_steady():
     assert len(pts) > 0 and pts[:, 4].min() >= 100.0
 
 
-def test_coupled_truth_driller_step_test():
+@pytest.fixture(scope="module")
+def step_test():
+    """The paper's coupled truth (2.5 m cells) under a driller's step test: off
+    bottom at 65 RPM to 30 s, then ROP 20, 30, 40 m/h at 65 RPM for 80 s each,
+    30 m/h at 65, 50 and 80 RPM."""
+    case = dc.Case.load(str(CASES / "paper_1750m_coupled.toml"))
+    case.numerics.cell_size_m = 2.5
+    case.drilling.rop_m_h = [[0, 0], [30, 0], [31, 20], [110, 20], [111, 30], [190, 30], [191, 40], [270, 40],
+                             [271, 30], [430, 30]]
+    case.top_drive.setpoint_rpm = [[0, 0], [5, 65], [350, 65], [351, 50], [390, 50], [391, 80], [430, 80]]
+    return case, np.asarray(dc.simulate(case, 430.0))
+
+
+def test_coupled_truth_driller_step_test(step_test):
     # The paper's truth (the coupled axial-torsional model, depth-of-cut bit)
     # under a driller's step test: ROP 20/30/40 m/h at 65 RPM, then 50 and 80
     # RPM at 30 m/h. The fit of the truth's torque on bit on V / mean(omega)
@@ -135,12 +148,7 @@ def test_coupled_truth_driller_step_test():
     # bit departs from the rate law across RPM: at 1 s about -4 % on a1), and
     # the intervals hold the truth. (The observer's torque on bit from
     # surface torque alone is not wired to this fit yet: docs/OPERATING_POINTS.md.)
-    case = dc.Case.load(str(CASES / "paper_1750m_coupled.toml"))
-    case.numerics.cell_size_m = 2.5
-    case.drilling.rop_m_h = [[0, 0], [30, 0], [31, 20], [110, 20], [111, 30], [190, 30], [191, 40], [270, 40],
-                             [271, 30], [430, 30]]
-    case.top_drive.setpoint_rpm = [[0, 0], [5, 65], [350, 65], [351, 50], [390, 50], [391, 80], [430, 80]]
-    out = np.asarray(dc.simulate(case, 430.0))
+    case, out = step_test
     c = dc.COLUMNS.index
     a1t, a2t = dc.bit_coefficients(0.108, 60e6, 0.6, 0.011, 60e6)
     for k, tol in [(1, 0.05), (100, 0.10), (400, 0.15)]:
@@ -156,7 +164,7 @@ def test_coupled_truth_driller_step_test():
         assert r["eps_Pa"] == pytest.approx(60e6, rel=tol)
 
 
-def test_coupled_truth_step_test_from_rig_channels():
+def test_coupled_truth_step_test_from_rig_channels(step_test):
     # The same step test with only what a rig logs: surface torque, surface
     # RPM, block velocity, hook load. mu_k from the off-bottom torque before
     # the tag (the string turning at 65 RPM), the WOB from the hook load's
@@ -165,12 +173,7 @@ def test_coupled_truth_step_test_from_rig_channels():
     # soft-string model): a1 and a2 within 5 % at 100 Hz, 10 % from 1 s means
     # and 15 % from 4 s means, the truth inside the intervals.
     from drillcpp.operating_points import off_bottom_mu, torque_on_bit
-    case = dc.Case.load(str(CASES / "paper_1750m_coupled.toml"))
-    case.numerics.cell_size_m = 2.5
-    case.drilling.rop_m_h = [[0, 0], [30, 0], [31, 20], [110, 20], [111, 30], [190, 30], [191, 40], [270, 40],
-                             [271, 30], [430, 30]]
-    case.top_drive.setpoint_rpm = [[0, 0], [5, 65], [350, 65], [351, 50], [390, 50], [391, 80], [430, 80]]
-    out = np.asarray(dc.simulate(case, 430.0))
+    case, out = step_test
     c = dc.COLUMNS.index
     a1t, a2t = dc.bit_coefficients(0.108, 60e6, 0.6, 0.011, 60e6)
     t = out[:, c("t_s")]
