@@ -9,6 +9,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._lib import InvalidInputError, StateError, as_double_ptr, check, constants, ffi, lib
 from ._table import Table
@@ -24,7 +25,7 @@ POINT_COLUMNS = ["v_over_omega_m_rad", "tau_bit_Nm", "depth_m", "wob_N", "t_s"]
 assert len(RESULT_KEYS) == lib.DRILLCPP_OP_OUT_COLUMNS and len(POINT_COLUMNS) == lib.DRILLCPP_OP_PT_COLUMNS
 
 
-def torque_on_bit(observer: Any, surface_torque, wob, mu_k: float) -> np.ndarray:
+def torque_on_bit(observer: Any, surface_torque: ArrayLike, wob: ArrayLike, mu_k: float) -> np.ndarray:
     """Torque on bit [N m] from the surface torque [N m] alone: the surface
     torque less the string's sliding friction mu_k * int r_o F_N(WOB) dx at
     each sample's WOB [N] (Observer.string_torque: the case's string, survey
@@ -73,13 +74,15 @@ class OperatingPointFit:
         self._call("set", SETTINGS[name], float(value))
 
     def get(self, name: str) -> float:
+        """The value of one setting (SETTINGS)."""
         if name not in SETTINGS:
             raise InvalidInputError(f"operating points: unknown setting {name!r} (accepted: {', '.join(SETTINGS)})")
         v = ffi.new("double *")
         self._call("get", SETTINGS[name], v)
         return v[0]
 
-    def add(self, t, rop, omega, tau_bit, on_bottom=None, depth=None, wob=None) -> None:
+    def add(self, t: ArrayLike, rop: ArrayLike, omega: ArrayLike, tau_bit: ArrayLike, on_bottom: ArrayLike | None = None,
+            depth: ArrayLike | None = None, wob: ArrayLike | None = None) -> None:
         """Samples in order of time (every time is checked first: a batch whose
         times do not increase changes nothing)."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
@@ -123,9 +126,11 @@ class OperatingPointFit:
         return Table(out, POINT_COLUMNS)
 
     def reset(self) -> None:
+        """Forgets every window and point; the settings stay."""
         self._call("reset")
 
     def close(self) -> None:
+        """Frees the C handle now (later calls raise StateError); closing twice is harmless."""
         if self._h is not None:
             ffi.release(self._h)
             self._h = None
