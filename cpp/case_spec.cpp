@@ -71,6 +71,9 @@ void CaseSpec::validate_formations_values() const {
     const Formation& f = formations[i];
     const std::string w = "bit.formations[" + std::to_string(i) + "]";
     if (!std::isfinite(f.top_md)) throw InputError(w + " top_md_m = " + fmt_num(f.top_md) + " must be finite");
+    if (f.top_md < 0)
+      throw InputError(w + " top_md_m = " + fmt_num(f.top_md) +
+                       " m must be >= 0 (a measured depth below the rotary table; a TVD or elevation?)");
     if (i > 0 && !(f.top_md > formations[i - 1].top_md))
       throw InputError(w + " top_md_m = " + fmt_num(f.top_md) + " must be deeper than the layer above (" +
                        fmt_num(formations[i - 1].top_md) + "): tops strictly increasing");

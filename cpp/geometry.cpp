@@ -12,6 +12,7 @@ namespace drillcpp {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kMaxCells = 2000000;  // 2e6 cells: 1 mm cells on a 2 km string
+constexpr double kMinStringLength = 1.0;  // m: the shortest string make_grid accepts
 constexpr double kMaxStepsPerSample = 1e7;  // bounds the work of one step call
 }  // namespace
 
@@ -139,6 +140,17 @@ Grid make_grid(std::vector<Section>& sections, const GridRequest& req) {
   }
   if (n_target > kMaxCells)
     throw InputError(req.field + ": " + fmt_num(n_target) + " cells is absurd (max " + std::to_string(kMaxCells) + ")");
+  // A string too short to be a drill string makes a step so small that the
+  // checks below would blame sample_s: say what is wrong (length_ft = 1e-300).
+  if (g.length < kMinStringLength) {
+    std::size_t longest = 0;
+    for (std::size_t i = 1; i < sections.size(); ++i)
+      if (sections[i].spec.length > sections[longest].spec.length) longest = i;
+    throw InputError(section_field(longest, sections[longest].spec) + ".length_m = " +
+                     fmt_num(sections[longest].spec.length) + " m: the string is " + fmt_num(g.length) +
+                     " m long in all, shorter than any drill string (" + fmt_num(kMinStringLength) +
+                     " m at least); a length in another unit?");
+  }
   // dt from the requested resolution, then shrunk so that sample_s is a whole
   // number of steps (dt_requested / 2 < dt <= dt_requested unless sample_s < dt_requested).
   g.dt_requested = g.travel_time / n_target;

@@ -322,3 +322,26 @@ def test_loader_messages_found_by_the_fuzzer(si_file):
     h = ffi.gc(c[0], lib.drillcpp_case_destroy)
     assert lib.drillcpp_case_set(h, lib.DRILLCPP_P_CELLS, math.nan) == lib.DRILLCPP_ERR_INVALID  # was a UB cast
     assert lib.drillcpp_case_set(h, lib.DRILLCPP_P_BIT_DEPTH, math.nan) == lib.DRILLCPP_OK       # NaN: not set
+
+
+@pytest.mark.parametrize("text,needle", [
+    # a length in the wrong unit so small that the step needed was blamed on sample_s
+    ('[[section]]\nname = "dp"\nlength_ft = 1e-300\nod_m = 0.127\nid_m = 0.1\n',
+     r"section\[0\] \(dp\)\.length_m = 3\.048e-301 m: the string is 3\.048e-301 m long in all, shorter than any "
+     r"drill string \(1 m at least\)"),
+    # CASE_FILE.md: each formation top >= 0 (a negative top was simulated)
+    ('[[section]]\nlength_m = 1000\nod_m = 0.127\nid_m = 0.1\n[bit]\nradius_m = 0.108\nspecific_energy_Pa = 60e6\n'
+     'mu_gamma = 0.6\nwear_flat_m = 0.011\ncontact_stress_Pa = 60e6\nformations = [[-5.0, 60e6, 60e6]]\n',
+     r"bit\.formations\[0\] top_md_m = -5 m must be >= 0"),
+])
+def test_cases_the_hostile_review_found_are_refused_naming_the_field(tmp_path, text, needle):
+    f = write_case(tmp_path, text + '[survey]\nmd_m = [0, 2000]\ninclination_deg = [0, 0]\nazimuth_deg = [0, 0]\n')
+    st, h, msg = c_load(f)
+    if st == lib.DRILLCPP_OK:  # the loader takes it; the grid (make_grid) refuses at create
+        s = ffi.new("drillcpp_sim **")
+        st = lib.drillcpp_sim_create(h, s)
+        msg = ffi.string(lib.drillcpp_case_errmsg(h)).decode()
+    assert st == lib.DRILLCPP_ERR_INVALID and re.search(needle, msg), msg
+    r = subprocess.run([sys.executable, "-m", "drillcpp", "simulate", str(f), "-o", str(tmp_path / "o.csv")],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and re.search(needle, r.stderr) and len(r.stderr.strip().splitlines()) == 1, r.stderr
