@@ -1,5 +1,5 @@
 project('drillcpp', ['c', 'cpp'],
-  version: '1.6.0',  # the one version source: header macros, drillcpp_version_*(), wheel, soname
+  version: '1.7.0',  # the one version source: header macros, drillcpp_version_*(), wheel, soname
   license: 'MIT',
   meson_version: '>=1.1',
   default_options: ['cpp_std=c++17', 'c_std=c99', 'buildtype=release', 'warning_level=2', 'b_ndebug=if-release'])
@@ -27,6 +27,7 @@ core_sources = files(
   'cpp/run_data.cpp',
   'cpp/simulator.cpp',
   'cpp/observer.cpp',
+  'cpp/rig_state.cpp',
 )
 subdir('include')  # drillcpp_version.h
 inc = include_directories('include')
@@ -86,7 +87,8 @@ if python_build
           'python/drillcpp/observer.py', 'python/drillcpp/estimate.py', 'python/drillcpp/demo.py',
           'python/drillcpp/__main__.py', 'python/drillcpp/_stream.py', 'python/drillcpp/_table.py',
           'python/drillcpp/plotting.py', 'python/drillcpp/io.py', 'python/drillcpp/py.typed',
-          'python/drillcpp/reference.py', 'python/drillcpp/sweeps.py', 'python/drillcpp/formation.py'),
+          'python/drillcpp/reference.py', 'python/drillcpp/sweeps.py', 'python/drillcpp/formation.py',
+          'python/drillcpp/rigstate.py'),
     subdir: 'drillcpp')
   install_data('include/drillcpp.h', install_dir: lib_dir)
   install_data(version_h, install_dir: lib_dir)

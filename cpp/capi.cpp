@@ -21,6 +21,7 @@
 #include "errors.hpp"
 #include "observer.hpp"
 #include "params.hpp"
+#include "rig_state.hpp"
 #include "survey_csv.hpp"
 #include "simulator.hpp"
 
@@ -78,6 +79,36 @@ static_assert(static_cast<int>(Phase::Idle) == DRILLCPP_PHASE_IDLE &&
 static_assert(kGroupSideFriction == DRILLCPP_GROUP_SIDE_FRICTION && kGroupBit == DRILLCPP_GROUP_BIT,
               "DRILLCPP_GROUP_* differ from ParamGroup");
 
+static_assert(kRigInTime == DRILLCPP_RIG_IN_TIME && kRigInBlockPos == DRILLCPP_RIG_IN_BLOCK_POS &&
+                  kRigInHookLoad == DRILLCPP_RIG_IN_HOOK_LOAD && kRigInRpm == DRILLCPP_RIG_IN_RPM &&
+                  kRigInTorque == DRILLCPP_RIG_IN_TORQUE && kRigInFlowIn == DRILLCPP_RIG_IN_FLOW_IN &&
+                  kRigInSpp == DRILLCPP_RIG_IN_SPP && kRigInPumpRate == DRILLCPP_RIG_IN_PUMP_RATE &&
+                  kRigInBitDepth == DRILLCPP_RIG_IN_BIT_DEPTH && kRigInHoleDepth == DRILLCPP_RIG_IN_HOLE_DEPTH &&
+                  kRigInputs == DRILLCPP_RIG_INPUTS,
+              "DRILLCPP_RIG_IN_* differ from RigIn");
+static_assert(kRigOutTime == DRILLCPP_RIG_OUT_TIME && kRigOutState == DRILLCPP_RIG_OUT_STATE &&
+                  kRigOutWits == DRILLCPP_RIG_OUT_WITS && kRigOutBitDepth == DRILLCPP_RIG_OUT_BIT_DEPTH &&
+                  kRigOutHoleDepth == DRILLCPP_RIG_OUT_HOLE_DEPTH && kRigOutInSlips == DRILLCPP_RIG_OUT_IN_SLIPS &&
+                  kRigOutOnBottom == DRILLCPP_RIG_OUT_ON_BOTTOM && kRigOutBitSpeed == DRILLCPP_RIG_OUT_BIT_SPEED &&
+                  kRigOutBlockWeight == DRILLCPP_RIG_OUT_BLOCK_WEIGHT && kRigOutputs == DRILLCPP_RIG_OUTPUTS,
+              "DRILLCPP_RIG_OUT_* differ from RigOut");
+static_assert(kRigUnknown == DRILLCPP_RIG_STATE_UNKNOWN && kRigRotatingOnBottom == DRILLCPP_RIG_STATE_ROTATING_ON_BOTTOM &&
+                  kRigSliding == DRILLCPP_RIG_STATE_SLIDING &&
+                  kRigRotatingOffBottom == DRILLCPP_RIG_STATE_ROTATING_OFF_BOTTOM &&
+                  kRigReaming == DRILLCPP_RIG_STATE_REAMING && kRigCirculating == DRILLCPP_RIG_STATE_CIRCULATING &&
+                  kRigInSlips == DRILLCPP_RIG_STATE_IN_SLIPS && kRigTrippingIn == DRILLCPP_RIG_STATE_TRIPPING_IN &&
+                  kRigTrippingOut == DRILLCPP_RIG_STATE_TRIPPING_OUT && kRigStationary == DRILLCPP_RIG_STATE_STATIONARY &&
+                  kRigStates == DRILLCPP_RIG_STATES,
+              "DRILLCPP_RIG_STATE_* differ from RigStateCode");
+static_assert(kRigPBlockWeight == DRILLCPP_RIG_P_BLOCK_WEIGHT && kRigPSlipsMargin == DRILLCPP_RIG_P_SLIPS_MARGIN &&
+                  kRigPOnBottomTol == DRILLCPP_RIG_P_ON_BOTTOM_TOL && kRigPFlowOn == DRILLCPP_RIG_P_FLOW_ON &&
+                  kRigPPumpOn == DRILLCPP_RIG_P_PUMP_ON && kRigPSppOn == DRILLCPP_RIG_P_SPP_ON &&
+                  kRigPRpmOn == DRILLCPP_RIG_P_RPM_ON && kRigPBlockSpeed == DRILLCPP_RIG_P_BLOCK_SPEED &&
+                  kRigPDebounce == DRILLCPP_RIG_P_DEBOUNCE && kRigPSpeedWindow == DRILLCPP_RIG_P_SPEED_WINDOW &&
+                  kRigPAdvanceTime == DRILLCPP_RIG_P_ADVANCE_TIME &&
+                  kRigPInitialBitDepth == DRILLCPP_RIG_P_INITIAL_BIT_DEPTH && kRigParams == DRILLCPP_RIG_P_COUNT,
+              "DRILLCPP_RIG_P_* differ from RigParam");
+
 // Every handle keeps the message of its last failure. `err` is mutable so that
 // read-only calls (const handles) can still report why they failed.
 struct drillcpp_case {
@@ -102,6 +133,11 @@ struct drillcpp_sim {
   Simulator sim;
   mutable std::string err;
   bool failed = false;  // a non-finite output: refuses steps until reset
+};
+
+struct drillcpp_rig {
+  RigState rig;
+  mutable std::string err;
 };
 
 namespace {
@@ -900,5 +936,90 @@ int drillcpp_obs_info(const drillcpp_obs* o, int which, double* v) {
     return DRILLCPP_OK;
   });
 }
+
+// ---- Rig state (ABI 1.7) ----
+int drillcpp_rig_create(drillcpp_rig** out) {
+  if (!out) return DRILLCPP_ERR_NULL;
+  *out = nullptr;
+  return guarded(nullptr, [&] {
+    *out = new drillcpp_rig();
+    return DRILLCPP_OK;
+  });
+}
+
+void drillcpp_rig_destroy(drillcpp_rig* r) { delete r; }
+
+const char* drillcpp_rig_errmsg(const drillcpp_rig* r) { return r ? r->err.c_str() : "rig handle is NULL"; }
+
+int drillcpp_rig_set(drillcpp_rig* r, int param, double value) {
+  if (!r) return kNullHandle;
+  return guarded(&r->err, [&] {
+    r->rig.set(param, value);
+    return DRILLCPP_OK;
+  });
+}
+
+int drillcpp_rig_get(const drillcpp_rig* r, int param, double* value) {
+  if (!r) return kNullHandle;
+  return guarded(&r->err, [&] {
+    if (!value) return fail(r->err, DRILLCPP_ERR_NULL, "rig_get: value pointer is NULL");
+    *value = r->rig.get(param);
+    return DRILLCPP_OK;
+  });
+}
+
+int drillcpp_rig_param_info(int param, const char** key, const char** unit, double* default_value) {
+  if (param < 0 || param >= kRigParams) return DRILLCPP_ERR_INVALID;
+  const RigParamInfo& in = rig_param_info(param);
+  if (key) *key = in.name;
+  if (unit) *unit = in.unit;
+  if (default_value) *default_value = in.def;
+  return DRILLCPP_OK;
+}
+
+int drillcpp_rig_reset(drillcpp_rig* r) {
+  if (!r) return kNullHandle;
+  r->rig.reset();  // copies fixed-size arrays: no allocation, nothing that throws
+  return DRILLCPP_OK;
+}
+
+int drillcpp_rig_run(drillcpp_rig* r, size_t n, const double* in, size_t in_cols, double* out, size_t out_cols) {
+  if (!r) return kNullHandle;
+  return guarded(&r->err, [&] {
+    if (n == 0) return DRILLCPP_OK;
+    if (!in || !out) return fail(r->err, DRILLCPP_ERR_NULL, "rig run: an array is NULL");
+    if (in_cols < 1)
+      return fail(r->err, DRILLCPP_ERR_INVALID, "rig run: in_cols = 0 but a row needs at least the time");
+    if (out_cols == 0) return fail(r->err, DRILLCPP_ERR_INVALID, "rig run: out_cols must be >= 1");
+    if (n > SIZE_MAX / in_cols || n > SIZE_MAX / out_cols)
+      return fail(r->err, DRILLCPP_ERR_INVALID, "rig run: n rows overflow the address space");
+    bool has_prev = r->rig.started();
+    double prev = r->rig.last_time();
+    for (size_t i = 0; i < n; ++i) {
+      const double t = in[i * in_cols + DRILLCPP_RIG_IN_TIME];
+      r->rig.check_time(t, has_prev, prev, i);
+      if (std::isfinite(t)) {
+        has_prev = true;
+        prev = t;
+      }
+    }
+    double row[kRigInputs], res[kRigOutputs];
+    for (size_t i = 0; i < n; ++i) {
+      const double* src = in + i * in_cols;
+      for (size_t k = 0; k < static_cast<size_t>(kRigInputs); ++k) row[k] = k < in_cols ? src[k] : NAN;
+      r->rig.update(row, res);
+      put_row(res, kRigOutputs, out + i * out_cols, out_cols);
+    }
+    return DRILLCPP_OK;
+  });
+}
+
+int drillcpp_rig_update(drillcpp_rig* r, const double* in, size_t in_cols, double* out, size_t out_cols) {
+  return drillcpp_rig_run(r, 1, in, in_cols, out, out_cols);
+}
+
+const char* drillcpp_rig_state_string(int state) { return rig_state_name(state); }
+
+int drillcpp_rig_state_wits(int state) { return rig_state_wits(state); }
 
 }  // extern "C"

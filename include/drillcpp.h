@@ -509,6 +509,85 @@ DRILLCPP_API int drillcpp_obs_save(const drillcpp_obs* o, void* buf, size_t size
 #define DRILLCPP_OBS_INFO_DT 2        /* s: internal step */
 DRILLCPP_API int drillcpp_obs_info(const drillcpp_obs* o, int which, double* value);
 DRILLCPP_API int drillcpp_obs_load(drillcpp_obs* o, const void* buf, size_t size);
+/* ---- Rig state and depth tracking (ABI 1.7; docs/RIGSTATE.md) ---- */
+/* Input columns of one log row (caller-sized: missing columns and NaN values
+ * are "not logged") */
+#define DRILLCPP_RIG_IN_TIME 0        /* s; a non-finite time gives an unknown row */
+#define DRILLCPP_RIG_IN_BLOCK_POS 1   /* m, block height (up positive) */
+#define DRILLCPP_RIG_IN_HOOK_LOAD 2   /* N */
+#define DRILLCPP_RIG_IN_RPM 3         /* surface rotation speed, rad/s */
+#define DRILLCPP_RIG_IN_TORQUE 4      /* surface torque, N m (read, not used: see RIGSTATE.md) */
+#define DRILLCPP_RIG_IN_FLOW_IN 5     /* m^3/s */
+#define DRILLCPP_RIG_IN_SPP 6         /* standpipe pressure, Pa (flow when neither flow nor strokes are logged) */
+#define DRILLCPP_RIG_IN_PUMP_RATE 7   /* pump strokes per second, all pumps (flow when flow in is not logged) */
+#define DRILLCPP_RIG_IN_BIT_DEPTH 8   /* m MD; NaN: tracked from the block position */
+#define DRILLCPP_RIG_IN_HOLE_DEPTH 9  /* m MD; NaN: the deepest bit depth reached */
+#define DRILLCPP_RIG_INPUTS 10
+/* Output columns */
+#define DRILLCPP_RIG_OUT_TIME 0
+#define DRILLCPP_RIG_OUT_STATE 1        /* DRILLCPP_RIG_STATE_* */
+#define DRILLCPP_RIG_OUT_WITS 2         /* WITS activity code: 2 drilling, 3 connection, 4 reaming, 7 circulating/conditioning, 8 trip in, 9 trip out, 0 undefined */
+#define DRILLCPP_RIG_OUT_BIT_DEPTH 3    /* m MD, logged or tracked */
+#define DRILLCPP_RIG_OUT_HOLE_DEPTH 4   /* m MD, logged or tracked */
+#define DRILLCPP_RIG_OUT_IN_SLIPS 5     /* 0/1; NaN: no hook load or block weight not known yet */
+#define DRILLCPP_RIG_OUT_ON_BOTTOM 6    /* 0/1; NaN: no depth */
+#define DRILLCPP_RIG_OUT_BIT_SPEED 7    /* m/s, positive down (deeper); NaN: not known */
+#define DRILLCPP_RIG_OUT_BLOCK_WEIGHT 8 /* N: the empty-block hook load in use; NaN: not known yet */
+#define DRILLCPP_RIG_OUTPUTS 9
+/* States */
+#define DRILLCPP_RIG_STATE_UNKNOWN 0
+#define DRILLCPP_RIG_STATE_ROTATING_ON_BOTTOM 1  /* drilling, rotary */
+#define DRILLCPP_RIG_STATE_SLIDING 2             /* on bottom, flow, no rotation, bit advancing */
+#define DRILLCPP_RIG_STATE_ROTATING_OFF_BOTTOM 3 /* rotating off bottom, block still */
+#define DRILLCPP_RIG_STATE_REAMING 4             /* rotating, flow, block moving, off bottom */
+#define DRILLCPP_RIG_STATE_CIRCULATING 5         /* flow, no rotation, block still (or on bottom not advancing) */
+#define DRILLCPP_RIG_STATE_IN_SLIPS 6            /* connection: hook load near the empty block's */
+#define DRILLCPP_RIG_STATE_TRIPPING_IN 7
+#define DRILLCPP_RIG_STATE_TRIPPING_OUT 8
+#define DRILLCPP_RIG_STATE_STATIONARY 9          /* hanging, no rotation, no flow, block still */
+#define DRILLCPP_RIG_STATES 10
+/* Settings (drillcpp_rig_set / drillcpp_rig_get), SI; defaults in docs/RIGSTATE.md */
+#define DRILLCPP_RIG_P_BLOCK_WEIGHT 0      /* N, hook load of the empty block; NaN (default): learned */
+#define DRILLCPP_RIG_P_SLIPS_MARGIN 1      /* N: in slips below block weight + margin (default 80 kN) */
+#define DRILLCPP_RIG_P_ON_BOTTOM_TOL 2     /* m: on bottom within this of the hole depth (default 0.3) */
+#define DRILLCPP_RIG_P_FLOW_ON 3           /* m^3/s: flowing above (default 100 L/min) */
+#define DRILLCPP_RIG_P_PUMP_ON 4           /* strokes/s: flowing above (default 5 spm) */
+#define DRILLCPP_RIG_P_SPP_ON 5            /* Pa: flowing above (default 1 MPa) */
+#define DRILLCPP_RIG_P_RPM_ON 6            /* rad/s: rotating above (default 5 rpm) */
+#define DRILLCPP_RIG_P_BLOCK_SPEED 7       /* m/s: the bit moving above (default 0.03) */
+#define DRILLCPP_RIG_P_DEBOUNCE 8          /* rows a new state must last before it is reported (default 2) */
+#define DRILLCPP_RIG_P_SPEED_WINDOW 9      /* s: bit speed over this window (default 3) */
+#define DRILLCPP_RIG_P_ADVANCE_TIME 10     /* s: sliding while the hole deepened within this (default 60) */
+#define DRILLCPP_RIG_P_INITIAL_BIT_DEPTH 11 /* m: start of depth tracking; NaN (default): the log's first hole depth, else 0 */
+#define DRILLCPP_RIG_P_COUNT 12
+
+typedef struct drillcpp_rig drillcpp_rig;
+
+/* A rig-state detector with the default settings (allocates). */
+DRILLCPP_API int drillcpp_rig_create(drillcpp_rig** out);
+DRILLCPP_API void drillcpp_rig_destroy(drillcpp_rig* r);
+DRILLCPP_API const char* drillcpp_rig_errmsg(const drillcpp_rig* r);
+/* One setting (DRILLCPP_RIG_P_*), checked now: the message names the setting,
+ * the value and the likely mistake. NaN un-sets BLOCK_WEIGHT and
+ * INITIAL_BIT_DEPTH. Takes effect from the next row. */
+DRILLCPP_API int drillcpp_rig_set(drillcpp_rig* r, int param, double value);
+DRILLCPP_API int drillcpp_rig_get(const drillcpp_rig* r, int param, double* value);
+/* The setting's key (as in docs/RIGSTATE.md) and SI unit; static strings. */
+DRILLCPP_API int drillcpp_rig_param_info(int param, const char** key, const char** unit, double* default_value);
+/* Back to the start (settings kept). */
+DRILLCPP_API int drillcpp_rig_reset(drillcpp_rig* r);
+/* One row in (in_cols doubles, DRILLCPP_RIG_IN_*), one row out (out_cols
+ * doubles, DRILLCPP_RIG_OUT_*). A time before the last row's is refused
+ * (DRILLCPP_ERR_INVALID) and changes nothing. Never allocates. */
+DRILLCPP_API int drillcpp_rig_update(drillcpp_rig* r, const double* in, size_t in_cols, double* out,
+                                     size_t out_cols);
+/* n rows, row-major; every time is checked before any row is processed. */
+DRILLCPP_API int drillcpp_rig_run(drillcpp_rig* r, size_t n, const double* in, size_t in_cols, double* out,
+                                  size_t out_cols);
+/* Static name of a state ("rotating_on_bottom"; NULL for an unknown code) and
+ * its WITS activity code (-1 for an unknown code). */
+DRILLCPP_API const char* drillcpp_rig_state_string(int state);
+DRILLCPP_API int drillcpp_rig_state_wits(int state);
 /* CDEF END */
 
 #ifdef __cplusplus

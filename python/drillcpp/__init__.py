@@ -19,6 +19,8 @@ from .case import (AxialSettings, Bit, Case, CaseError, Drilling, Friction, Nume
                    TopDrive, bit_coefficients, RPM, DEG, M_H)
 from .estimate import estimate
 from .observer import FLAGS, HEALTH, PHASES, Observer, flag_names
+from .rigstate import RIG_IN_COLUMNS, RIG_OUT_COLUMNS, RigState, rig_states
+from .rigstate import STATES as RIG_STATES
 from .simulator import Simulator, simulate
 from .sweeps import SweepResult, stick_slip_map, sweep, with_estimates
 
@@ -28,6 +30,8 @@ __version__: str = ffi.string(lib.drillcpp_version_string()).decode()
 __all__ = [
     # running
     "Case", "Simulator", "simulate", "Observer", "estimate",
+    # rig state (drillcpp.rigstate, docs/RIGSTATE.md)
+    "RigState", "rig_states", "RIG_IN_COLUMNS", "RIG_OUT_COLUMNS", "RIG_STATES",
     # sweeps (drillcpp.sweeps): parallel runs, the stick-slip map
     "sweep", "stick_slip_map", "with_estimates", "SweepResult",
     # results

@@ -158,6 +158,35 @@ def cmd_replay(args: argparse.Namespace) -> int:
     return 2 if failed else 0
 
 
+def cmd_rigstate(args: argparse.Namespace) -> int:
+    from . import rigstate
+    settings = dict(rigstate.parse_setting(x) for x in args.set or [])
+    s = rigstate.rigstate_file(args.log, args.output, args.map, settings,
+                               warn=lambda m: print(f"drillcpp: warning: {m}", file=sys.stderr))
+    top = sorted(((v, k) for k, v in s["share"].items() if v > 0), reverse=True)
+    print(f"wrote {s['rows']} rows to {s['out_path']}: " + ", ".join(f"{k} {100 * v:.1f} %" for v, k in top) +
+          f"; {1e6 * s['seconds_per_row']:.2f} us per row")
+    return 0
+
+
+def _add_rigstate_command(sub: Any) -> None:
+    g = sub.add_parser("rigstate", help="the rig state (drilling, connection, trip, ...) of every row of a log",
+                       description="Classifies every row of a rig log (CSV, LAS 2.0, WITSML) into a rig state and "
+                                   "its WITS activity code, tracking bit and hole depth from the block position "
+                                   "where the log has none (docs/RIGSTATE.md). Needs no case.")
+    g.add_argument("log", help="rig log [CSV, LAS 2.0 or WITSML file: time, block position, hook load, RPM, flow "
+                               "in (or pump strokes, standpipe pressure); optional bit and hole depth]")
+    g.add_argument("--map", help="channel map [TOML: block_position = {column = \"Block Position\", unit = \"m\"}, "
+                                 "hook_load, omega_td, flow_in, ...]")
+    g.add_argument("-o", "--output", required=True,
+                   help="states [CSV file: t_s, time, rig_state, rig_state_code (WITS), bit_depth_m, hole_depth_m, "
+                        "in_slips, on_bottom]")
+    g.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="a detector setting [SI: block_weight_N=650e3, slips_margin_N, rpm_on_rad_s, ...; "
+                        "docs/RIGSTATE.md]; repeatable")
+    g.set_defaults(func=cmd_rigstate)
+
+
 def _add_sweep_commands(sub: Any) -> None:
     where = dict(help="Dask scheduler [address tcp://HOST:PORT; default: local processes]")
     m = sub.add_parser("map", help="the stick-slip map: stick-slip index over set point and WOB (or ROP)",
@@ -307,6 +336,7 @@ def parser() -> argparse.ArgumentParser:
     d.add_argument("--duration", type=float, default=300.0, help="simulated time [s] (default: 300)")
     d.set_defaults(func=cmd_demo)
     _add_sweep_commands(sub)
+    _add_rigstate_command(sub)
     return p
 
 

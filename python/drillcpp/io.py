@@ -75,6 +75,11 @@ QUANTITIES = {
     "force": ("N", "a force (N, kN, lbf, klbf, kgf, tonne-force)"),
     "angle": ("degree", "an angle (deg, rad)"),
     "flag": ("", "a 0/1 flag (no unit)"),
+    # rig-state channels (drillcpp rigstate, docs/RIGSTATE.md)
+    "pressure": ("Pa", "a pressure (Pa, kPa, bar, psi)"),
+    "flow": ("m**3/s", "a volume flow (m3/s, L/min, gal/min)"),
+    "rate": ("1/s", "a pump stroke rate (spm, 1/s)"),
+    "percent": ("percent", "a percentage (%)"),
 }
 # Whole rig spellings (lower case, spaces removed) pint would not read as meant.
 _WHOLE_UNITS = {
@@ -85,6 +90,7 @@ _WHOLE_UNITS = {
     "tf": "metric_ton_force", "tonf(metric)": "metric_ton_force",
     "-": "", "1": "", "none": "", "unitless": "", "dimensionless": "", "flag": "", "bool": "", "0/1": "",
     "euc": "", "dega": "degree", "°": "degree",
+    "kkgf": "metric_ton_force", "spm": "1/minute", "%": "percent", "pct": "percent",
 }
 # Spellings that mean different things on different rigs: refused rather than guessed.
 _AMBIGUOUS = {"mph": "metres or miles per hour? write m/h (or mi/h)", "ton": "write t or tonne-force (metric), "
@@ -107,7 +113,8 @@ _TOKENS = {
 }
 # normalise_unit's spellings of each SI unit.
 _SI_SPELLINGS = {"time": {"s"}, "speed": {"radian/s", "rad/s"}, "torque": {"N*m", "m*N"}, "velocity": {"m/s"},
-                 "length": {"m"}, "force": {"N"}, "angle": {"degree"}, "flag": {""}}
+                 "length": {"m"}, "force": {"N"}, "angle": {"degree"}, "flag": {""}, "pressure": {"Pa"},
+                 "flow": {"m**3/s"}, "rate": {"1/s"}, "percent": {"percent"}}
 _ANGLE_UNIT = re.compile(r"revolution|turn|radian|degree|grad|gon|arcminute|arcsecond")
 _EPOCH = re.compile(r"epoch|unix|posix|1970", re.I)
 
@@ -159,6 +166,8 @@ def unit_factor(unit: str, quantity: str) -> float:
         return 1.0
     if not expr:
         raise InvalidInputError(f"no unit: needs {what}")
+    if quantity == "rate" and expr == "rpm":
+        expr = "1/minute"  # strokes per minute, not revolutions (pint's rpm carries 2 pi)
     if expr in _SI_SPELLINGS[quantity]:
         return 1.0  # the SI unit itself: no units registry needed
     ureg = _registry()
@@ -228,6 +237,20 @@ LOG_CHANNELS = {c.key: c for c in [
     _channel("on_bottom", "on_bottom", "flag", ["ONBOTTOM", "ON BOTTOM", "ONBTM", "BIT ON BOTTOM"], {}, "on bottom (0/1)"),
     _channel("hook_load", "hook_load_N", "force", ["HKLD", "HKLA", "HOOKLOAD", "HOOK LOAD"], {"hook_load_N": "N"},
              "hook load (read, not used by the observer)"),
+    # Rig-state channels (drillcpp rigstate, docs/RIGSTATE.md).
+    _channel("block_position", "block_position_m", "length", ["BPOS", "BLOCK POSITION", "BLOCK HEIGHT", "BLKPOS"],
+             {"block_position_m": "m"}, "block position (height)"),
+    _channel("flow_in", "flow_in_m3_s", "flow", ["MFIA", "MFI", "FLOW IN", "MUD FLOW IN", "FLOWIN"],
+             {"flow_in_m3_s": "m**3/s"}, "mud flow in"),
+    _channel("flow_out", "flow_out_m3_s", "flow", ["MFOA", "FLOW OUT", "MUD FLOW OUT"], {"flow_out_m3_s": "m**3/s"},
+             "mud flow out (read, not used)"),
+    _channel("flow_out_percent", "flow_out_pct", "percent", ["MFOP", "FLOW OUT PERCENT", "FLOW PADDLE"],
+             {"flow_out_pct": "%", "MFOP": "%"}, "mud flow out, paddle % (read, not used)"),
+    _channel("standpipe_pressure", "standpipe_pressure_Pa", "pressure", ["SPPA", "SPP", "STANDPIPE PRESSURE",
+                                                                          "PUMP PRESSURE"],
+             {"standpipe_pressure_Pa": "Pa"}, "standpipe pressure"),
+    _channel("pump_spm", "pump_spm_1_s", "rate", ["SPM1", "SPM", "PUMP SPM", "TOTAL SPM", "SPMT"],
+             {"pump_spm_1_s": "1/s", "SPM1": "spm", "SPM": "spm", "SPMT": "spm"}, "pump strokes (all pumps)"),
     # A simulated log's truth, drawn beside the estimates (drillcpp simulate's columns).
     _channel("omega_bit", "omega_bit_rad_s", "speed", [], {"omega_bit_rad_s": "rad/s"}, "bit speed (truth)"),
     _channel("tau_bit", "tau_bit_Nm", "torque", [], {"tau_bit_Nm": "N*m"}, "torque on bit (truth)"),

@@ -1,0 +1,278 @@
+"""Rig state on every row of a rig log, and depth tracking (docs/RIGSTATE.md).
+
+The detector is the C core's (``drillcpp_rig_*``): surface channels in SI
+(RIG_IN_COLUMNS) in, one row per sample out (RIG_OUT_COLUMNS): the state
+(STATES, by code), its WITS activity code, the bit and hole depth (logged, or
+tracked from the block position while the string hangs from the block), the
+in-slips and on-bottom flags, the bit speed and the empty-block hook load in
+use.
+
+    import drillcpp as dc
+    from drillcpp.io import read_log
+    log = read_log("rig.csv", "map.toml", needs=("time",))
+    out = dc.rig_states(log)              # Table of RIG_OUT_COLUMNS
+    names = dc.RigState.names(out["rig_state"])
+"""
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from ._lib import InvalidInputError, StateError, as_double_ptr, check, constants, ffi, lib, out_array
+from ._table import Table
+
+#: Input columns of the core, in order (DRILLCPP_RIG_IN_*), SI.
+RIG_IN_COLUMNS = ["t_s", "block_position_m", "hook_load_N", "omega_td_rad_s", "tau_top_Nm", "flow_in_m3_s",
+                  "standpipe_pressure_Pa", "pump_spm_1_s", "bit_depth_m", "hole_depth_m"]
+#: Output columns (DRILLCPP_RIG_OUT_*): rig_state is the state's code (STATES),
+#: rig_state_code the WITS activity code.
+RIG_OUT_COLUMNS = ["t_s", "rig_state", "rig_state_code", "bit_depth_m", "hole_depth_m", "in_slips", "on_bottom",
+                   "bit_speed_m_s", "block_weight_N"]
+assert len(RIG_IN_COLUMNS) == lib.DRILLCPP_RIG_INPUTS and len(RIG_OUT_COLUMNS) == lib.DRILLCPP_RIG_OUTPUTS
+#: State names by code (DRILLCPP_RIG_STATE_*).
+STATES = [ffi.string(lib.drillcpp_rig_state_string(i)).decode() for i in range(lib.DRILLCPP_RIG_STATES)]
+#: WITS activity code of each state, by name.
+WITS = {name: int(lib.drillcpp_rig_state_wits(i)) for i, name in enumerate(STATES)}
+
+
+def _settings() -> dict[str, tuple[int, str, float]]:
+    out = {}
+    key, unit, dflt = ffi.new("const char **"), ffi.new("const char **"), ffi.new("double *")
+    for i in range(lib.DRILLCPP_RIG_P_COUNT):
+        check(lib.drillcpp_rig_param_info(i, key, unit, dflt), lambda h: ffi.NULL, ffi.NULL)
+        out[ffi.string(key[0]).decode()] = (i, ffi.string(unit[0]).decode(), float(dflt[0]))
+    return out
+
+
+#: Settings by key: (id, SI unit, default; NaN = not set).
+SETTINGS = _settings()
+assert len(SETTINGS) == len(constants("RIG_P")) - 1  # all but DRILLCPP_RIG_P_COUNT
+
+
+class RigState:
+    """The rig-state detector of the C core: `update` one row (a live feed) or
+    `run` many; settings by key (SETTINGS: ``block_weight_N``,
+    ``slips_margin_N``, ``rpm_on_rad_s``, ...), checked at once. Use as a
+    context manager or call close()."""
+
+    def __init__(self, **settings: float):
+        p = ffi.new("drillcpp_rig **")
+        status = lib.drillcpp_rig_create(p)
+        check(status, lib.drillcpp_rig_errmsg, ffi.NULL)
+        self._h = ffi.gc(p[0], lib.drillcpp_rig_destroy)
+        for k, v in settings.items():
+            self.set(k, v)
+
+    def _call(self, fn: str, *args: Any) -> None:
+        if self._h is None:
+            raise StateError("rig state detector is closed")
+        check(getattr(lib, f"drillcpp_rig_{fn}")(self._h, *args), lib.drillcpp_rig_errmsg, self._h)
+
+    def set(self, key: str, value: float) -> None:
+        """One setting (SI; NaN un-sets block_weight_N and initial_bit_depth_m)."""
+        if key not in SETTINGS:
+            raise InvalidInputError(f"rig setting {key!r} is unknown (settings: {', '.join(SETTINGS)})")
+        try:
+            v = float(value)
+        except (TypeError, ValueError):
+            raise InvalidInputError(f"rig.{key} = {value!r}: must be a number ({SETTINGS[key][1]})") from None
+        self._call("set", SETTINGS[key][0], v)
+
+    def get(self, key: str) -> float:
+        if key not in SETTINGS:
+            raise InvalidInputError(f"rig setting {key!r} is unknown (settings: {', '.join(SETTINGS)})")
+        v = ffi.new("double *")
+        self._call("get", SETTINGS[key][0], v)
+        return float(v[0])
+
+    def reset(self) -> None:
+        """Back to the start; settings are kept."""
+        self._call("reset")
+
+    def update(self, t: float, block_position: float = np.nan, hook_load: float = np.nan, rpm: float = np.nan,
+               torque: float = np.nan, flow_in: float = np.nan, standpipe_pressure: float = np.nan,
+               pump_rate: float = np.nan, bit_depth: float = np.nan, hole_depth: float = np.nan) -> Table:
+        """One row in (SI: s, m, N, rad/s, N m, m^3/s, Pa, strokes/s, m, m; NaN =
+        not logged), one output row out (a one-dimensional Table of RIG_OUT_COLUMNS)."""
+        row = np.array([t, block_position, hook_load, rpm, torque, flow_in, standpipe_pressure, pump_rate,
+                        bit_depth, hole_depth], dtype=float)
+        out = out_array(None, 1, RIG_OUT_COLUMNS, "rig update")
+        self._call("update", as_double_ptr(row), row.size, as_double_ptr(out), out.shape[1])
+        return out[0]
+
+    def run(self, rows: np.ndarray, out: np.ndarray | None = None) -> Table:
+        """rows: (n, k) float64, the first k RIG_IN_COLUMNS (1 <= k <= 10; NaN or a
+        missing column = not logged). Returns the (n, 9) Table of RIG_OUT_COLUMNS.
+        A time before the previous row's raises InvalidInputError and changes nothing."""
+        rows = np.ascontiguousarray(rows, dtype=float)
+        if rows.ndim != 2 or not 1 <= rows.shape[1] <= len(RIG_IN_COLUMNS):
+            raise InvalidInputError(f"rig run: rows must be (n, k) with 1 <= k <= {len(RIG_IN_COLUMNS)} columns "
+                                    f"({', '.join(RIG_IN_COLUMNS)}), got shape {rows.shape}")
+        n = rows.shape[0]
+        res = out_array(out, n, RIG_OUT_COLUMNS, "rig run")
+        if n:
+            self._call("run", n, as_double_ptr(rows), rows.shape[1], as_double_ptr(res), res.shape[1])
+        return res
+
+    @staticmethod
+    def names(codes: np.ndarray) -> list[str]:
+        """State names of a rig_state column."""
+        return [STATES[int(c)] if np.isfinite(c) and 0 <= c < len(STATES) else "unknown" for c in np.asarray(codes)]
+
+    def close(self) -> None:
+        if self._h is not None:
+            ffi.release(self._h)
+            self._h = None
+
+    def __enter__(self) -> "RigState":
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+
+#: What each state needs, for the message of a log that lacks it.
+NEEDS = {
+    "hook_load_N": "the hook load (HKLA) tells the string in the slips (connections, state in_slips) and "
+                   "stops depth tracking while the block moves without the string",
+    "block_position_m": "the block position (BPOS) gives the bit's motion: tripping in/out, reaming, circulating "
+                        "and on/off bottom, and tracks the bit depth",
+}
+
+
+def check_channels(log: Mapping[str, np.ndarray], where: str = "log") -> list[str]:
+    """Refuses a log the detector cannot work with (InvalidInputError naming the
+    missing channel and the states that need it); returns warnings for the
+    states that will not be seen."""
+    def has(k: str) -> bool:
+        return k in log and bool(np.isfinite(np.asarray(log[k], dtype=float)).any())
+
+    if not has("t_s"):
+        raise InvalidInputError(f"{where}: no time column (t_s): every row needs a time")
+    missing = [k for k in ("hook_load_N", "block_position_m") if not has(k)]
+    if len(missing) == 2 and not has("bit_depth_m"):
+        raise InvalidInputError(
+            f"{where}: no hook load and no block position (nor bit depth) column: {NEEDS['hook_load_N']}; "
+            f"{NEEDS['block_position_m']}. Name them in --map (hook_load = {{column = \"...\", unit = \"...\"}}, "
+            f"block_position = {{...}})")
+    warns = []
+    if not has("hook_load_N"):
+        if not has("bit_depth_m"):
+            raise InvalidInputError(
+                f"{where}: no hook load column and no bit depth: depth tracking from the block position needs "
+                f"the hook load ({NEEDS['hook_load_N']}); name it in --map (hook_load = {{column = \"...\", "
+                f"unit = \"...\"}}) or give a bit depth column")
+        warns.append(f"{where}: no hook load: connections (in_slips) cannot be told from the other states")
+    if not has("block_position_m") and not has("bit_depth_m"):
+        raise InvalidInputError(f"{where}: no block position and no bit depth column: {NEEDS['block_position_m']}; "
+                                f"name one in --map (block_position = {{column = \"...\", unit = \"m\"}})")
+    if not has("omega_td_rad_s"):
+        raise InvalidInputError(f"{where}: no rotation speed (RPM) column: rotating on/off bottom, sliding and "
+                                f"reaming are told apart by it; name it in --map (omega_td = {{column = \"...\", "
+                                f"unit = \"rpm\"}})")
+    if not any(has(k) for k in ("flow_in_m3_s", "pump_spm_1_s", "standpipe_pressure_Pa")):
+        warns.append(f"{where}: no flow in, pump strokes or standpipe pressure: sliding, reaming and circulating "
+                     f"cannot be told (their rows are unknown)")
+    return warns
+
+
+def rig_states(log: Mapping[str, np.ndarray], detector: RigState | None = None, **settings: float) -> Table:
+    """The rig state of every row of a log ({SI column name: values}, as
+    drillcpp.io.read_log returns: t_s, block_position_m, hook_load_N,
+    omega_td_rad_s, flow_in_m3_s, ...): a Table of RIG_OUT_COLUMNS. Settings by
+    key (SETTINGS); a log lacking what the detector needs raises
+    InvalidInputError naming the channel."""
+    import warnings
+
+    from ._lib import DrillcppWarning
+    for w in check_channels(log):
+        warnings.warn(w, DrillcppWarning, stacklevel=2)
+    n = len(np.asarray(log["t_s"]))
+    rows = np.full((n, len(RIG_IN_COLUMNS)), np.nan)
+    for j, name in enumerate(RIG_IN_COLUMNS):
+        if name in log:
+            rows[:, j] = np.asarray(log[name], dtype=float)
+    det = detector or RigState(**settings)
+    try:
+        return det.run(rows)
+    finally:
+        if detector is None:
+            det.close()
+
+
+#: The log channels the detector reads (channel map keys), for open_log's needs.
+LOG_KEYS = ("time", "block_position", "hook_load", "omega_td", "torque", "flow_in", "standpipe_pressure",
+            "pump_spm", "bit_depth", "hole_depth")
+
+
+def parse_setting(text: str) -> tuple[str, float]:
+    """``key=value`` of the CLI's --set (SI; SETTINGS) as (key, value)."""
+    key, sep, value = text.partition("=")
+    key = key.strip()
+    if not sep or key not in SETTINGS:
+        raise InvalidInputError(f"--set {text!r}: expected KEY=VALUE with KEY one of {', '.join(SETTINGS)}")
+    try:
+        return key, float(value)
+    except ValueError:
+        raise InvalidInputError(f"--set {text!r}: {value.strip()!r} is not a number ({SETTINGS[key][1]})") from None
+
+
+def rigstate_file(path: str, out_path: str, channel_map: Any = None, settings: Mapping[str, float] | None = None,
+                  warn: Any = None) -> dict[str, Any]:
+    """Reads a log (CSV, LAS, WITSML; drillcpp.io, with a map file or ChannelMap),
+    classifies every row and writes OUT (CSV): t_s, the log's time stamp
+    (``time``, when the log's times are absolute), rig_state (name),
+    rig_state_code (WITS), bit_depth_m, hole_depth_m, in_slips, on_bottom.
+    Returns a summary: rows, the share of each state, the time per row."""
+    import csv
+    import datetime as dt
+    import time as _time
+
+    from . import io
+    cmap = io.load_map(channel_map) if isinstance(channel_map, str) else channel_map
+    with io.open_log(path, cmap, ("time",), warn) as log:
+        io.check_array_size(log.size // 16 if log.format == "csv" else log.size, len(log.names), f"log {path}")
+        parts = [b for _, b in log.blocks()]
+        origin = log.time_origin
+        names = list(log.names)
+    if not parts:
+        raise InvalidInputError(f"log {path} has a header but no data rows")
+    data = np.concatenate(parts)
+    table = {n: data[:, i] for i, n in enumerate(names)}
+    for w in check_channels(table, f"log {path}"):
+        (warn or (lambda m: None))(w)
+    rows = np.full((len(data), len(RIG_IN_COLUMNS)), np.nan)
+    for j, name in enumerate(RIG_IN_COLUMNS):
+        if name in table:
+            rows[:, j] = table[name]
+    with RigState(**dict(settings or {})) as det:
+        t0 = _time.perf_counter()
+        res = det.run(rows)
+        elapsed = _time.perf_counter() - t0
+    tmp = out_path + ".part"
+    state = res["rig_state"].astype(int)
+    try:
+        with open(tmp, "w", newline="", encoding="utf-8") as f:
+            w = csv.writer(f)
+            head = ["t_s"] + (["time"] if origin else []) + ["rig_state", "rig_state_code", "bit_depth_m",
+                                                             "hole_depth_m", "in_slips", "on_bottom"]
+            w.writerow(head)
+            for i in range(len(res)):
+                t = res[i, 0]
+                line = [f"{t:.10g}"]
+                if origin:
+                    line.append((origin + dt.timedelta(seconds=float(t))).isoformat() if np.isfinite(t) else "")
+                line += [STATES[state[i]], str(int(res[i, 2]))] + \
+                        ["" if not np.isfinite(v) else f"{v:.10g}" for v in res[i, 3:7]]
+                w.writerow(line)
+        os.replace(tmp, out_path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+    share = {s: float(np.mean(state == i)) for i, s in enumerate(STATES)}
+    return {"rows": len(res), "out_path": out_path, "share": share, "seconds_per_row": elapsed / max(len(res), 1),
+            "time_origin": origin.isoformat() if origin else None}
