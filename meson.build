@@ -132,6 +132,9 @@ else
   t_noalloc = executable('test_no_alloc', 'tests/cpp/test_no_alloc.cpp',
     dependencies: [drillcpp_dep, eigen], cpp_args: ['-O2'])
   test('no_alloc', t_noalloc, suite: 'cpp')
+  # The rig-state detector through the C ABI (docs/RIGSTATE.md).
+  test('rig_state', executable('test_rig_state', 'tests/cpp/test_rig_state.cpp', dependencies: [drillcpp_dep]),
+    suite: 'cpp')
   # Checkpoints under corruption: the C ABI's load, and the core's serialize
   # to map the payload's fields (tests/cpp/test_checkpoint.cpp).
   t_ckpt = executable('test_checkpoint', 'tests/cpp/test_checkpoint.cpp', dependencies: [core_dep, drillcpp_dep])

@@ -139,13 +139,12 @@ void RigState::update(const double* in, double* out) {
   if (std::isfinite(bd)) {
     bit_ = bd;
   } else if (std::isfinite(bp) && std::isfinite(prev_block_) && std::isfinite(bit_)) {
-    // the string moves with the block only while it hangs from it on both rows
-    const bool hanging = !in_slips && !(prev_slips_known_ && prev_slips_);
-    if (hanging) bit_ -= bp - prev_block_;
+    // the string moves with the block only while it hangs from it: the motion since the last row
+    // counts when this row hangs (a pick-up out of the slips moves the string; the block settles
+    // still before the slips are set, then moves without it)
+    if (!in_slips) bit_ -= bp - prev_block_;
   }
   if (std::isfinite(bp)) prev_block_ = bp;
-  prev_slips_known_ = slips_known;
-  prev_slips_ = in_slips;
   if (std::isfinite(hd)) {
     hole_ = hd;
     hole_given_ = true;

@@ -109,7 +109,7 @@ class RigState {
   // hook load: spike-guarded running min and max (learned block weight)
   int prev_rot_ = -1;
   double prev_hl_ = NAN, hl_min_ = NAN, hl_max_ = NAN;
-  bool slips_ = false, prev_slips_known_ = false, prev_slips_ = false;
+  bool slips_ = false;
   bool on_bottom_ = false;
   // depth tracking
   double prev_block_ = NAN, bit_ = NAN, hole_ = NAN;

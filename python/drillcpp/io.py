@@ -91,6 +91,7 @@ _WHOLE_UNITS = {
     "-": "", "1": "", "none": "", "unitless": "", "dimensionless": "", "flag": "", "bool": "", "0/1": "",
     "euc": "", "dega": "degree", "°": "degree",
     "kkgf": "metric_ton_force", "spm": "1/minute", "%": "percent", "pct": "percent",
+    "m**3/s": "m**3/s", "m3/s": "m**3/s", "gpm": "gallon/minute",
 }
 # Spellings that mean different things on different rigs: refused rather than guessed.
 _AMBIGUOUS = {"mph": "metres or miles per hour? write m/h (or mi/h)", "ton": "write t or tonne-force (metric), "
@@ -109,7 +110,7 @@ _TOKENS = {
     "kftlbf": "kft*lbf", "kftlb": "kft*lbf", "kftlbs": "kft*lbf", "lbft": "ft*lbf", "klbft": "kft*lbf",
     "rad": "radian", "radian": "radian", "radians": "radian", "deg": "degree", "degree": "degree",
     "degrees": "degree", "dega": "degree", "rev": "revolution", "revs": "revolution",
-    "revolution": "revolution", "rpm": "rpm",
+    "revolution": "revolution", "rpm": "rpm", "m3": "m**3",
 }
 # normalise_unit's spellings of each SI unit.
 _SI_SPELLINGS = {"time": {"s"}, "speed": {"radian/s", "rad/s"}, "torque": {"N*m", "m*N"}, "velocity": {"m/s"},

@@ -15,6 +15,7 @@ use.
 """
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Mapping
 from typing import Any
@@ -179,12 +180,38 @@ def check_channels(log: Mapping[str, np.ndarray], where: str = "log") -> list[st
     return warns
 
 
-def rig_states(log: Mapping[str, np.ndarray], detector: RigState | None = None, **settings: float) -> Table:
+def learn_block_weight(log: Mapping[str, np.ndarray], slips_margin_N: float | None = None,
+                       rpm_on_rad_s: float | None = None) -> float:
+    """The empty block's hook load from a whole log, by the core's live rule
+    (docs/RIGSTATE.md): the lowest hook load over two consecutive rows without
+    rotation, once the hook load has fallen more than three slips margins below
+    its highest; NaN when the log never shows such a drop (no connection)."""
+    margin = SETTINGS["slips_margin_N"][2] if slips_margin_N is None else float(slips_margin_N)
+    rpm_on = SETTINGS["rpm_on_rad_s"][2] if rpm_on_rad_s is None else float(rpm_on_rad_s)
+    if "hook_load_N" not in log or "omega_td_rad_s" not in log:
+        return math.nan
+    hl = np.asarray(log["hook_load_N"], dtype=float)
+    rpm = np.asarray(log["omega_td_rad_s"], dtype=float)
+    ok = np.isfinite(hl)
+    hl, still = hl[ok], np.abs(rpm[ok]) <= rpm_on  # NaN RPM: not still
+    if len(hl) < 2:
+        return math.nan
+    lo = np.maximum(hl[1:], hl[:-1])[still[1:] & still[:-1]]
+    hi = np.minimum(hl[1:], hl[:-1]).max()
+    if not len(lo) or hi - lo.min() <= 3 * margin:
+        return math.nan
+    return float(lo.min())
+
+
+def rig_states(log: Mapping[str, np.ndarray], detector: RigState | None = None, learn: bool = True,
+               **settings: float) -> Table:
     """The rig state of every row of a log ({SI column name: values}, as
     drillcpp.io.read_log returns: t_s, block_position_m, hook_load_N,
     omega_td_rad_s, flow_in_m3_s, ...): a Table of RIG_OUT_COLUMNS. Settings by
     key (SETTINGS); a log lacking what the detector needs raises
-    InvalidInputError naming the channel."""
+    InvalidInputError naming the channel. Without block_weight_N (and with
+    learn) the block weight is learned from the whole log first
+    (learn_block_weight); the core alone learns it from the first connection on."""
     import warnings
 
     from ._lib import DrillcppWarning
@@ -195,6 +222,10 @@ def rig_states(log: Mapping[str, np.ndarray], detector: RigState | None = None, 
     for j, name in enumerate(RIG_IN_COLUMNS):
         if name in log:
             rows[:, j] = np.asarray(log[name], dtype=float)
+    if learn and detector is None and math.isnan(settings.get("block_weight_N", math.nan)):
+        # a whole log: the block weight from all of it, so that the first connection is seen too
+        settings = {**settings, "block_weight_N": learn_block_weight(log, settings.get("slips_margin_N"),
+                                                                     settings.get("rpm_on_rad_s"))}
     det = detector or RigState(**settings)
     try:
         return det.run(rows)
@@ -248,7 +279,11 @@ def rigstate_file(path: str, out_path: str, channel_map: Any = None, settings: M
     for j, name in enumerate(RIG_IN_COLUMNS):
         if name in table:
             rows[:, j] = table[name]
-    with RigState(**dict(settings or {})) as det:
+    settings = dict(settings or {})
+    if math.isnan(settings.get("block_weight_N", math.nan)):
+        settings["block_weight_N"] = learn_block_weight(table, settings.get("slips_margin_N"),
+                                                        settings.get("rpm_on_rad_s"))
+    with RigState(**settings) as det:
         t0 = _time.perf_counter()
         res = det.run(rows)
         elapsed = _time.perf_counter() - t0

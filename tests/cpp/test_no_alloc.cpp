@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "common_case.hpp"
+#include "rig_rows.hpp"
 
 #if defined(__SANITIZE_ADDRESS__)
 #define DRILLCPP_ASAN 1
@@ -193,6 +194,29 @@ int main() {
     REQUIRE(out[1499 * DRILLCPP_SIM_COLUMNS + DRILLCPP_COL_BIT_CONTACT] == 1.0);  // the contact path ran
     drillcpp_sim_destroy(sa);
     drillcpp_case_destroy(ca);
+  }
+  // The rig-state detector (ABI 1.7): run, update, set, reset, a NaN row.
+  {
+    RigLog g = scripted_rig_log();
+    drillcpp_rig* r = nullptr;
+    REQUIRE(drillcpp_rig_create(&r) == DRILLCPP_OK);
+    std::vector<double> ro(g.n() * DRILLCPP_RIG_OUTPUTS);
+    double nanrow[DRILLCPP_RIG_INPUTS];
+    for (double& x : nanrow) x = NAN;
+    count = 0;
+    armed = true;
+    REQUIRE(drillcpp_rig_run(r, g.n(), g.rows.data(), DRILLCPP_RIG_INPUTS, ro.data(), DRILLCPP_RIG_OUTPUTS) == DRILLCPP_OK);
+    REQUIRE(drillcpp_rig_reset(r) == DRILLCPP_OK);
+    REQUIRE(drillcpp_rig_set(r, DRILLCPP_RIG_P_BLOCK_WEIGHT, 300e3) == DRILLCPP_OK);
+    for (size_t i = 0; i < g.n(); ++i)
+      REQUIRE(drillcpp_rig_update(r, &g.rows[i * DRILLCPP_RIG_INPUTS], DRILLCPP_RIG_INPUTS, &ro[i * DRILLCPP_RIG_OUTPUTS],
+                                  DRILLCPP_RIG_OUTPUTS) == DRILLCPP_OK);
+    REQUIRE(drillcpp_rig_update(r, nanrow, DRILLCPP_RIG_INPUTS, ro.data(), DRILLCPP_RIG_OUTPUTS) == DRILLCPP_OK);
+    armed = false;
+    std::printf("allocations during rig run/update/set/reset: %ld\n", count.load());
+    REQUIRE(count == 0);
+    REQUIRE(ro[(g.n() - 1) * DRILLCPP_RIG_OUTPUTS + DRILLCPP_RIG_OUT_STATE] == DRILLCPP_RIG_STATE_TRIPPING_OUT);
+    drillcpp_rig_destroy(r);
   }
   drillcpp_sim_destroy(s);
   drillcpp_case_destroy(c);
