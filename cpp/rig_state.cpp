@@ -56,15 +56,16 @@ void RigState::set(int id, double v) {
     throw InputError("rig: unknown setting id " + std::to_string(id) + " (0 to " + std::to_string(kRigParams - 1) +
                      ", DRILLCPP_RIG_P_*)");
   const RigParamInfo& in = kInfo[id];
-  const std::string what = std::string("rig.") + in.name + " = " + fmt_num(v) + " " + in.unit;
+  // the message is built only on a refusal (a setting accepted allocates nothing)
+  auto what = [&] { return std::string("rig.") + in.name + " = " + fmt_num(v) + " " + in.unit; };
   if (std::isnan(v) && std::isnan(in.def)) {
     p_[id] = v;  // back to "not set"
     return;
   }
-  if (!std::isfinite(v)) throw InputError(what + ": must be a finite number");
-  if (v < in.min) throw InputError(what + " is below " + fmt_num(in.min) + " " + in.unit);
-  if (v > in.max) throw InputError(what + " is beyond " + fmt_num(in.max) + " " + in.unit + ": " + in.hint);
-  if (id == kRigPDebounce && v != std::floor(v)) throw InputError(what + ": must be a whole number of rows");
+  if (!std::isfinite(v)) throw InputError(what() + ": must be a finite number");
+  if (v < in.min) throw InputError(what() + " is below " + fmt_num(in.min) + " " + in.unit);
+  if (v > in.max) throw InputError(what() + " is beyond " + fmt_num(in.max) + " " + in.unit + ": " + in.hint);
+  if (id == kRigPDebounce && v != std::floor(v)) throw InputError(what() + ": must be a whole number of rows");
   p_[id] = v;
 }
 

@@ -83,6 +83,7 @@ class RigState:
         self._call("set", SETTINGS[key][0], v)
 
     def get(self, key: str) -> float:
+        """One setting's value (SI; NaN: not set)."""
         if key not in SETTINGS:
             raise InvalidInputError(f"rig setting {key!r} is unknown (settings: {', '.join(SETTINGS)})")
         v = ffi.new("double *")
@@ -124,6 +125,7 @@ class RigState:
         return [STATES[int(c)] if np.isfinite(c) and 0 <= c < len(STATES) else "unknown" for c in np.asarray(codes)]
 
     def close(self) -> None:
+        """Frees the C handle now (later calls raise StateError); closing twice is harmless."""
         if self._h is not None:
             ffi.release(self._h)
             self._h = None

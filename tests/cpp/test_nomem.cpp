@@ -113,6 +113,25 @@ int main() {
   starved("case_get_survey NULL", [&] { return drillcpp_case_get_survey(c, 0, nullptr, nullptr, nullptr, nullptr); });
   starved("bit_params", [&] { return drillcpp_bit_params(-1, 1, 1, 1, 1, &a1, &a2); });
   starved("bit_params_msg", [&] { return drillcpp_bit_params_msg(-1, 1, 1, 1, 1, &a1, &a2, msg, sizeof msg); });
+  // The rig-state detector (ABI 1.7): refusals and creation.
+  drillcpp_rig* rig = nullptr;
+  REQUIRE(drillcpp_rig_create(&rig) == DRILLCPP_OK);
+  double rig_in[2 * DRILLCPP_RIG_INPUTS], rig_out[2 * DRILLCPP_RIG_OUTPUTS];
+  for (double& x : rig_in) x = NAN;
+  rig_in[DRILLCPP_RIG_IN_TIME] = 5;
+  rig_in[DRILLCPP_RIG_INPUTS + DRILLCPP_RIG_IN_TIME] = 4;
+  starved("rig_set range", [&] { return drillcpp_rig_set(rig, DRILLCPP_RIG_P_RPM_ON, 60.0); });
+  starved("rig_set unknown", [&] { return drillcpp_rig_set(rig, 99, 1.0); });
+  starved("rig_get unknown", [&] { return drillcpp_rig_get(rig, 99, &v); });
+  starved("rig_get NULL", [&] { return drillcpp_rig_get(rig, 0, nullptr); });
+  starved("rig_run backwards", [&] {
+    return drillcpp_rig_run(rig, 2, rig_in, DRILLCPP_RIG_INPUTS, rig_out, DRILLCPP_RIG_OUTPUTS);
+  });
+  starved("rig_run in_cols 0", [&] { return drillcpp_rig_run(rig, 1, rig_in, 0, rig_out, 1); });
+  drillcpp_rig* rig2 = nullptr;
+  starved("rig_create", [&] { return drillcpp_rig_create(&rig2); });
+  drillcpp_rig_destroy(rig2);
+  drillcpp_rig_destroy(rig);
   std::printf("%d error paths with malloc failing (%ld allocations refused): %d let an exception out\n", calls,
               refused.load(), escapes);
   REQUIRE(refused > 0);  // the test did starve something
