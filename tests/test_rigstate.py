@@ -17,7 +17,6 @@ import pytest
 
 import drillcpp as dc
 from drillcpp import rigstate
-from drillcpp.io import read_log
 
 sys.path.insert(0, os.path.dirname(__file__))
 import rig_scenario  # noqa: E402
@@ -218,7 +217,7 @@ def test_learned_block_weight_matches_the_rig():
 def _volve_table(path):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", dc.DrillcppWarning)
-        return read_log(path, CUT_MAP)
+        return rigstate.read_rig_log(path, CUT_MAP)
 
 
 def test_volve_cut():
@@ -314,3 +313,28 @@ def test_volve_full_log():
           f"in slips {100 * np.mean(names == 'in_slips'):.1f} %, {1e6 * per_row:.2f} us per row")
     assert abs(on - 0.72) < 0.03 and abs(off - 0.21) < 0.03
     assert per_row < 20e-6
+
+
+def test_rig_channels_by_mnemonic_and_unit(tmp_path):
+    """The rig-state channels by their WITS mnemonics with a units row, in SI;
+    `drillcpp estimate`'s reader leaves them alone (a unitless SPP there is an
+    unused column, not an error)."""
+    p = tmp_path / "rig.csv"
+    p.write_text("TIME,BPOS,HKLA,RPM,MFIA,MFOP,SPPA,SPM1,MFOA\n"
+                 "s,ft,klbf,rpm,gpm,%,psi,spm,L/min\n"
+                 "0,10,200,60,500,40,2000,90,1800\n"
+                 "1,9.9,201,60,500,41,2001,90,1800\n")
+    d = rigstate.read_rig_log(str(p))
+    assert d["block_position_m"][0] == pytest.approx(3.048)
+    assert d["hook_load_N"][0] == pytest.approx(200 * 4448.2216, rel=1e-6)
+    assert d["flow_in_m3_s"][0] == pytest.approx(500 * 3.785411784e-3 / 60)
+    assert d["flow_out_pct"][1] == 41
+    assert d["standpipe_pressure_Pa"][0] == pytest.approx(2000 * 6894.757, rel=1e-6)
+    assert d["pump_spm_1_s"][0] == pytest.approx(1.5)  # strokes, not revolutions: no 2 pi
+    assert d["flow_out_m3_s"][0] == pytest.approx(0.03)
+    from drillcpp import io
+    q = tmp_path / "est.csv"
+    q.write_text("t_s,omega_td_rad_s,tau_top_Nm,SPP\n0,1,1000,200\n0.01,1,1000,200\n")
+    with pytest.warns(dc.DrillcppWarning, match="columns not used: SPP"):
+        e = io.read_log(str(q), needs=io.ESTIMATE_NEEDS)
+    assert "standpipe_pressure_Pa" not in e

@@ -238,7 +238,13 @@ LOG_CHANNELS = {c.key: c for c in [
     _channel("on_bottom", "on_bottom", "flag", ["ONBOTTOM", "ON BOTTOM", "ONBTM", "BIT ON BOTTOM"], {}, "on bottom (0/1)"),
     _channel("hook_load", "hook_load_N", "force", ["HKLD", "HKLA", "HOOKLOAD", "HOOK LOAD"], {"hook_load_N": "N"},
              "hook load (read, not used by the observer)"),
-    # Rig-state channels (drillcpp rigstate, docs/RIGSTATE.md).
+    # A simulated log's truth, drawn beside the estimates (drillcpp simulate's columns).
+    _channel("omega_bit", "omega_bit_rad_s", "speed", [], {"omega_bit_rad_s": "rad/s"}, "bit speed (truth)"),
+    _channel("tau_bit", "tau_bit_Nm", "torque", [], {"tau_bit_Nm": "N*m"}, "torque on bit (truth)"),
+]}
+#: The channels of a log read for its rig state (drillcpp rigstate, docs/RIGSTATE.md): the
+#: log channels and these, kept apart so that `drillcpp estimate` neither reads nor checks them.
+RIG_CHANNELS = {**LOG_CHANNELS, **{c.key: c for c in [
     _channel("block_position", "block_position_m", "length", ["BPOS", "BLOCK POSITION", "BLOCK HEIGHT", "BLKPOS"],
              {"block_position_m": "m"}, "block position (height)"),
     _channel("flow_in", "flow_in_m3_s", "flow", ["MFIA", "MFI", "FLOW IN", "MUD FLOW IN", "FLOWIN"],
@@ -252,10 +258,7 @@ LOG_CHANNELS = {c.key: c for c in [
              {"standpipe_pressure_Pa": "Pa"}, "standpipe pressure"),
     _channel("pump_spm", "pump_spm_1_s", "rate", ["SPM1", "SPM", "PUMP SPM", "TOTAL SPM", "SPMT"],
              {"pump_spm_1_s": "1/s", "SPM1": "spm", "SPM": "spm", "SPMT": "spm"}, "pump strokes (all pumps)"),
-    # A simulated log's truth, drawn beside the estimates (drillcpp simulate's columns).
-    _channel("omega_bit", "omega_bit_rad_s", "speed", [], {"omega_bit_rad_s": "rad/s"}, "bit speed (truth)"),
-    _channel("tau_bit", "tau_bit_Nm", "torque", [], {"tau_bit_Nm": "N*m"}, "torque on bit (truth)"),
-]}
+]}}
 #: The channels of a survey, by map key.
 SURVEY_CHANNELS = {c.key: c for c in [
     _channel("md", "md_m", "length", ["MD", "DEPT", "DEPTH", "MDEPTH", "MEASURED DEPTH", "MEAS DEPTH"],
@@ -266,7 +269,7 @@ SURVEY_CHANNELS = {c.key: c for c in [
              {"azimuth_deg": "deg", "azi_deg": "deg", "az_deg": "deg"}, "azimuth"),
 ]}
 #: Column names that find each channel without a map, by map key.
-ALIASES = {k: c.aliases for k, c in {**LOG_CHANNELS, **SURVEY_CHANNELS}.items()}
+ALIASES = {k: c.aliases for k, c in {**RIG_CHANNELS, **SURVEY_CHANNELS}.items()}
 #: What `drillcpp estimate` needs: a time, the surface speed and a torque.
 ESTIMATE_NEEDS = ("time", "omega_td", ("torque", "motor_torque"))
 SURVEY_NEEDS = ("md", "inclination", "azimuth")
@@ -1102,12 +1105,13 @@ def _warn(message: str) -> None:
 
 
 def read_log(path: str, channel_map: ChannelMap | str | None = None, needs: Sequence = ("time",),
-             warn: Callable[[str], Any] | None = None) -> dict[str, np.ndarray]:
+             warn: Callable[[str], Any] | None = None,
+             channels: Mapping[str, Channel] = LOG_CHANNELS) -> dict[str, np.ndarray]:
     """A whole log in memory as {SI column name: values} (t_s, omega_td_rad_s, ...),
     ready for drillcpp.estimate (refused over 2 GiB). channel_map: a ChannelMap or
-    the path of a map file."""
-    cmap = load_map(channel_map) if isinstance(channel_map, str) else channel_map
-    with open_log(path, cmap, needs, warn) as log:
+    the path of a map file. channels: RIG_CHANNELS for drillcpp.rig_states."""
+    cmap = load_map(channel_map, channels) if isinstance(channel_map, str) else channel_map
+    with open_log(path, cmap, needs, warn, channels=channels) as log:
         check_array_size(log.size // 16 if log.format == "csv" else log.size, len(log.names), f"log {path}")
         parts = [b for _, b in log.blocks()]
     if not parts:

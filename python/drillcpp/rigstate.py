@@ -8,8 +8,8 @@ in-slips and on-bottom flags, the bit speed and the empty-block hook load in
 use.
 
     import drillcpp as dc
-    from drillcpp.io import read_log
-    log = read_log("rig.csv", "map.toml", needs=("time",))
+    from drillcpp.rigstate import read_rig_log
+    log = read_rig_log("rig.csv", "map.toml")
     out = dc.rig_states(log)              # Table of RIG_OUT_COLUMNS
     names = dc.RigState.names(out["rig_state"])
 """
@@ -236,6 +236,14 @@ def rig_states(log: Mapping[str, np.ndarray], detector: RigState | None = None, 
             det.close()
 
 
+def read_rig_log(path: str, channel_map: Any = None, warn: Any = None) -> dict[str, np.ndarray]:
+    """A whole rig log as {SI column name: values} with the rig-state channels
+    (drillcpp.io.RIG_CHANNELS: block_position_m, flow_in_m3_s, ...), for
+    rig_states. channel_map: a ChannelMap or the path of a map file."""
+    from . import io
+    return io.read_log(path, channel_map, ("time",), warn, channels=io.RIG_CHANNELS)
+
+
 #: The log channels the detector reads (channel map keys), for open_log's needs.
 LOG_KEYS = ("time", "block_position", "hook_load", "omega_td", "torque", "flow_in", "standpipe_pressure",
             "pump_spm", "bit_depth", "hole_depth")
@@ -265,8 +273,8 @@ def rigstate_file(path: str, out_path: str, channel_map: Any = None, settings: M
     import time as _time
 
     from . import io
-    cmap = io.load_map(channel_map) if isinstance(channel_map, str) else channel_map
-    with io.open_log(path, cmap, ("time",), warn) as log:
+    cmap = io.load_map(channel_map, io.RIG_CHANNELS) if isinstance(channel_map, str) else channel_map
+    with io.open_log(path, cmap, ("time",), warn, channels=io.RIG_CHANNELS) as log:
         io.check_array_size(log.size // 16 if log.format == "csv" else log.size, len(log.names), f"log {path}")
         parts = [b for _, b in log.blocks()]
         origin = log.time_origin
