@@ -106,7 +106,8 @@ static_assert(kRigPBlockWeight == DRILLCPP_RIG_P_BLOCK_WEIGHT && kRigPSlipsMargi
                   kRigPRpmOn == DRILLCPP_RIG_P_RPM_ON && kRigPBlockSpeed == DRILLCPP_RIG_P_BLOCK_SPEED &&
                   kRigPDebounce == DRILLCPP_RIG_P_DEBOUNCE && kRigPSpeedWindow == DRILLCPP_RIG_P_SPEED_WINDOW &&
                   kRigPAdvanceTime == DRILLCPP_RIG_P_ADVANCE_TIME &&
-                  kRigPInitialBitDepth == DRILLCPP_RIG_P_INITIAL_BIT_DEPTH && kRigParams == DRILLCPP_RIG_P_COUNT,
+                  kRigPInitialBitDepth == DRILLCPP_RIG_P_INITIAL_BIT_DEPTH && kRigPMaxRop == DRILLCPP_RIG_P_MAX_ROP &&
+                  kRigParams == DRILLCPP_RIG_P_COUNT,
               "DRILLCPP_RIG_P_* differ from RigParam");
 
 // Every handle keeps the message of its last failure. `err` is mutable so that

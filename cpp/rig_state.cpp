@@ -34,6 +34,7 @@ const RigParamInfo kInfo[kRigParams] = {
     {"speed_window_s", "s", 3.0, 0.1, 120, "a bit-speed window over 2 min smears every trip stand"},
     {"advance_time_s", "s", 60.0, 1, 3600, "sliding would be kept an hour after the bit stopped advancing"},
     {"initial_bit_depth_m", "m", NAN, 0, 2e4, "beyond 20 km MD: a depth in ft or cm?"},
+    {"max_rop_m_s", "m/s", 0.05, 1e-3, 1, "1 m/s is 3600 m/h, beyond any drilling: a value in m/h?"},
 };
 
 const char* const kNames[kRigStates] = {"unknown",     "rotating_on_bottom", "sliding",      "rotating_off_bottom",
@@ -151,8 +152,16 @@ void RigState::update(const double* in, double* out) {
     hole_given_ = true;
     if (!std::isfinite(bd) && std::isfinite(bit_)) bit_ = std::min(bit_, hole_);  // the bit cannot be below the bottom
   } else if (std::isfinite(bit_)) {
-    // tracked (or after the log's hole depth dropped out): the deepest bit depth reached
-    hole_ = std::isfinite(hole_) ? std::max(hole_, bit_) : bit_;
+    // tracked (or after the log's hole depth dropped out): the deepest bit depth reached, deepening
+    // no faster than max_rop (a faster advance below the bottom is a jump of the block-position
+    // sensor, not drilling: the bit is held at the bottom)
+    if (!std::isfinite(hole_)) {
+      hole_ = bit_;
+    } else if (bit_ > hole_) {
+      const double dt = has_time_ && t > last_t_ ? t - last_t_ : 0.0;
+      if (std::isfinite(bd)) hole_ = bit_;  // a logged bit depth is believed
+      else hole_ = bit_ = std::min(bit_, hole_ + p_[kRigPMaxRop] * dt);
+    }
   }
   if (!std::isfinite(bit_)) bit_ = NAN;
   out[kRigOutBitDepth] = bit_;

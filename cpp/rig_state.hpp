@@ -68,6 +68,7 @@ enum RigParam {
   kRigPSpeedWindow,
   kRigPAdvanceTime,
   kRigPInitialBitDepth,
+  kRigPMaxRop,
   kRigParams
 };
 

@@ -559,7 +559,8 @@ DRILLCPP_API int drillcpp_obs_load(drillcpp_obs* o, const void* buf, size_t size
 #define DRILLCPP_RIG_P_SPEED_WINDOW 9      /* s: bit speed over this window (default 3) */
 #define DRILLCPP_RIG_P_ADVANCE_TIME 10     /* s: sliding while the hole deepened within this (default 60) */
 #define DRILLCPP_RIG_P_INITIAL_BIT_DEPTH 11 /* m: start of depth tracking; NaN (default): the log's first hole depth, else 0 */
-#define DRILLCPP_RIG_P_COUNT 12
+#define DRILLCPP_RIG_P_MAX_ROP 12         /* m/s: tracked hole deepens no faster (default 0.05 = 180 m/h) */
+#define DRILLCPP_RIG_P_COUNT 13
 
 typedef struct drillcpp_rig drillcpp_rig;
 
