@@ -28,6 +28,7 @@ core_sources = files(
   'cpp/simulator.cpp',
   'cpp/observer.cpp',
   'cpp/operating_points.cpp',
+  'cpp/rig_state.cpp',
 )
 subdir('include')  # drillcpp_version.h
 inc = include_directories('include')
@@ -88,7 +89,8 @@ if python_build
           'python/drillcpp/__main__.py', 'python/drillcpp/_stream.py', 'python/drillcpp/_table.py',
           'python/drillcpp/plotting.py', 'python/drillcpp/io.py', 'python/drillcpp/py.typed',
           'python/drillcpp/reference.py', 'python/drillcpp/sweeps.py', 'python/drillcpp/formation.py',
-          'python/drillcpp/operating_points.py'),
+          'python/drillcpp/operating_points.py',
+          'python/drillcpp/rigstate.py'),
     subdir: 'drillcpp')
   install_data('include/drillcpp.h', install_dir: lib_dir)
   install_data(version_h, install_dir: lib_dir)
@@ -132,6 +134,9 @@ else
   t_noalloc = executable('test_no_alloc', 'tests/cpp/test_no_alloc.cpp',
     dependencies: [drillcpp_dep, eigen], cpp_args: ['-O2'])
   test('no_alloc', t_noalloc, suite: 'cpp')
+  # The rig-state detector through the C ABI (docs/RIGSTATE.md).
+  test('rig_state', executable('test_rig_state', 'tests/cpp/test_rig_state.cpp', dependencies: [drillcpp_dep]),
+    suite: 'cpp')
   # Checkpoints under corruption: the C ABI's load, and the core's serialize
   # to map the payload's fields (tests/cpp/test_checkpoint.cpp).
   t_ckpt = executable('test_checkpoint', 'tests/cpp/test_checkpoint.cpp', dependencies: [core_dep, drillcpp_dep])

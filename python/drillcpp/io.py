@@ -83,6 +83,11 @@ QUANTITIES = {
     "force": ("N", "a force (N, kN, lbf, klbf, kgf, tonne-force)"),
     "angle": ("degree", "an angle (deg, rad)"),
     "flag": ("", "a 0/1 flag (no unit)"),
+    # rig-state channels (drillcpp rigstate, docs/RIGSTATE.md)
+    "pressure": ("Pa", "a pressure (Pa, kPa, bar, psi)"),
+    "flow": ("m**3/s", "a volume flow (m3/s, L/min, gal/min)"),
+    "rate": ("1/s", "a pump stroke rate (spm, 1/s)"),
+    "percent": ("percent", "a percentage (%)"),
 }
 # Whole rig spellings (lower case, spaces removed) pint would not read as meant.
 _WHOLE_UNITS = {
@@ -93,6 +98,8 @@ _WHOLE_UNITS = {
     "tf": "metric_ton_force", "tonf(metric)": "metric_ton_force",
     "-": "", "1": "", "none": "", "unitless": "", "dimensionless": "", "flag": "", "bool": "", "0/1": "",
     "euc": "", "dega": "degree", "°": "degree",
+    "kkgf": "metric_ton_force", "spm": "1/minute", "%": "percent", "pct": "percent",
+    "m**3/s": "m**3/s", "m3/s": "m**3/s", "gpm": "gallon/minute",
 }
 # Spellings that mean different things on different rigs: refused rather than guessed.
 _AMBIGUOUS = {"mph": "metres or miles per hour? write m/h (or mi/h)", "ton": "write t or tonne-force (metric), "
@@ -113,7 +120,7 @@ _TOKENS = {
     "kftlbf": "kft*lbf", "kftlb": "kft*lbf", "kftlbs": "kft*lbf", "lbft": "ft*lbf", "klbft": "kft*lbf",
     "rad": "radian", "radian": "radian", "radians": "radian", "deg": "degree", "degree": "degree",
     "degrees": "degree", "dega": "degree", "rev": "revolution", "revs": "revolution",
-    "revolution": "revolution", "rpm": "rpm",
+    "revolution": "revolution", "rpm": "rpm", "m3": "m**3",
 }
 # Tokens whose case is their meaning (m milli, M mega): matched as written, before _TOKENS.
 _CASE_TOKENS = {"MN": "MN", "mN": "mN", "MNm": "MN*m", "mNm": "mN*m"}
@@ -126,7 +133,8 @@ _PREFIXABLE = frozenset({"meter", "second", "newton", "gram", "pascal", "joule",
                          "liter", "bar", "tonne", "metric_ton"})
 # normalise_unit's spellings of each SI unit.
 _SI_SPELLINGS = {"time": {"s"}, "speed": {"radian/s", "rad/s"}, "torque": {"N*m", "m*N"}, "velocity": {"m/s"},
-                 "length": {"m"}, "force": {"N"}, "angle": {"degree"}, "flag": {""}}
+                 "length": {"m"}, "force": {"N"}, "angle": {"degree"}, "flag": {""}, "pressure": {"Pa"},
+                 "flow": {"m**3/s"}, "rate": {"1/s"}, "percent": {"percent"}}
 _ANGLE_UNIT = re.compile(r"revolution|turn|radian|degree|grad|gon|arcminute|arcsecond")
 _EPOCH = re.compile(r"epoch|unix|posix|1970", re.I)
 
@@ -181,6 +189,8 @@ def unit_factor(unit: str, quantity: str) -> float:
         return 1.0
     if not expr:
         raise InvalidInputError(f"no unit: needs {what}")
+    if quantity == "rate" and expr == "rpm":
+        expr = "1/minute"  # strokes per minute, not revolutions (pint's rpm carries 2 pi)
     if expr in _SI_SPELLINGS[quantity]:
         return 1.0  # the SI unit itself: no units registry needed
     ureg = _registry()
@@ -267,6 +277,23 @@ LOG_CHANNELS = {c.key: c for c in [
     _channel("omega_bit", "omega_bit_rad_s", "speed", [], {"omega_bit_rad_s": "rad/s"}, "bit speed (truth)"),
     _channel("tau_bit", "tau_bit_Nm", "torque", [], {"tau_bit_Nm": "N*m"}, "torque on bit (truth)"),
 ]}
+#: The channels of a log read for its rig state (drillcpp rigstate, docs/RIGSTATE.md): the
+#: log channels and these, kept apart so that `drillcpp estimate` neither reads nor checks them.
+RIG_CHANNELS = {**LOG_CHANNELS, **{c.key: c for c in [
+    _channel("block_position", "block_position_m", "length", ["BPOS", "BLOCK POSITION", "BLOCK HEIGHT", "BLKPOS"],
+             {"block_position_m": "m"}, "block position (height)"),
+    _channel("flow_in", "flow_in_m3_s", "flow", ["MFIA", "MFI", "FLOW IN", "MUD FLOW IN", "FLOWIN"],
+             {"flow_in_m3_s": "m**3/s"}, "mud flow in"),
+    _channel("flow_out", "flow_out_m3_s", "flow", ["MFOA", "FLOW OUT", "MUD FLOW OUT"], {"flow_out_m3_s": "m**3/s"},
+             "mud flow out (read, not used)"),
+    _channel("flow_out_percent", "flow_out_pct", "percent", ["MFOP", "FLOW OUT PERCENT", "FLOW PADDLE"],
+             {"flow_out_pct": "%", "MFOP": "%"}, "mud flow out, paddle % (read, not used)"),
+    _channel("standpipe_pressure", "standpipe_pressure_Pa", "pressure", ["SPPA", "SPP", "STANDPIPE PRESSURE",
+                                                                          "PUMP PRESSURE"],
+             {"standpipe_pressure_Pa": "Pa"}, "standpipe pressure"),
+    _channel("pump_spm", "pump_spm_1_s", "rate", ["SPM1", "SPM", "PUMP SPM", "TOTAL SPM", "SPMT"],
+             {"pump_spm_1_s": "1/s", "SPM1": "spm", "SPM": "spm", "SPMT": "spm"}, "pump strokes (all pumps)"),
+]}}
 #: The channels of a survey, by map key.
 SURVEY_CHANNELS = {c.key: c for c in [
     _channel("md", "md_m", "length", ["MD", "DEPT", "DEPTH", "MDEPTH", "MEASURED DEPTH", "MEAS DEPTH"],
@@ -277,7 +304,7 @@ SURVEY_CHANNELS = {c.key: c for c in [
              {"azimuth_deg": "deg", "azi_deg": "deg", "az_deg": "deg"}, "azimuth"),
 ]}
 #: Column names that find each channel without a map, by map key.
-ALIASES = {k: c.aliases for k, c in {**LOG_CHANNELS, **SURVEY_CHANNELS}.items()}
+ALIASES = {k: c.aliases for k, c in {**RIG_CHANNELS, **SURVEY_CHANNELS}.items()}
 #: What `drillcpp estimate` needs: a time, the surface speed and a torque.
 ESTIMATE_NEEDS = ("time", "omega_td", ("torque", "motor_torque"))
 SURVEY_NEEDS = ("md", "inclination", "azimuth")
@@ -1333,12 +1360,13 @@ def _warn(message: str) -> None:
 
 
 def read_log(path: str, channel_map: ChannelMap | str | None = None, needs: Sequence = ("time",),
-             warn: Callable[[str], Any] | None = None) -> dict[str, np.ndarray]:
+             warn: Callable[[str], Any] | None = None,
+             channels: Mapping[str, Channel] = LOG_CHANNELS) -> dict[str, np.ndarray]:
     """A whole log in memory as {SI column name: values} (t_s, omega_td_rad_s, ...),
     ready for drillcpp.estimate (refused over 2 GiB). channel_map: a ChannelMap or
-    the path of a map file."""
-    cmap = load_map(channel_map) if isinstance(channel_map, str) else channel_map
-    with open_log(path, cmap, needs, warn) as log:
+    the path of a map file. channels: RIG_CHANNELS for drillcpp.rig_states."""
+    cmap = load_map(channel_map, channels) if isinstance(channel_map, str) else channel_map
+    with open_log(path, cmap, needs, warn, channels=channels) as log:
         check_array_size(log.size // 16 if log.format == "csv" else log.size, len(log.names), f"log {path}")
         parts = [b for _, b in log.blocks()]
     if not parts:
