@@ -84,8 +84,15 @@ static void random_strings() {
     try {
       g = make_grid(s, req);
     } catch (const InputError& e) {
-      // Refused only for a section shorter than one step, naming it, or for
-      // more internal steps per output sample than one call may take.
+      // Refused only for a string shorter than 1 m in all (no drill string
+      // is: a length in another unit), for a section shorter than one step,
+      // naming it, or for more internal steps per output sample than one
+      // call may take.
+      if (L < 1.0) {
+        REQUIRE(contains(e.what(), "shorter than any drill string (1 m at least)"));
+        ++refused;
+        continue;
+      }
       const double m = std::ceil(req.sample_s / (T / n_target) * (1 - 1e-12));
       if (m > 1e7) {
         REQUIRE(contains(e.what(), "internal steps per output sample"));
@@ -97,6 +104,7 @@ static void random_strings() {
       ++refused;
       continue;
     }
+    REQUIRE(L >= 1.0);  // a shorter string is refused
     ++built;
     REQUIRE(std::abs(g.dt * g.steps_per_sample - req.sample_s) < 1e-12 * req.sample_s);
     double cum = 0;
