@@ -14,6 +14,7 @@ so a refactor of the core shows up here instead of silently shrinking the list.
     .venv/bin/python tests/mutate.py --list
     .venv/bin/python tests/mutate.py --only 3 --only 7
     .venv/bin/python tests/mutate.py --timeout 300 --build-dir build/mut
+    .venv/bin/python tests/mutate.py --only 70 --skip-test reference   # a meson test known to fail left out
 
 Run it from a checkout nobody else is editing (it rewrites files in cpp/ while
 it runs). Exit status: 0 when every mutant is killed, 1 otherwise.
@@ -21,6 +22,7 @@ it runs). Exit status: 0 when every mutant is killed, 1 otherwise.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import re
 import signal
@@ -202,6 +204,28 @@ MUTANTS = [
            "the contact at rest is not refreshed after whole-string steps"),
     Mutant("cpp/observer.cpp", "    wob_pending_ = wob;\n    held_fresh_ = false;", "    wob_pending_ = wob;",
            "a live update keeps the contact at rest of the old WOB's normal force"),
+    # -- guards and caps (docs/TESTING.md "Guards and caps and the tests that reach them"; tests/test_guards.py)
+    Mutant("cpp/observer.cpp", "if (absurd || (jump && spikes_ < kSpikeRun)) {", "if (absurd || jump) {",
+           "spike run not capped: a lasting step is held as a spike for ever"),
+    Mutant("cpp/observer.cpp", "  if (!std::isfinite(w) || !std::isfinite(tq)) return false;", "",
+           "a dropout sample enters the spike statistics (NaN: no spike refused after it)"),
+    Mutant("cpp/observer.cpp", "  spikes_ = 0;\n  const double a", "  const double a",
+           "spike run counter never reset: only the first three spikes of a log refused"),
+    Mutant("cpp/observer.cpp", "const double held = std::max(held_, kHeldFloor * contact_);", "const double held = held_;",
+           "mu_s gain without the floor of the at-rest share"),
+    Mutant("cpp/observer.cpp", "mu_k_ = std::clamp(mu_k_, 0.0, kMuMax);", "mu_k_ = std::min(mu_k_, kMuMax);",
+           "mu_k may go negative"),
+    Mutant("cpp/observer.cpp", "!frozen_[kGroupSideFriction] && contact_ > kMinContact) {", "!frozen_[kGroupSideFriction]) {",
+           "side friction adapted without contact (vertical well)"),
+    Mutant("cpp/observer.cpp", "  if (a2_ == 0) a1_ = std::clamp(tau_bit / phi, 0.0, kA1Max);", "",
+           "bit level: a1 does not carry the level when a2 would go negative"),
+    Mutant("cpp/observer.cpp", "std::max(0.0, sgn * tau0 - below)", "(sgn * tau0 - below)",
+           "warm start: a negative torque on bit when the string load exceeds the measured torque"),
+    Mutant("cpp/bit.cpp", "  v = std::max(v, 0.0);", "", "bit law: a negative ROP on bottom lowers the bit torque"),
+    Mutant("cpp/bit.cpp", "std::fmax(0.0, gap + v * dt)", "(gap + v * dt)", "axial contact: negative penetration"),
+    Mutant("cpp/bit.cpp", "if (disc < 0) return false;", "", "bit law: forward root taken where none exists"),
+    Mutant("cpp/simulator.cpp", "if (c.contact) ab_.hole = std::fmax(ab_.hole, x_new);", "if (c.contact) ab_.hole = x_new;",
+           "coupled bit: the hole bottom follows the bit back up"),
 ]
 
 
@@ -254,15 +278,32 @@ def failures(out: str, kind: str) -> list[str]:
     return re.findall(r"^(?:FAILED|ERROR) (\S+)", out, re.M) or ["pytest"]
 
 
-def test_stage(build: Path, deadline: float, keep_going: bool = False) -> tuple[str, str]:
+def cpp_tests(build: Path, skip: list[str]) -> list[str]:
+    """meson test arguments for the C++ suite: the suite itself, or, with tests to skip, its other tests by name."""
+    if not skip:
+        return ["--suite", "cpp"]
+    rc, out = run(["meson", "introspect", "--tests", str(build)])
+    if rc != 0:
+        sys.exit(f"meson introspect failed:\n{out}")
+    names = [t["name"] for t in json.loads(out)
+             if any(x == "cpp" or x.endswith(":cpp") for x in t["suite"]) and t["name"] not in skip]
+    unknown = set(skip) - {t["name"] for t in json.loads(out)}
+    if unknown:
+        sys.exit(f"--skip-test: no such meson test: {', '.join(sorted(unknown))}")
+    return names
+
+
+def test_stage(build: Path, deadline: float, keep_going: bool = False, skip: list[str] | None = None) -> tuple[str, str]:
     """Builds and runs the tests on the current sources: ('killed'|'survived'|'timeout'|'build-error', detail).
-    keep_going: run every test (no -x, pytest after a C++ failure too) and name all the failures."""
+    keep_going: run every test (no -x, pytest after a C++ failure too) and name all the failures.
+    skip: meson tests not run (one known to fail on the unmutated sources would kill every mutant)."""
+    skip = skip or []
     rc, out = run(["meson", "compile", "-C", str(build)], timeout=max(1.0, deadline - time.time()))
     if rc is None:
         return "timeout", "build"
     if rc != 0:
         return "build-error", out.strip().splitlines()[-1] if out.strip() else ""
-    rc, out = run(["meson", "test", "-C", str(build), "--suite", "cpp", "--no-rebuild", "--print-errorlogs"],
+    rc, out = run(["meson", "test", "-C", str(build), "--no-rebuild", "--print-errorlogs", *cpp_tests(build, skip)],
                   timeout=max(1.0, deadline - time.time()))
     if rc is None:
         return "timeout", "meson test"
@@ -274,7 +315,7 @@ def test_stage(build: Path, deadline: float, keep_going: bool = False) -> tuple[
                DRILLCPP_VERSION_HEADER=str(build / "include" / "drillcpp_version.h"))
     # The targeted tests first, so a killed mutant stops early; pytest drops the duplicates.
     rc, out = run([sys.executable, "-m", "pytest", *([] if keep_going else ["-x"]), "-q", "-p", "no:cacheprovider",
-                   "tests/test_physics_mutants.py", "tests/test_references.py", "tests"], env=env,
+                   "tests/test_physics_mutants.py", "tests/test_guards.py", "tests/test_references.py", "tests"], env=env,
                   timeout=max(1.0, deadline - time.time()))
     if rc is None:
         return "timeout", "pytest"
@@ -293,6 +334,8 @@ def main(argv=None) -> int:
     ap.add_argument("--build-dir", default="build/mut")
     ap.add_argument("--baseline", action="store_true", help="first check that the unmutated sources pass")
     ap.add_argument("--keep-going", action="store_true", help="run all tests per mutant and name every failure")
+    ap.add_argument("--skip-test", action="append", default=[], metavar="NAME",
+                    help="leave out meson test NAME (repeatable), e.g. one that fails on the unmutated sources")
     a = ap.parse_args(argv)
     if a.list:
         for i, m in enumerate(MUTANTS, 1):
@@ -306,7 +349,7 @@ def main(argv=None) -> int:
     build = (ROOT / a.build_dir).resolve()
     ensure_build(build)
     if a.baseline:
-        status, detail = test_stage(build, time.time() + a.timeout)
+        status, detail = test_stage(build, time.time() + a.timeout, skip=a.skip_test)
         print(f"baseline: {status} {detail}", flush=True)
         if status != "survived":
             print("the unmutated sources do not pass: fix that first")
@@ -325,7 +368,7 @@ def main(argv=None) -> int:
             path = ROOT / m.file
             try:
                 path.write_text(mutated, encoding="utf-8")
-                status, detail = test_stage(build, t0 + a.timeout, a.keep_going)
+                status, detail = test_stage(build, t0 + a.timeout, a.keep_going, a.skip_test)
             finally:
                 path.write_text(original, encoding="utf-8")
             results.append((i, m, status, detail, time.time() - t0))

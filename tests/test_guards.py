@@ -1,0 +1,182 @@
+"""Guards and caps of the core (a min, a max, a run counter, a clamp) in the
+situations they exist for (docs/TESTING.md "Guards and caps and the tests
+that reach them"; the mutants in tests/mutate.py). Each compares with an
+independent calculation or with the truth the observer's data came from,
+with the tolerance and its reason stated."""
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import drillcpp as dc
+from conftest import PIPE
+
+CASES = Path(__file__).parents[1] / "cases"
+EST = {c: i for i, c in enumerate(dc.EST_COLUMNS)}
+COL = {c: i for i, c in enumerate(dc.COLUMNS)}
+SPIKE = dc.FLAGS["spike"]
+NAN = math.nan
+
+
+# ---------------------------------------------------------------- Coulomb friction in one step
+@pytest.mark.parametrize("seed", range(4))
+def test_coulomb_step_is_the_backward_euler_update_at_every_node(seed):
+    """One internal step from a random state of a string through a dogleg
+    (soft-string normal force, vertical, a 90 deg build, horizontal) on a
+    coarse grid (40 cells for 1000 m): the friction impulse per step mu_k C =
+    mu_k r_o F_N dt / (rho J) reaches 0.49 rad/s, far more than omega_c =
+    0.05, and the speeds are drawn up to 3 mu_k C, so many nodes above omega_c
+    carry less speed than one step of kinetic friction takes. The exact
+    implicit (backward-Euler) Coulomb update of each node is
+    w' = sign(ws) max(|ws| - c, 0), ws = exp(-k dt) w, c = mu_k C above
+    omega_c and mu_s C at or below it: friction stops a node within the step,
+    it never pushes it through zero. With that source and the transport
+    (alpha from node k-1, beta from k+1), every interior node's speed and
+    torque after the step are known in closed form; they agree to round-off
+    (1e-12 of the largest speed, 1e-12 zeta of it for the torque: the same
+    additions in another order). A node reversed in the step (kinetic
+    friction applied in full, mutant 1) would be off by up to 2 mu_k C."""
+    L, cells = 1000.0, 40
+    J = math.pi * (PIPE["od_m"] ** 4 - PIPE["id_m"] ** 4) / 32
+    rho, G = PIPE["density_kg_m3"], PIPE["shear_modulus_Pa"]
+    zeta, ro = J * math.sqrt(G * rho), PIPE["od_m"] / 2
+    mu_s, mu_k, wc, k_visc = 0.45, 0.35, 0.05, 0.05
+    case = dc.Case(
+        sections=[dc.Section(length_m=L, **PIPE)],
+        survey=dc.Survey([0.0, 300.0, 450.0, L + 100.0], [0.0, 0.0, 90.0, 90.0], [0.0] * 4),
+        friction=dc.Friction(normal_force="soft-string", mu_static=mu_s, mu_kinetic=mu_k,
+                             omega_threshold_rad_s=wc, viscous_damping_1_s=k_visc),
+        numerics=dc.Numerics(cells=cells, sample_s=L / math.sqrt(G / rho) / cells),
+        observer=dc.ObserverSettings(mu_static=mu_s, mu_kinetic=mu_k),
+    )
+    with dc.Simulator(case) as sim:
+        dt = sim.info("dt")
+        assert sim.info("steps_per_sample") == 1
+    with dc.Observer(case) as obs:
+        n = obs.nodes
+        c = ro * obs.profile("normal_force") * dt / (rho * J)  # friction impulse per unit mu in one step, rad/s
+        rng = np.random.default_rng(seed)
+        omega = mu_k * c * rng.uniform(-3, 3, n)
+        tau = zeta * mu_k * c * rng.uniform(-1, 1, n)
+        obs.set_state(omega, tau)
+        obs.update(0.0, NAN, NAN)  # the clock starts: no step yet
+        obs.update(dt, NAN, NAN)   # one step, open loop (no measurement), bit off bottom
+        w1, t1 = obs.profile("omega"), obs.profile("tau")
+    assert (mu_k * c).max() > 9 * wc  # coarse: one step of friction is many thresholds
+    alpha, beta = omega + tau / zeta, omega - tau / zeta
+    ws = math.exp(-k_visc * dt) * omega
+    moving = np.abs(ws) > wc
+    cap = np.where(moving, mu_k * c, mu_s * c)
+    d = np.sign(ws) * np.maximum(np.abs(ws) - cap, 0.0) - omega  # the source: exact implicit update minus w
+    k = np.arange(2, n - 2)
+    w_exp = 0.5 * (alpha[k - 1] + d[k - 1] + beta[k + 1] + d[k + 1])
+    t_exp = 0.5 * zeta * (alpha[k - 1] + d[k - 1] - beta[k + 1] - d[k + 1])
+    stops = moving & (np.abs(ws) < mu_k * c)  # above omega_c, stopped by less than one step of friction
+    assert stops[1:-1].sum() >= 5
+    scale = np.abs(omega).max()
+    np.testing.assert_allclose(w1[k], w_exp, rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(t1[k], t_exp, rtol=0, atol=1e-12 * zeta * scale)
+
+
+# ---------------------------------------------------------------- the observer's spike run
+def stiff_drive_case():
+    """The paper case with a speed-mode top drive and no set-point filter (the
+    drive holds the set point exactly: a stiff top) and light side friction
+    (mu_s = 0.12, mu_k = 0.1): off bottom the surface torque is small, so a
+    change of the top speed or the arrival of the bit's torque is a step at
+    the surface beyond the spike threshold (half the torque)."""
+    case = dc.Case.load(str(CASES / "paper_1750m.toml"))
+    case.top_drive.mode = "speed"
+    case.top_drive.setpoint_filter_s = 0.0
+    case.friction.mu_static = 0.12
+    case.friction.mu_kinetic = 0.1
+    case.drilling.wob_kN = [[0.0, 60.0]]
+    return case
+
+
+def observe_truth(case, truth):
+    """The observer on the truth's surface speed, surface torque, ROP and
+    on-bottom flag, with the truth's own parameters frozen (same grid, same
+    side friction and bit law): what is left to test is the data path."""
+    meas = np.full((len(truth), 8), NAN)
+    meas[:, 0] = truth[:, COL["t_s"]]
+    meas[:, 1] = truth[:, COL["omega_td_rad_s"]]
+    meas[:, 2] = truth[:, COL["tau_top_Nm"]]
+    meas[:, 3] = truth[:, COL["rop_m_s"]]
+    meas[:, 7] = truth[:, COL["on_bottom"]]
+    b = case.bit
+    a1, a2 = dc.bit_coefficients(b.radius_m, b.specific_energy_Pa, b.mu_gamma, b.wear_flat_m, b.contact_stress_Pa)
+    oc = case.copy()
+    oc.observer = dc.ObserverSettings(mu_static=case.friction.mu_static, mu_kinetic=case.friction.mu_kinetic,
+                                      a1_N=a1, a2_Nm=a2, input="surface-torque")
+    with dc.Observer(oc) as o:
+        o.freeze("side-friction")
+        o.freeze("bit")
+        return o.run(meas)
+
+
+def spike_rows(est):
+    return np.flatnonzero(est[:, EST["flags"]].astype(np.int64) & SPIKE)
+
+
+def test_lasting_speed_step_is_accepted_after_the_spike_run():
+    """The stiff drive steps from 65 to 130 RPM within one sample at 20 s and
+    stays there (off bottom): a change of the top speed by its own size, which
+    the spike check (half the speed beyond 20 typical changes) refuses, but a
+    lasting one. The observer may hold it as a spike for at most three
+    samples (docs/OBSERVER.md: a longer run is a real step) and must then run
+    on it: the spike flag on exactly the three samples of the step and never
+    after, the estimated top speed within 0.5 rad/s RMS (4 % of the new speed:
+    the top boundary blends the measured invariant with the model's, so the
+    estimate settles over a round trip, ~1 s) from 0.2 s after, and the
+    estimated bit speed's mean over the last 5 s within 1 % of the truth's
+    (same model, same parameters). Holding the old speed would leave both
+    off by half."""
+    case = stiff_drive_case()
+    case.top_drive.setpoint_rpm = [[0.0, 0.0], [5.0, 65.0], [20.0, 65.0], [20.005, 130.0]]
+    case.drilling.rop_m_h = [[0.0, 0.0]]
+    truth = dc.simulate(case, 30.0)
+    est = observe_truth(case, truth)
+    t, w = truth[:, 0], truth[:, COL["omega_td_rad_s"]]
+    k = int(np.argmax(np.abs(np.diff(w)))) + 1
+    assert t[k] == pytest.approx(20.01) and w[k] - w[k - 1] > 0.9 * w[k - 1]  # the step, and its size
+    assert np.all(w[k:] == w[k])                                               # lasting
+    np.testing.assert_array_equal(spike_rows(est), [k, k + 1, k + 2])
+    after = t > t[k] + 0.2
+    assert np.sqrt(np.mean((est[after, EST["omega_td_est_rad_s"]] - w[after]) ** 2)) < 0.5
+    last = t > 25.0
+    assert est[last, EST["omega_bit_rad_s"]].mean() == pytest.approx(truth[last, COL["omega_bit_rad_s"]].mean(),
+                                                                     rel=0.01)
+
+
+def test_lasting_torque_step_at_a_tag_is_accepted_after_the_spike_run():
+    """The bit tags bottom at 20 s (ROP 30 m/h from then on, the bit law's
+    torque a2 + a1 v / omega appears at once); the torque front reaches the
+    surface one travel time later and the stiff top doubles it: the surface
+    torque rises from 4.3 to 7.6 kN m within one sample and stays above (the
+    string goes into stick-slip on bottom). The step is beyond the spike
+    threshold (half the torque), but it lasts: after at most three held
+    samples the observer must take it. Spike flag on exactly the three
+    samples of the step, never after; the estimated top torque follows the
+    measured one within a quarter of the step RMS from 0.2 s after (the
+    blended top boundary and the stick-slip cycles leave ~14 %), and the
+    estimated torque on bit's mean over the last 5 s is within 5 % of the
+    truth's. Held at the value before the tag, the top torque estimate would
+    be off by the whole step and more."""
+    case = stiff_drive_case()
+    case.drilling.rop_m_h = [[0.0, 0.0], [20.0, 0.0], [20.01, 30.0]]
+    case.drilling.hole_depth_m = 1750.001
+    truth = dc.simulate(case, 30.0)
+    est = observe_truth(case, truth)
+    t, tq = truth[:, 0], truth[:, COL["tau_top_Nm"]]
+    k = int(np.argmax(np.abs(np.diff(tq)))) + 1
+    step = tq[k] - tq[k - 1]
+    assert 20.5 < t[k] < 21.0 and step > 0.5 * tq[k - 1]  # the front's arrival is a spike-sized step
+    assert np.all(tq[k:k + 150] > tq[k - 1] + 0.75 * step)  # lasting: 1.5 s, many more than three samples,
+    assert tq[k:].mean() > tq[k - 1] + step                  # and a higher level on bottom from then on
+    np.testing.assert_array_equal(spike_rows(est), [k, k + 1, k + 2])
+    after = t > t[k] + 0.2
+    assert np.sqrt(np.mean((est[after, EST["tau_top_est_Nm"]] - tq[after]) ** 2)) < 0.25 * step
+    last = t > 25.0
+    assert est[last, EST["tau_bit_Nm"]].mean() == pytest.approx(truth[last, COL["tau_bit_Nm"]].mean(), rel=0.05)
