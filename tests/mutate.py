@@ -41,6 +41,10 @@ class Mutant:
     original: str  # exact text, unique in the file
     mutated: str
     what: str
+    # Not empty: why the mutant computes what the original does (for every
+    # finite input): left out of the default run, run with --only, and its
+    # survival is the expected result (reported "equivalent"), not a gap.
+    equivalent: str = ""
 
 
 MUTANTS = [
@@ -226,6 +230,13 @@ MUTANTS = [
     Mutant("cpp/bit.cpp", "if (disc < 0) return false;", "", "bit law: forward root taken where none exists"),
     Mutant("cpp/simulator.cpp", "if (c.contact) ab_.hole = std::fmax(ab_.hole, x_new);", "if (c.contact) ab_.hole = x_new;",
            "coupled bit: the hole bottom follows the bit back up"),
+    # The issue's first mutant. Above omega_c the source is w' = ws - clamp(ws, -ck, ck); with
+    # km >= |ws| both ck = |ws| and ck = km give clamp(ws) = ws, so w' = 0 bit for bit: the clamp
+    # itself stops the node. The min only turns a NaN km (mu_k or F_N not finite) into a stop.
+    Mutant("cpp/wave_solver.cpp", "const double ck = km < aw ? km : aw;", "const double ck = km;",
+           "kinetic friction not capped by the node's own speed",
+           equivalent="the clamp ws - clamp(ws, -km, km) already stops a node with |ws| <= km: identical for finite "
+                      "inputs (tests/test_guards.py checks the step against the backward-Euler update)"),
 ]
 
 
@@ -339,9 +350,9 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     if a.list:
         for i, m in enumerate(MUTANTS, 1):
-            print(f"{i:2d}  {m.file:22s} {m.what}")
+            print(f"{i:2d}  {m.file:22s} {m.what}{'  [equivalent: not in the default run]' if m.equivalent else ''}")
         return 0
-    chosen = a.only or list(range(1, len(MUTANTS) + 1))
+    chosen = a.only or [i for i, m in enumerate(MUTANTS, 1) if not m.equivalent]
     for i in chosen:
         if not 1 <= i <= len(MUTANTS):
             sys.exit(f"--only {i}: there are {len(MUTANTS)} mutants")
@@ -371,12 +382,14 @@ def main(argv=None) -> int:
                 status, detail = test_stage(build, t0 + a.timeout, a.keep_going, a.skip_test)
             finally:
                 path.write_text(original, encoding="utf-8")
+            if m.equivalent and status == "survived":
+                status, detail = "equivalent", m.equivalent
             results.append((i, m, status, detail, time.time() - t0))
             print(f"[{i:2d}] {status:9s} {m.what}  ({detail}, {time.time() - t0:.0f} s)", flush=True)
     except (KeyboardInterrupt, Interrupted) as e:
         print(f"interrupted ({e or 'Ctrl-C'}); sources restored", flush=True)
     report(results)
-    return 0 if results and all(r[2] in ("killed", "timeout") for r in results) and len(results) == len(chosen) else 1
+    return 0 if results and all(r[2] in ("killed", "timeout", "equivalent") for r in results) and len(results) == len(chosen) else 1
 
 
 def report(results) -> None:
@@ -386,12 +399,14 @@ def report(results) -> None:
     for i, m, status, detail, _ in results:
         print(f"| {i} | {m.file} | {m.what} | {status} | {detail if status in ('killed', 'timeout') else ''} |")
     valid = [r for r in results if r[2] in ("killed", "survived", "timeout")]
+    equivalent = [r for r in results if r[2] == "equivalent"]
     killed = sum(r[2] in ("killed", "timeout") for r in valid)
     errors = len(results) - len(valid)
     score = f"{100.0 * killed / len(valid):.0f}%" if valid else "n/a"
-    print(f"\nmutation score: {killed}/{len(valid)} killed ({score}); {errors} error(s)")
+    errors -= len(equivalent)
+    print(f"\nmutation score: {killed}/{len(valid)} killed ({score}); {len(equivalent)} equivalent; {errors} error(s)")
     for i, m, status, detail, _ in results:
-        if status not in ("killed", "survived", "timeout"):
+        if status not in ("killed", "survived", "timeout", "equivalent"):
             print(f"  [{i}] {status}: {detail}")
 
 
