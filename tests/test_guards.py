@@ -180,3 +180,77 @@ def test_lasting_torque_step_at_a_tag_is_accepted_after_the_spike_run():
     assert np.sqrt(np.mean((est[after, EST["tau_top_est_Nm"]] - tq[after]) ** 2)) < 0.25 * step
     last = t > 25.0
     assert est[last, EST["tau_bit_Nm"]].mean() == pytest.approx(truth[last, COL["tau_bit_Nm"]].mean(), rel=0.05)
+
+
+def noisy_measurements(truth, seed, noise=0.01):
+    """The truth's surface speed and torque with 1 % Gaussian noise (seeded), ROP and on-bottom flag."""
+    rng = np.random.default_rng(seed)
+    meas = np.full((len(truth), 8), NAN)
+    meas[:, 0] = truth[:, COL["t_s"]]
+    meas[:, 1] = truth[:, COL["omega_td_rad_s"]] * (1 + noise * rng.standard_normal(len(truth)))
+    meas[:, 2] = truth[:, COL["tau_top_Nm"]] * (1 + noise * rng.standard_normal(len(truth)))
+    meas[:, 3] = truth[:, COL["rop_m_s"]]
+    meas[:, 7] = truth[:, COL["on_bottom"]]
+    return meas
+
+
+def run_observer(case, meas, freeze=(), **settings):
+    s = dict(mu_static=case.friction.mu_static, mu_kinetic=case.friction.mu_kinetic, input="surface-torque")
+    s.update(settings)
+    oc = case.copy()
+    oc.observer = dc.ObserverSettings(**s)
+    with dc.Observer(oc) as o:
+        for g in freeze:
+            o.freeze(g)
+        return o.run(meas)
+
+
+def test_a_spike_after_a_dropout_is_still_refused():
+    """A dropout (speed and torque NaN for 0.2 s, time running on) and, 5 s
+    later, one torque sample at 10x. A dropout is not a spike: its NaN rows
+    must leave the spike statistics (the typical sample-to-sample changes)
+    alone, so that the later glitch is still recognised. The spike flag on
+    exactly that row, and the estimated top torque at every row within 0.5 %
+    of the run without the glitch (the held value stands in for one noisy
+    sample: 1 % noise through the 0.02 s input filter moves it by ~0.2 %);
+    taken as data, the 10x sample would move it by about the torque itself."""
+    case = stiff_drive_case()
+    case.drilling.rop_m_h = [[0.0, 0.0]]
+    truth = dc.simulate(case, 20.0)
+    meas = noisy_measurements(truth, seed=4)
+    t = meas[:, 0]
+    meas[(t > 10.0) & (t < 10.2), 1:3] = NAN
+    clean = run_observer(case, meas.copy(), freeze=["side-friction"])
+    k = int(np.searchsorted(t, 15.0))
+    meas[k, 2] *= 10
+    est = run_observer(case, meas, freeze=["side-friction"])
+    assert (dc.FLAGS["gap"] & est[(t > 10.0) & (t < 10.2), EST["flags"]].astype(np.int64)).all()  # the dropout seen
+    np.testing.assert_array_equal(spike_rows(est), [k])
+    diff = np.abs(est[:, EST["tau_top_est_Nm"]] - clean[:, EST["tau_top_est_Nm"]])
+    assert diff.max() < 0.005 * np.abs(truth[k, COL["tau_top_Nm"]])
+
+
+def test_rate_law_on_bottom_with_the_block_moving_up_cuts_nothing():
+    """On bottom without ROP the rate law's torque is the wear-flat friction
+    a2 alone (MODEL.md §8; the truth's bit sits at +a2 while it turns). Fed the
+    truth's speed and torque with the on-bottom flag still 1 but the block
+    moving up (ROP -18 m/h: a pick-up the flag has not caught yet), the
+    observer's bit must not cut backwards: the law takes v <- max(v, 0)
+    (MODEL.md §8 "Solving the boundary"), so its torque on bit stays the
+    truth's a2, mean over the last 5 s within 0.5 % (same model, known
+    parameters). With v < 0 the restart level a2 + a1 v / omega_c and the
+    forward root would fall by up to a1 |v| / omega_c ~ 2.2 kN m (half of a2)."""
+    case = stiff_drive_case()
+    case.drilling.rop_m_h = [[0.0, 0.0]]
+    case.drilling.hole_depth_m = 1750.0  # the bit on bottom from the start
+    truth = dc.simulate(case, 30.0)
+    b = case.bit
+    a1, a2 = dc.bit_coefficients(b.radius_m, b.specific_energy_Pa, b.mu_gamma, b.wear_flat_m, b.contact_stress_Pa)
+    last = truth[:, 0] > 25.0
+    assert np.all(truth[:, COL["on_bottom"]] == 1.0)
+    assert truth[last, COL["tau_bit_Nm"]].mean() == pytest.approx(a2, rel=1e-6)
+    meas = noisy_measurements(truth, seed=7, noise=0.0)
+    meas[:, 3] = -0.005
+    est = run_observer(case, meas, freeze=["side-friction", "bit"], a1_N=a1, a2_Nm=a2)
+    assert np.all(est[:, EST["on_bottom"]] == 1.0)
+    assert est[last, EST["tau_bit_Nm"]].mean() == pytest.approx(a2, rel=0.005)
