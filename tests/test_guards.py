@@ -254,3 +254,24 @@ def test_rate_law_on_bottom_with_the_block_moving_up_cuts_nothing():
     est = run_observer(case, meas, freeze=["side-friction", "bit"], a1_N=a1, a2_Nm=a2)
     assert np.all(est[:, EST["on_bottom"]] == 1.0)
     assert est[last, EST["tau_bit_Nm"]].mean() == pytest.approx(a2, rel=0.005)
+
+
+def test_side_friction_is_not_adapted_without_contact():
+    """The stiff-drive case in a vertical hole, off bottom: the soft-string
+    normal force is zero along the whole string (no inclination, no
+    curvature, no WOB), so the side-friction torque is mu times nothing and
+    the measured torque says nothing about mu. The observer must keep mu_s
+    and mu_k at their initial values, exactly, at every row (the adaptation
+    is gated on int r_o F_N dx > 100 N m per unit mu), while it runs in the
+    off-bottom tuning phase on 1 % noise. Adapted anyway, the gain (normalised
+    by that contact, floored at 1 N m) would random-walk both into their
+    bounds within seconds."""
+    case = stiff_drive_case()
+    case.survey = dc.Survey([0.0, 2500.0], [0.0, 0.0], [0.0, 0.0])
+    case.drilling.rop_m_h = [[0.0, 0.0]]
+    with dc.Simulator(case) as sim:
+        assert sim.info("sliding_torque") == 0.0
+    truth = dc.simulate(case, 30.0)
+    est = run_observer(case, noisy_measurements(truth, seed=6), mu_static=0.3, mu_kinetic=0.2)
+    assert (est[:, EST["phase"]] == dc.PHASES.index("off-bottom tuning")).mean() > 0.9
+    assert np.all(est[:, EST["mu_static"]] == 0.3) and np.all(est[:, EST["mu_kinetic"]] == 0.2)
