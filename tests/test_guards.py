@@ -275,3 +275,28 @@ def test_side_friction_is_not_adapted_without_contact():
     est = run_observer(case, noisy_measurements(truth, seed=6), mu_static=0.3, mu_kinetic=0.2)
     assert (est[:, EST["phase"]] == dc.PHASES.index("off-bottom tuning")).mean() > 0.9
     assert np.all(est[:, EST["mu_static"]] == 0.3) and np.all(est[:, EST["mu_kinetic"]] == 0.2)
+
+
+def test_kinetic_friction_estimate_stays_non_negative_on_a_frictionless_string():
+    """Truth without side friction (mu_s = mu_k = 0, but the inclined paper
+    survey gives the string its contact), observed on 1 % noise from mu_k =
+    0.01: the mu_k law drives the estimate down to the truth, 0, where the
+    noise pushes it both ways. A friction coefficient is not negative (the
+    friction would push the string along its motion: energy from nowhere), so
+    the estimate must sit on its bound: in [0, 1] at every row, exactly 0 on
+    at least 50 rows (the bound reached: without it those rows go negative),
+    and below 0.001 over the last 10 s."""
+    case = stiff_drive_case()
+    case.friction.mu_static = 0.0
+    case.friction.mu_kinetic = 0.0
+    case.drilling.rop_m_h = [[0.0, 0.0]]
+    unit = case.copy()
+    unit.friction.mu_static = unit.friction.mu_kinetic = 1.0
+    with dc.Simulator(unit) as sim:
+        assert sim.info("sliding_torque") > 1e4  # int r_o F_N dx, N m per unit mu: the contact mu_k is seen through
+    truth = dc.simulate(case, 40.0)
+    est = run_observer(case, noisy_measurements(truth, seed=5), mu_static=0.012, mu_kinetic=0.01)
+    mu_k = est[:, EST["mu_kinetic"]]
+    assert np.all((mu_k >= 0.0) & (mu_k <= 1.0))
+    assert np.sum(mu_k == 0.0) >= 50
+    assert np.all(mu_k[est[:, 0] > 30.0] < 0.001)
