@@ -300,3 +300,37 @@ def test_kinetic_friction_estimate_stays_non_negative_on_a_frictionless_string()
     assert np.all((mu_k >= 0.0) & (mu_k <= 1.0))
     assert np.sum(mu_k == 0.0) >= 50
     assert np.all(mu_k[est[:, 0] > 30.0] < 0.001)
+
+
+def test_bit_level_at_a_join_is_carried_by_a1_when_a2_would_go_negative():
+    """Joining a log at 15 s while drilling (stiff drive at 130 RPM, 30 m/h,
+    on bottom from the start; the truth in stick-slip) with a1 guessed 9x too
+    high (2e7 N): the bit law's level is set from the first 8 s of averaged
+    measurements (adaptation held off by settle_s = 3600 s, side friction
+    frozen at the truth's), tau_b = mean torque - string load. That level is
+    below a1 v / omega alone, so a2 cannot carry the rest (it would go
+    negative: a2 = 0) and a1 must carry it all: a1 v / omega = tau_b. The
+    string load computed here independently (mu_k int r_o F_N dx at the WOB,
+    from the simulator's static analysis, plus the viscous k rho J L omega),
+    the level within 1 % (averaging: the observer weights by sample interval
+    and filters at 0.02 s). Kept at 2e7, a1 would put the level at 2.2x."""
+    case = stiff_drive_case()
+    case.top_drive.setpoint_rpm = [[0.0, 0.0], [5.0, 130.0]]
+    case.drilling.rop_m_h = [[0.0, 30.0]]
+    case.drilling.hole_depth_m = 1750.0
+    truth = dc.simulate(case, 40.0)
+    log = truth[truth[:, 0] > 15.0]
+    meas = noisy_measurements(log, seed=8)
+    meas[:, 6] = log[:, COL["wob_N"]]
+    est = run_observer(case, meas, freeze=["side-friction"], a1_N=2e7, a2_Nm=2000.0, settle_s=3600.0)
+    j = int(np.argmax(est[:, EST["a2_Nm"]] != 2000.0))  # the row the level is set at
+    assert est[j, 0] == pytest.approx(log[0, 0] + 8.0, abs=0.02)
+    assert est[j, EST["a2_Nm"]] == 0.0 and np.all(est[:j, EST["a1_N"]] == 2e7)
+    with dc.Simulator(case) as sim:
+        sim.step()  # on bottom: the normal force at the WOB
+        sliding = sim.info("sliding_torque")
+    w, tq = meas[:j + 1, 1].mean(), meas[:j + 1, 2].mean()
+    drag = case.friction.viscous_damping_1_s * abs(w) * sum(
+        s.density_kg_m3 * math.pi * (s.od_m ** 4 - s.id_m ** 4) / 32 * s.length_m for s in case.sections)
+    rop = 30.0 / 3600.0
+    assert est[j, EST["a1_N"]] * rop / abs(w) == pytest.approx(tq - sliding - drag, rel=0.01)
