@@ -334,3 +334,25 @@ def test_bit_level_at_a_join_is_carried_by_a1_when_a2_would_go_negative():
         s.density_kg_m3 * math.pi * (s.od_m ** 4 - s.id_m ** 4) / 32 * s.length_m for s in case.sections)
     rop = 30.0 / 3600.0
     assert est[j, EST["a1_N"]] * rop / abs(w) == pytest.approx(tq - sliding - drag, rel=0.01)
+
+
+def test_hole_bottom_never_rises_when_the_bit_lifts_in_contact():
+    """The 2019 axial case (depth-of-cut law) at 20 RPM and 60 m/h: in its
+    axial-torsional limit cycle the bit moves up while still in contact with
+    the cut surface (it rides on the previous blade's trail) on more than 50
+    samples. Rock once cut stays cut: the hole bottom is the deepest point the
+    bit has reached, so it never decreases, and while the bit lifts in contact
+    it stays below the bit (hole depth >= bit depth at every sample, strictly
+    on at least half of those samples). Following the bit back up would
+    un-drill the hole."""
+    case = dc.Case.load(str(CASES / "axial_2019.toml"))
+    case.top_drive.setpoint_rpm = [[0.0, 0.0], [5.0, 20.0]]
+    case.drilling.rop_m_h = [[0.0, 0.0], [10.0, 0.0], [12.0, 100.0], [30.0, 100.0], [32.0, 60.0]]
+    with dc.Simulator(case) as sim:
+        out = sim.run(int(120 / sim.sample_s))
+    hole, bit = out["hole_depth_m"], out["bit_depth_m"]
+    lifting = (out["bit_contact"] == 1.0) & (out["v_bit_m_s"] < 0.0)
+    assert lifting.sum() > 50
+    assert np.all(np.diff(hole) >= 0.0)
+    assert np.all(hole >= bit)
+    assert np.mean(hole[lifting] > bit[lifting]) > 0.5
