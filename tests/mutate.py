@@ -237,6 +237,8 @@ MUTANTS = [
            "kinetic friction not capped by the node's own speed",
            equivalent="the clamp ws - clamp(ws, -km, km) already stops a node with |ws| <= km: identical for finite "
                       "inputs (tests/test_guards.py checks the step against the backward-Euler update)"),
+    Mutant("cpp/observer.cpp", "if (absurd || (jump && spikes_ < kSpikeRun)) {", "if (jump && spikes_ < kSpikeRun) {",
+           "an absurd value (1e7 N m, 1e3 rad/s) taken as data after the spike run"),
 ]
 
 

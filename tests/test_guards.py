@@ -356,3 +356,32 @@ def test_hole_bottom_never_rises_when_the_bit_lifts_in_contact():
     assert np.all(np.diff(hole) >= 0.0)
     assert np.all(hole >= bit)
     assert np.mean(hole[lifting] > bit[lifting]) > 0.5
+
+
+def test_a_lasting_absurd_torque_is_refused_for_its_whole_length():
+    """A torque channel reading 1e9 N m for 0.5 s (50 samples: a sensor fault
+    or a wrong scale factor on the logger), then back to normal. A surface
+    torque of 1e9 N m is not physical on any rig (kTorqueAbsurd = 1e7 N m), so,
+    unlike a lasting real step, it is refused however long it lasts: the spike
+    flag on every one of those rows, and the estimated top torque and the
+    friction estimates (adapting, not frozen) close to the run without the
+    fault at every row after it: mu within 1 %, the top torque within 5 %
+    of its mean (the held values stand in for 0.5 s of data; the string's
+    small torque oscillation comes back 2 % out of step). Taken as data after three samples, 1e9 N m would drive mu_k
+    to its bound."""
+    case = stiff_drive_case()
+    case.drilling.rop_m_h = [[0.0, 0.0]]
+    truth = dc.simulate(case, 20.0)
+    meas = noisy_measurements(truth, seed=9)
+    clean = run_observer(case, meas.copy())
+    t = meas[:, 0]
+    fault = (t > 12.0) & (t <= 12.5)
+    meas[fault, 2] = 1e9
+    est = run_observer(case, meas)
+    rows = np.flatnonzero(fault)
+    np.testing.assert_array_equal(spike_rows(est), rows)
+    after = t > 12.5
+    scale = np.abs(truth[after, COL["tau_top_Nm"]]).mean()
+    assert np.abs(est[after, EST["tau_top_est_Nm"]] - clean[after, EST["tau_top_est_Nm"]]).max() < 0.05 * scale
+    for col in ("mu_kinetic", "mu_static"):
+        np.testing.assert_allclose(est[after, EST[col]], clean[after, EST[col]], rtol=0.01)
