@@ -385,3 +385,38 @@ def test_a_lasting_absurd_torque_is_refused_for_its_whole_length():
     assert np.abs(est[after, EST["tau_top_est_Nm"]] - clean[after, EST["tau_top_est_Nm"]]).max() < 0.05 * scale
     for col in ("mu_kinetic", "mu_static"):
         np.testing.assert_allclose(est[after, EST[col]], clean[after, EST[col]], rtol=0.01)
+
+
+def test_warm_start_on_bottom_never_gives_the_bit_a_negative_torque():
+    """Joining while drilling (the join test's truth, at 23 s), the observer
+    starts quasi-steady: every node at the measured speed, the torque at each
+    node the string's load below it plus the bit's, the bit's being what the
+    measured torque leaves over: tau_b = tau_0 - mu_k int r_o F_N dx - k rho J
+    L omega. The first row (no step yet: the clock starts at it) shows that
+    value: within 1 % of the independent balance with the right mu_k (0.1)
+    (one noisy sample: 1 % noise on a torque twice tau_b). With mu_k guessed
+    at 0.9 the string's load alone exceeds the measured torque; a bit turning
+    forward cannot carry a negative torque (the rate law's forward torque is
+    a2 + a1 v / omega > 0), so it starts at 0, not at the negative remainder."""
+    case = stiff_drive_case()
+    case.top_drive.setpoint_rpm = [[0.0, 0.0], [5.0, 130.0]]
+    case.drilling.rop_m_h = [[0.0, 30.0]]
+    case.drilling.hole_depth_m = 1750.0
+    truth = dc.simulate(case, 25.0)
+    log = truth[truth[:, 0] > 23.0]
+    meas = noisy_measurements(log, seed=10)
+    meas[:, 6] = log[:, COL["wob_N"]]
+    with dc.Simulator(case) as sim:
+        sim.step()  # on bottom: the normal force at the WOB
+        contact = sim.info("sliding_torque") / case.friction.mu_kinetic
+    w, tq = meas[0, 1], meas[0, 2]
+    drag = case.friction.viscous_damping_1_s * abs(w) * sum(
+        s.density_kg_m3 * math.pi * (s.od_m ** 4 - s.id_m ** 4) / 32 * s.length_m for s in case.sections)
+    for mu_k, expected in ((0.1, tq - 0.1 * contact - drag), (0.9, 0.0)):
+        est = run_observer(case, meas[:5], freeze=["side-friction"], mu_static=mu_k, mu_kinetic=mu_k)
+        assert int(est[0, EST["flags"]]) & dc.FLAGS["warm_start"]
+        if expected > 0:
+            assert est[0, EST["tau_bit_Nm"]] == pytest.approx(expected, rel=0.01)
+        else:
+            assert tq - mu_k * contact - drag < -0.5 * tq  # the string's load alone is more than the measured torque
+            assert est[0, EST["tau_bit_Nm"]] == 0.0
