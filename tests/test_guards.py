@@ -420,3 +420,26 @@ def test_warm_start_on_bottom_never_gives_the_bit_a_negative_torque():
         else:
             assert tq - mu_k * contact - drag < -0.5 * tq  # the string's load alone is more than the measured torque
             assert est[0, EST["tau_bit_Nm"]] == 0.0
+
+
+def test_every_isolated_spike_of_a_log_is_refused():
+    """Ten single torque samples at 10x, 0.7 s apart, in steady rotation with
+    1 % noise. The spike run (at most three held samples in a row) counts
+    consecutive refusals only: each glitch is a run of one, so all ten are
+    refused, the spike flag on exactly those ten rows and the estimated top
+    torque within 2 % of its mean of the run without them at every row (ten
+    held values for ten noisy samples: 0.8 % found; one 10x sample taken as
+    data moves it by about the torque itself). A count that never restarted would let the fourth and
+    every later glitch through as data."""
+    case = stiff_drive_case()
+    case.drilling.rop_m_h = [[0.0, 0.0]]
+    truth = dc.simulate(case, 20.0)
+    meas = noisy_measurements(truth, seed=11)
+    clean = run_observer(case, meas.copy(), freeze=["side-friction"])
+    t = meas[:, 0]
+    rows = np.searchsorted(t, 10.0 + 0.7 * np.arange(10))
+    meas[rows, 2] *= 10
+    est = run_observer(case, meas, freeze=["side-friction"])
+    np.testing.assert_array_equal(spike_rows(est), rows)
+    diff = np.abs(est[:, EST["tau_top_est_Nm"]] - clean[:, EST["tau_top_est_Nm"]])
+    assert diff.max() < 0.02 * np.abs(truth[t > 9.0, COL["tau_top_Nm"]]).mean()
