@@ -15,6 +15,8 @@ so a refactor of the core shows up here instead of silently shrinking the list.
     .venv/bin/python tests/mutate.py --only 3 --only 7
     .venv/bin/python tests/mutate.py --timeout 300 --build-dir build/mut
     .venv/bin/python tests/mutate.py --only 70 --skip-test reference   # a meson test known to fail left out
+    .venv/bin/python tests/mutate.py --only 70 --pytest tests/test_guards.py   # does this file kill it?
+    .venv/bin/python tests/mutate.py --only 70 --ignore tests/test_guards.py   # does the rest of the suite?
 
 Run it from a checkout nobody else is editing (it rewrites files in cpp/ while
 it runs). Exit status: 0 when every mutant is killed, 1 otherwise.
@@ -306,10 +308,13 @@ def cpp_tests(build: Path, skip: list[str]) -> list[str]:
     return names
 
 
-def test_stage(build: Path, deadline: float, keep_going: bool = False, skip: list[str] | None = None) -> tuple[str, str]:
+def test_stage(build: Path, deadline: float, keep_going: bool = False, skip: list[str] | None = None,
+               pytest_paths: list[str] | None = None, ignore: list[str] | None = None) -> tuple[str, str]:
     """Builds and runs the tests on the current sources: ('killed'|'survived'|'timeout'|'build-error', detail).
     keep_going: run every test (no -x, pytest after a C++ failure too) and name all the failures.
-    skip: meson tests not run (one known to fail on the unmutated sources would kill every mutant)."""
+    skip: meson tests not run (one known to fail on the unmutated sources would kill every mutant).
+    pytest_paths: run only these pytest files (default: the targeted files first, then all of tests/);
+    ignore: pytest files left out (e.g. to see whether the rest of the suite kills a mutant on its own)."""
     skip = skip or []
     rc, out = run(["meson", "compile", "-C", str(build)], timeout=max(1.0, deadline - time.time()))
     if rc is None:
@@ -327,8 +332,11 @@ def test_stage(build: Path, deadline: float, keep_going: bool = False, skip: lis
                DRILLCPP_HEADER=str(ROOT / "include" / "drillcpp.h"),
                DRILLCPP_VERSION_HEADER=str(build / "include" / "drillcpp_version.h"))
     # The targeted tests first, so a killed mutant stops early; pytest drops the duplicates.
+    ignore = ignore or []
+    paths = pytest_paths or [f for f in ("tests/test_physics_mutants.py", "tests/test_guards.py", "tests/test_references.py")
+                             if f not in ignore] + ["tests"]
     rc, out = run([sys.executable, "-m", "pytest", *([] if keep_going else ["-x"]), "-q", "-p", "no:cacheprovider",
-                   "tests/test_physics_mutants.py", "tests/test_guards.py", "tests/test_references.py", "tests"], env=env,
+                   *[f"--ignore={f}" for f in ignore], *paths], env=env,
                   timeout=max(1.0, deadline - time.time()))
     if rc is None:
         return "timeout", "pytest"
@@ -349,6 +357,10 @@ def main(argv=None) -> int:
     ap.add_argument("--keep-going", action="store_true", help="run all tests per mutant and name every failure")
     ap.add_argument("--skip-test", action="append", default=[], metavar="NAME",
                     help="leave out meson test NAME (repeatable), e.g. one that fails on the unmutated sources")
+    ap.add_argument("--pytest", action="append", metavar="PATH",
+                    help="run only this pytest file (repeatable) instead of the whole suite: which tests kill a mutant")
+    ap.add_argument("--ignore", action="append", default=[], metavar="PATH",
+                    help="leave this pytest file out (repeatable): does the rest of the suite kill a mutant?")
     a = ap.parse_args(argv)
     if a.list:
         for i, m in enumerate(MUTANTS, 1):
@@ -381,7 +393,7 @@ def main(argv=None) -> int:
             path = ROOT / m.file
             try:
                 path.write_text(mutated, encoding="utf-8")
-                status, detail = test_stage(build, t0 + a.timeout, a.keep_going, a.skip_test)
+                status, detail = test_stage(build, t0 + a.timeout, a.keep_going, a.skip_test, a.pytest, a.ignore)
             finally:
                 path.write_text(original, encoding="utf-8")
             if m.equivalent and status == "survived":
