@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import drillcpp as dc
-from conftest import PIPE
+from conftest import PIPE, well_b_case
 
 CASES = Path(__file__).parents[1] / "cases"
 EST = {c: i for i, c in enumerate(dc.EST_COLUMNS)}
@@ -443,3 +443,48 @@ def test_every_isolated_spike_of_a_log_is_refused():
     np.testing.assert_array_equal(spike_rows(est), rows)
     diff = np.abs(est[:, EST["tau_top_est_Nm"]] - clean[:, EST["tau_top_est_Nm"]])
     assert diff.max() < 0.02 * np.abs(truth[t > 9.0, COL["tau_top_Nm"]]).mean()
+
+
+def test_static_friction_gain_grows_at_most_2_5_times_as_the_string_breaks_free():
+    """The mu_s law (MODEL.md §9, cpp/observer.cpp) runs while the model's BHA
+    sticks and for two round trips after it breaks free; its gain is
+    normalised by the contact still at rest (the part whose friction mu_s
+    sets), mu_s -= g C / max(C_rest, 0.4 C) dt e, g = 1 / (T_mu C e_per_Nm),
+    e_per_Nm = (1 - kappa) / (zeta_0 (1 + kappa)). As the string breaks free
+    C_rest falls to 0: without the floor the gain would grow without bound
+    (to infinity at the last node's release). Well B in stick-slip at 60 RPM
+    (truth mu_s = 0.42, mu_k = 0.29), observed from 0.3 / 0.2 on 1 % noise
+    with one internal step per sample, so each row's change of mu_s is one
+    step of the law: |d mu_s| <= 2.5 g dt |e| on every row where mu_s adapts
+    (relative 1e-6: g from the case here, C from the simulator's static
+    analysis), with the bound reached (the floor active) on at least 5 % of
+    them."""
+    case = well_b_case(cells=700, mu_static=0.42, mu_kinetic=0.29, omega_threshold_rad_s=1.5,
+                       viscous_damping_1_s=0.0833)
+    case.top_drive.setpoint_rpm = [[0.0, 0.0], [5.0, 60.0]]
+    with dc.Simulator(case) as sim:
+        case.numerics.sample_s = sim.info("travel_time") / 700
+    with dc.Simulator(case) as sim:
+        assert sim.info("steps_per_sample") == 1
+    truth = dc.simulate(case, 40.0)
+    rng = np.random.default_rng(5)
+    meas = np.full((len(truth), 8), NAN)
+    meas[:, 0] = t = truth[:, COL["t_s"]]
+    meas[:, 1] = truth[:, COL["omega_td_rad_s"]] * (1 + 0.01 * rng.standard_normal(len(t)))
+    meas[:, 2] = truth[:, COL["tau_top_Nm"]] * (1 + 0.01 * rng.standard_normal(len(t)))
+    est = run_observer(case, meas, mu_static=0.3, mu_kinetic=0.2)
+    unit = case.copy()
+    unit.friction.mu_static = unit.friction.mu_kinetic = 1.0
+    with dc.Simulator(unit) as sim:
+        contact = sim.info("sliding_torque")  # C = int r_o F_N dx, N m per unit mu
+    J = math.pi * (PIPE["od_m"] ** 4 - PIPE["id_m"] ** 4) / 32
+    zeta0 = J * math.sqrt(PIPE["shear_modulus_Pa"] * PIPE["density_kg_m3"])
+    kappa, t_mu = 0.2, 3.0  # the observer's defaults: top_reflection, adapt_time_mu_s
+    g = 1.0 / (t_mu * contact * (1 - kappa) / (zeta0 * (1 + kappa)))
+    adapting = est[1:, EST["mu_excited"]] == 2
+    d_mu = np.abs(np.diff(est[:, EST["mu_static"]]))[adapting]
+    step = (g * np.diff(t) * np.abs(est[1:, EST["error_rad_s"]]))[adapting]
+    assert adapting.sum() > 1000 and np.all(step > 0)
+    ratio = d_mu / step
+    assert ratio.max() <= 2.5 * (1 + 1e-6)
+    assert np.mean(ratio > 2.5 * (1 - 1e-6)) > 0.05
