@@ -336,7 +336,18 @@ def test_bit_level_at_a_join_is_carried_by_a1_when_a2_would_go_negative():
     assert est[j, EST["a1_N"]] * rop / abs(w) == pytest.approx(tq - sliding - drag, rel=0.01)
 
 
-def test_hole_bottom_never_rises_when_the_bit_lifts_in_contact():
+@pytest.fixture(scope="module")
+def axial_limit_cycle():
+    """The 2019 axial case (depth-of-cut law) at 20 RPM and 60 m/h, 120 s."""
+    case = dc.Case.load(str(CASES / "axial_2019.toml"))
+    case.top_drive.setpoint_rpm = [[0.0, 0.0], [5.0, 20.0]]
+    case.drilling.rop_m_h = [[0.0, 0.0], [10.0, 0.0], [12.0, 100.0], [30.0, 100.0], [32.0, 60.0]]
+    with dc.Simulator(case) as sim:
+        out = sim.run(int(120 / sim.sample_s))
+    return out
+
+
+def test_hole_bottom_never_rises_when_the_bit_lifts_in_contact(axial_limit_cycle):
     """The 2019 axial case (depth-of-cut law) at 20 RPM and 60 m/h: in its
     axial-torsional limit cycle the bit moves up while still in contact with
     the cut surface (it rides on the previous blade's trail) on more than 50
@@ -345,11 +356,7 @@ def test_hole_bottom_never_rises_when_the_bit_lifts_in_contact():
     it stays below the bit (hole depth >= bit depth at every sample, strictly
     on at least half of those samples). Following the bit back up would
     un-drill the hole."""
-    case = dc.Case.load(str(CASES / "axial_2019.toml"))
-    case.top_drive.setpoint_rpm = [[0.0, 0.0], [5.0, 20.0]]
-    case.drilling.rop_m_h = [[0.0, 0.0], [10.0, 0.0], [12.0, 100.0], [30.0, 100.0], [32.0, 60.0]]
-    with dc.Simulator(case) as sim:
-        out = sim.run(int(120 / sim.sample_s))
+    out = axial_limit_cycle
     hole, bit = out["hole_depth_m"], out["bit_depth_m"]
     lifting = (out["bit_contact"] == 1.0) & (out["v_bit_m_s"] < 0.0)
     assert lifting.sum() > 50
@@ -488,3 +495,16 @@ def test_static_friction_gain_grows_at_most_2_5_times_as_the_string_breaks_free(
     ratio = d_mu / step
     assert ratio.max() <= 2.5 * (1 + 1e-6)
     assert np.mean(ratio > 2.5 * (1 - 1e-6)) > 0.05
+
+
+def test_depth_of_cut_and_torque_on_bit_are_never_negative(axial_limit_cycle):
+    """The same limit cycle: the bit lands on the cut surface (v_b = the
+    velocity that puts it on the surface), lifts while touching it and cuts.
+    A blade cannot cut a negative depth (the penetration is x_b - s >= 0 for
+    a bit on or in the surface), nor does the rock drive the bit: depth of
+    cut >= 0 and torque on bit >= 0 at every sample, with the bit cutting
+    (d > 0) on most samples and not cutting (d = 0) on some."""
+    out = axial_limit_cycle
+    d = out["depth_of_cut_m"]
+    assert np.all(d >= 0.0) and np.all(out["tau_bit_Nm"] >= 0.0)
+    assert np.mean(d > 0.0) > 0.5 and np.any(d == 0.0)
