@@ -228,7 +228,11 @@ MUTANTS = [
     Mutant("cpp/observer.cpp", "std::max(0.0, sgn * tau0 - below)", "(sgn * tau0 - below)",
            "warm start: a negative torque on bit when the string load exceeds the measured torque"),
     Mutant("cpp/bit.cpp", "  v = std::max(v, 0.0);", "", "bit law: a negative ROP on bottom lowers the bit torque"),
-    Mutant("cpp/bit.cpp", "std::fmax(0.0, gap + v * dt)", "(gap + v * dt)", "axial contact: negative penetration"),
+    # Every branch in contact takes v >= v_s = (s - x) / dt, so gap + v dt >= 0 up to one rounding of
+    # (s - x) / dt * dt: the floor only keeps a 1e-22 m negative penetration at a landing from showing.
+    Mutant("cpp/bit.cpp", "std::fmax(0.0, gap + v * dt)", "(gap + v * dt)", "axial contact: negative penetration",
+           equivalent="v >= v_s in every contact branch: the penetration differs by rounding only "
+                      "(tests/test_guards.py::test_depth_of_cut_and_torque_on_bit_are_never_negative)"),
     Mutant("cpp/bit.cpp", "if (disc < 0) return false;", "", "bit law: forward root taken where none exists"),
     Mutant("cpp/simulator.cpp", "if (c.contact) ab_.hole = std::fmax(ab_.hole, x_new);", "if (c.contact) ab_.hole = x_new;",
            "coupled bit: the hole bottom follows the bit back up"),
