@@ -245,6 +245,8 @@ MUTANTS = [
                       "inputs (tests/test_guards.py checks the step against the backward-Euler update)"),
     Mutant("cpp/observer.cpp", "if (absurd || (jump && spikes_ < kSpikeRun)) {", "if (jump && spikes_ < kSpikeRun) {",
            "an absurd value (1e7 N m, 1e3 rad/s) taken as data after the spike run"),
+    Mutant("cpp/wave_solver.cpp", "  for (int k : c_->section_ends) qa_[k + 1] = qb_[k + 1] = 0.0;\n", "",
+           "sub-lattice coupling acts at section ends (across a junction)"),
 ]
 
 
