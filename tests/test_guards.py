@@ -36,7 +36,10 @@ def test_coulomb_step_is_the_backward_euler_update_at_every_node(seed):
     torque after the step are known in closed form; they agree to round-off
     (1e-12 of the largest speed, 1e-12 zeta of it for the torque: the same
     additions in another order). A node reversed in the step (kinetic
-    friction applied in full, mutant 1) would be off by up to 2 mu_k C."""
+    friction applied in full, mutant 1) would be off by up to 2 mu_k C.
+    Dropping the cap min(mu_k C, |ws|) itself (mutant 78) changes nothing:
+    ws - clamp(ws, -mu_k C, mu_k C) is already 0 for |ws| <= mu_k C, so that
+    mutant is equivalent (tests/mutate.py)."""
     L, cells = 1000.0, 40
     J = math.pi * (PIPE["od_m"] ** 4 - PIPE["id_m"] ** 4) / 32
     rho, G = PIPE["density_kg_m3"], PIPE["shear_modulus_Pa"]
