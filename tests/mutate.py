@@ -14,6 +14,9 @@ so a refactor of the core shows up here instead of silently shrinking the list.
     .venv/bin/python tests/mutate.py --list
     .venv/bin/python tests/mutate.py --only 3 --only 7
     .venv/bin/python tests/mutate.py --timeout 300 --build-dir build/mut
+    .venv/bin/python tests/mutate.py --only 70 --skip-test reference   # a meson test known to fail left out
+    .venv/bin/python tests/mutate.py --only 70 --pytest tests/test_guards.py   # does this file kill it?
+    .venv/bin/python tests/mutate.py --only 70 --ignore tests/test_guards.py   # does the rest of the suite?
 
 Run it from a checkout nobody else is editing (it rewrites files in cpp/ while
 it runs). Exit status: 0 when every mutant is killed, 1 otherwise.
@@ -21,6 +24,7 @@ it runs). Exit status: 0 when every mutant is killed, 1 otherwise.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import re
 import signal
@@ -39,6 +43,10 @@ class Mutant:
     original: str  # exact text, unique in the file
     mutated: str
     what: str
+    # Not empty: why the mutant computes what the original does (for every
+    # finite input): left out of the default run, run with --only, and its
+    # survival is the expected result (reported "equivalent"), not a gap.
+    equivalent: str = ""
 
 
 MUTANTS = [
@@ -202,6 +210,43 @@ MUTANTS = [
            "the contact at rest is not refreshed after whole-string steps"),
     Mutant("cpp/observer.cpp", "    wob_pending_ = wob;\n    held_fresh_ = false;", "    wob_pending_ = wob;",
            "a live update keeps the contact at rest of the old WOB's normal force"),
+    # -- guards and caps (docs/TESTING.md "Guards and caps and the tests that reach them"; tests/test_guards.py)
+    Mutant("cpp/observer.cpp", "if (absurd || (jump && spikes_ < kSpikeRun)) {", "if (absurd || jump) {",
+           "spike run not capped: a lasting step is held as a spike for ever"),
+    Mutant("cpp/observer.cpp", "  if (!std::isfinite(w) || !std::isfinite(tq)) return false;", "",
+           "a dropout sample enters the spike statistics (NaN: no spike refused after it)"),
+    Mutant("cpp/observer.cpp", "  spikes_ = 0;\n  const double a", "  const double a",
+           "spike run counter never reset: only the first three spikes of a log refused"),
+    Mutant("cpp/observer.cpp", "const double held = std::max(held_, kHeldFloor * contact_);", "const double held = held_;",
+           "mu_s gain without the floor of the at-rest share"),
+    Mutant("cpp/observer.cpp", "mu_k_ = std::clamp(mu_k_, 0.0, kMuMax);", "mu_k_ = std::min(mu_k_, kMuMax);",
+           "mu_k may go negative"),
+    Mutant("cpp/observer.cpp", "!frozen_[kGroupSideFriction] && contact_ > kMinContact) {", "!frozen_[kGroupSideFriction]) {",
+           "side friction adapted without contact (vertical well)"),
+    Mutant("cpp/observer.cpp", "  if (a2_ == 0) a1_ = std::clamp(tau_bit / phi, 0.0, kA1Max);", "",
+           "bit level: a1 does not carry the level when a2 would go negative"),
+    Mutant("cpp/observer.cpp", "std::max(0.0, sgn * tau0 - below)", "(sgn * tau0 - below)",
+           "warm start: a negative torque on bit when the string load exceeds the measured torque"),
+    Mutant("cpp/bit.cpp", "  v = std::max(v, 0.0);", "", "bit law: a negative ROP on bottom lowers the bit torque"),
+    # Every branch in contact takes v >= v_s = (s - x) / dt, so gap + v dt >= 0 up to one rounding of
+    # (s - x) / dt * dt: the floor only keeps a 1e-22 m negative penetration at a landing from showing.
+    Mutant("cpp/bit.cpp", "std::fmax(0.0, gap + v * dt)", "(gap + v * dt)", "axial contact: negative penetration",
+           equivalent="v >= v_s in every contact branch: the penetration differs by rounding only "
+                      "(tests/test_guards.py::test_depth_of_cut_and_torque_on_bit_are_never_negative)"),
+    Mutant("cpp/bit.cpp", "if (disc < 0) return false;", "", "bit law: forward root taken where none exists"),
+    Mutant("cpp/simulator.cpp", "if (c.contact) ab_.hole = std::fmax(ab_.hole, x_new);", "if (c.contact) ab_.hole = x_new;",
+           "coupled bit: the hole bottom follows the bit back up"),
+    # The issue's first mutant. Above omega_c the source is w' = ws - clamp(ws, -ck, ck); with
+    # km >= |ws| both ck = |ws| and ck = km give clamp(ws) = ws, so w' = 0 bit for bit: the clamp
+    # itself stops the node. The min only turns a NaN km (mu_k or F_N not finite) into a stop.
+    Mutant("cpp/kernels.cpp", "const double ck = km < aw ? km : aw;", "const double ck = km;",
+           "kinetic friction not capped by the node's own speed",
+           equivalent="the clamp ws - clamp(ws, -km, km) already stops a node with |ws| <= km: identical for finite "
+                      "inputs (tests/test_guards.py checks the step against the backward-Euler update)"),
+    Mutant("cpp/observer.cpp", "if (absurd || (jump && spikes_ < kSpikeRun)) {", "if (jump && spikes_ < kSpikeRun) {",
+           "an absurd value (1e7 N m, 1e3 rad/s) taken as data after the spike run"),
+    Mutant("cpp/wave_solver.cpp", "  for (int k : c_->section_ends) qa_[k + 1] = qb_[k + 1] = 0.0;\n", "",
+           "sub-lattice coupling acts at section ends (across a junction)"),
     # -- the controllers' automatic engagement (engage_s = 0, docs/CONTROLLERS.md)
     Mutant("cpp/top_drive.cpp", "return tau_f_ < (1.0 - kDetectDrop) * peak_ ||",
            "return tau_f_ <= (1.0 + kDetectDrop) * peak_ ||",
@@ -266,15 +311,35 @@ def failures(out: str, kind: str) -> list[str]:
     return re.findall(r"^(?:FAILED|ERROR) (\S+)", out, re.M) or ["pytest"]
 
 
-def test_stage(build: Path, deadline: float, keep_going: bool = False) -> tuple[str, str]:
+def cpp_tests(build: Path, skip: list[str]) -> list[str]:
+    """meson test arguments for the C++ suite: the suite itself, or, with tests to skip, its other tests by name."""
+    if not skip:
+        return ["--suite", "cpp"]
+    rc, out = run(["meson", "introspect", "--tests", str(build)])
+    if rc != 0:
+        sys.exit(f"meson introspect failed:\n{out}")
+    names = [t["name"] for t in json.loads(out)
+             if any(x == "cpp" or x.endswith(":cpp") for x in t["suite"]) and t["name"] not in skip]
+    unknown = set(skip) - {t["name"] for t in json.loads(out)}
+    if unknown:
+        sys.exit(f"--skip-test: no such meson test: {', '.join(sorted(unknown))}")
+    return names
+
+
+def test_stage(build: Path, deadline: float, keep_going: bool = False, skip: list[str] | None = None,
+               pytest_paths: list[str] | None = None, ignore: list[str] | None = None) -> tuple[str, str]:
     """Builds and runs the tests on the current sources: ('killed'|'survived'|'timeout'|'build-error', detail).
-    keep_going: run every test (no -x, pytest after a C++ failure too) and name all the failures."""
+    keep_going: run every test (no -x, pytest after a C++ failure too) and name all the failures.
+    skip: meson tests not run (one known to fail on the unmutated sources would kill every mutant).
+    pytest_paths: run only these pytest files (default: the targeted files first, then all of tests/);
+    ignore: pytest files left out (e.g. to see whether the rest of the suite kills a mutant on its own)."""
+    skip = skip or []
     rc, out = run(["meson", "compile", "-C", str(build)], timeout=max(1.0, deadline - time.time()))
     if rc is None:
         return "timeout", "build"
     if rc != 0:
         return "build-error", out.strip().splitlines()[-1] if out.strip() else ""
-    rc, out = run(["meson", "test", "-C", str(build), "--suite", "cpp", "--no-rebuild", "--print-errorlogs"],
+    rc, out = run(["meson", "test", "-C", str(build), "--no-rebuild", "--print-errorlogs", *cpp_tests(build, skip)],
                   timeout=max(1.0, deadline - time.time()))
     if rc is None:
         return "timeout", "meson test"
@@ -285,8 +350,11 @@ def test_stage(build: Path, deadline: float, keep_going: bool = False) -> tuple[
                DRILLCPP_HEADER=str(ROOT / "include" / "drillcpp.h"),
                DRILLCPP_VERSION_HEADER=str(build / "include" / "drillcpp_version.h"))
     # The targeted tests first, so a killed mutant stops early; pytest drops the duplicates.
+    ignore = ignore or []
+    paths = pytest_paths or [f for f in ("tests/test_physics_mutants.py", "tests/test_guards.py", "tests/test_references.py")
+                             if f not in ignore] + ["tests"]
     rc, out = run([sys.executable, "-m", "pytest", *([] if keep_going else ["-x"]), "-q", "-p", "no:cacheprovider",
-                   "tests/test_physics_mutants.py", "tests/test_references.py", "tests"], env=env,
+                   *[f"--ignore={f}" for f in ignore], *paths], env=env,
                   timeout=max(1.0, deadline - time.time()))
     if rc is None:
         return "timeout", "pytest"
@@ -305,12 +373,18 @@ def main(argv=None) -> int:
     ap.add_argument("--build-dir", default="build/mut")
     ap.add_argument("--baseline", action="store_true", help="first check that the unmutated sources pass")
     ap.add_argument("--keep-going", action="store_true", help="run all tests per mutant and name every failure")
+    ap.add_argument("--skip-test", action="append", default=[], metavar="NAME",
+                    help="leave out meson test NAME (repeatable), e.g. one that fails on the unmutated sources")
+    ap.add_argument("--pytest", action="append", metavar="PATH",
+                    help="run only this pytest file (repeatable) instead of the whole suite: which tests kill a mutant")
+    ap.add_argument("--ignore", action="append", default=[], metavar="PATH",
+                    help="leave this pytest file out (repeatable): does the rest of the suite kill a mutant?")
     a = ap.parse_args(argv)
     if a.list:
         for i, m in enumerate(MUTANTS, 1):
-            print(f"{i:2d}  {m.file:22s} {m.what}")
+            print(f"{i:2d}  {m.file:22s} {m.what}{'  [equivalent: not in the default run]' if m.equivalent else ''}")
         return 0
-    chosen = a.only or list(range(1, len(MUTANTS) + 1))
+    chosen = a.only or [i for i, m in enumerate(MUTANTS, 1) if not m.equivalent]
     for i in chosen:
         if not 1 <= i <= len(MUTANTS):
             sys.exit(f"--only {i}: there are {len(MUTANTS)} mutants")
@@ -318,7 +392,7 @@ def main(argv=None) -> int:
     build = (ROOT / a.build_dir).resolve()
     ensure_build(build)
     if a.baseline:
-        status, detail = test_stage(build, time.time() + a.timeout)
+        status, detail = test_stage(build, time.time() + a.timeout, skip=a.skip_test)
         print(f"baseline: {status} {detail}", flush=True)
         if status != "survived":
             print("the unmutated sources do not pass: fix that first")
@@ -337,15 +411,17 @@ def main(argv=None) -> int:
             path = ROOT / m.file
             try:
                 path.write_text(mutated, encoding="utf-8")
-                status, detail = test_stage(build, t0 + a.timeout, a.keep_going)
+                status, detail = test_stage(build, t0 + a.timeout, a.keep_going, a.skip_test, a.pytest, a.ignore)
             finally:
                 path.write_text(original, encoding="utf-8")
+            if m.equivalent and status == "survived":
+                status, detail = "equivalent", m.equivalent
             results.append((i, m, status, detail, time.time() - t0))
             print(f"[{i:2d}] {status:9s} {m.what}  ({detail}, {time.time() - t0:.0f} s)", flush=True)
     except (KeyboardInterrupt, Interrupted) as e:
         print(f"interrupted ({e or 'Ctrl-C'}); sources restored", flush=True)
     report(results)
-    return 0 if results and all(r[2] in ("killed", "timeout") for r in results) and len(results) == len(chosen) else 1
+    return 0 if results and all(r[2] in ("killed", "timeout", "equivalent") for r in results) and len(results) == len(chosen) else 1
 
 
 def report(results) -> None:
@@ -355,12 +431,14 @@ def report(results) -> None:
     for i, m, status, detail, _ in results:
         print(f"| {i} | {m.file} | {m.what} | {status} | {detail if status in ('killed', 'timeout') else ''} |")
     valid = [r for r in results if r[2] in ("killed", "survived", "timeout")]
+    equivalent = [r for r in results if r[2] == "equivalent"]
     killed = sum(r[2] in ("killed", "timeout") for r in valid)
     errors = len(results) - len(valid)
     score = f"{100.0 * killed / len(valid):.0f}%" if valid else "n/a"
-    print(f"\nmutation score: {killed}/{len(valid)} killed ({score}); {errors} error(s)")
+    errors -= len(equivalent)
+    print(f"\nmutation score: {killed}/{len(valid)} killed ({score}); {len(equivalent)} equivalent; {errors} error(s)")
     for i, m, status, detail, _ in results:
-        if status not in ("killed", "survived", "timeout"):
+        if status not in ("killed", "survived", "timeout", "equivalent"):
             print(f"  [{i}] {status}: {detail}")
 
 
