@@ -308,11 +308,11 @@ def test_formation_log_with_no_bin_says_so(tmp_path, capsys):
 
 # ---- item 12: Ctrl-C during drillcpp map ----
 def test_ctrl_c_during_map_is_one_line_without_worker_tracebacks(tmp_path):
-    p = subprocess.Popen([sys.executable, "-m", "drillcpp", "map", CASE, "--rpm", "40:200:5", "--rop", "5", "--duration", "300",
+    p = subprocess.Popen([sys.executable, "-m", "drillcpp", "map", CASE, "--rpm", "40:200:1", "--rop", "5", "--duration", "600",
                           "--workers", "2", "--no-plot", "-o", str(tmp_path / "m")],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     try:
-        time.sleep(6.0)                         # the workers are simulating
+        time.sleep(4.0)                         # the workers are simulating (161 points of 600 s: a minute of work or more)
         assert p.poll() is None
         os.killpg(p.pid, signal.SIGINT)          # Ctrl-C at a terminal: the whole process group
         assert p.wait(timeout=60) == 130
