@@ -23,7 +23,11 @@ struct AxialParams {
 };
 
 // Scalar defaults come from the parameter table (cpp/params.def) through the
-// constructor; nothing else holds a default.
+// constructor. Two structs keep in-struct values of their own for code that
+// builds them directly (tests, the observer's grid): BitParams (bit.hpp:
+// omega_c 0.1, blades 4, cutting_ratio 0.6) and SectionSpec (geometry.hpp:
+// 0 for "computed"); a CaseSpec overwrites each from the table (issue 20
+// removes them).
 struct CaseSpec {
   CaseSpec();
   std::vector<SectionSpec> sections;

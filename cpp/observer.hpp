@@ -93,7 +93,6 @@ class Observer {
   bool started() const { return started_; }
   double last_time() const { return t_last_; }
   void freeze(int group, bool frozen) { frozen_[group] = frozen; }
-  bool frozen(int group) const { return frozen_[group]; }
   // The whole string's state (after prepare() when an update was deferred).
   const WaveSolver& solver() const { return data_.solver; }
   WaveSolver& solver_mut() {

@@ -51,7 +51,6 @@ class Simulator {
   const TopDrive& top_drive() const { return td_; }
   const Grid& grid() const { return model_->grid; }
   const WaveSolver& solver() const { return data_.solver; }
-  const NormalForce& normal_force() const { return data_.nf; }  // at the current WOB
   double time() const { return static_cast<double>(step_count_) * model_->grid.dt; }
   // Break-off and sliding torque, twist, for the normal force at the current WOB.
   StaticAnalysis static_analysis() const;

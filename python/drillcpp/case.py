@@ -8,8 +8,10 @@ table (``cpp/params.def``): its unit is in its name (``_m``, ``_in``, ``_rpm``,
 ``mud_density_ppg``, ``wob_klbf``, ``rop_ft_h``, ``md_ft``) stand beside the SI
 ones (never both for one value).
 
-This module holds no validation and no defaults of its own: the classes below
-are generated from the core's table at import (``drillcpp_key_*``), a case
+The core validates the values. One rule is written here too: the
+cells/cell_size_m exclusion (``_EXCLUSIVE``, a copy of the core's that
+issue 20 removes); no defaults are held here. The classes below are
+generated from the core's table at import (``drillcpp_key_*``), a case
 built in Python becomes TOML text that the core loads
 (``drillcpp_case_load_string``), and the core's messages name the table, key,
 value, unit and the likely mistake. ``Case.load`` goes through

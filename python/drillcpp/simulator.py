@@ -60,7 +60,7 @@ class Simulator(Handle):
 
     def run(self, n: int, inputs: np.ndarray | None = None, out: np.ndarray | None = None) -> np.ndarray:
         """Advances n samples; returns an (n, len(COLUMNS)) Table, or `out` itself,
-        written in place, when given (a writeable C-contiguous float64 (n, 13) array;
+        written in place, when given (a writeable C-contiguous float64 (n, len(COLUMNS)) array;
         a Table of COLUMNS to keep the names).
 
         inputs: None (the case's schedules) or an (n, k) float64 array, k <= 3, of
