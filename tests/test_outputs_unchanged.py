@@ -1,0 +1,32 @@
+"""Outputs unchanged (the guard issue 20's refactor asks for, written before
+it): every shipped case's simulator rows and the observer's estimates on
+them equal tests/data/shipped_outputs.npz (tests/make_output_reference.py,
+30 s, every 25th row) to 1e-12 of each column's scale. The kernels give the
+same bits on every instruction set (tests/cpp/test_kernels.cpp), so this
+holds on any x86-64 machine with the default build."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from make_output_reference import ROOT, rows
+
+REF = np.load(ROOT / "tests" / "data" / "shipped_outputs.npz")
+CASES = sorted((ROOT / "cases").glob("*.toml"))
+
+
+def test_every_shipped_case_has_a_reference():
+    assert {k.split("__")[0] for k in REF.files} == {f.stem for f in CASES}
+
+
+@pytest.mark.parametrize("case", CASES, ids=[f.stem for f in CASES])
+def test_outputs_equal_the_reference(case):
+    sim, est = rows(case)
+    for name, got in (("sim", sim), ("est", est)):
+        want = REF[f"{case.stem}__{name}"]
+        assert got.shape == want.shape
+        assert np.array_equal(np.isnan(got), np.isnan(want)), (case.stem, name)  # NaN where NaN (not given)
+        g, w = np.nan_to_num(got, nan=0.0), np.nan_to_num(want, nan=0.0)
+        scale = np.abs(w).max(axis=0) + 1e-300
+        err = (np.abs(g - w) / scale).max(axis=0)
+        assert np.all(err <= 1e-12), (case.stem, name, float(err.max()))
