@@ -23,13 +23,7 @@ CASE = str(ROOT / "cases" / "paper_1750m.toml")
 SI_LOG = ROOT / "examples" / "data" / "paper_1750m_si.csv"
 
 
-def one_error(capsys, rc, needle):
-    err = capsys.readouterr().err
-    lines = err.strip().splitlines()
-    assert rc == 2, err
-    assert len(lines) == 1 and lines[0].startswith("drillcpp: error:"), err
-    assert needle in lines[0], lines[0]
-    return lines[0]
+from test_cli_errors import one_error  # noqa: E402  (one line on stderr, exit 2, naming the needle)
 
 
 def si_rows():

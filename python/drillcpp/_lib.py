@@ -290,6 +290,40 @@ class Handle:
         return Table(out.T.copy(), PROFILE_COLUMNS)
 
 
+class StandaloneHandle:
+    """A C handle made without a case (`drillcpp_<kind>_create(&h)`: the
+    rig-state detector, the operating-point fit): created here, destroyed by
+    close(), by the context manager or by the garbage collector; `_call`
+    raises with the handle's message."""
+
+    _kind = ""
+    _name = ""
+
+    def __init__(self) -> None:
+        p = ffi.new(f"drillcpp_{self._kind} **")
+        check(getattr(lib, f"drillcpp_{self._kind}_create")(p), getattr(lib, f"drillcpp_{self._kind}_errmsg"), ffi.NULL)
+        self._h = ffi.gc(p[0], getattr(lib, f"drillcpp_{self._kind}_destroy"))
+
+    def _call(self, fn: str, *args: Any) -> None:
+        """Calls drillcpp_<kind>_<fn>(handle, *args); a failure raises with the handle's message."""
+        if self._h is None:
+            raise StateError(f"{self._name} is closed")
+        check(getattr(lib, f"drillcpp_{self._kind}_{fn}")(self._h, *args),
+              getattr(lib, f"drillcpp_{self._kind}_errmsg"), self._h)
+
+    def close(self) -> None:
+        """Frees the C handle now (later calls raise StateError); closing twice is harmless."""
+        if self._h is not None:
+            ffi.release(self._h)
+            self._h = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+
 def constants(prefix: str) -> dict[str, int]:
     """The header's integer macros DRILLCPP_<prefix>_<NAME>, as {NAME: value} in value order."""
     p = f"DRILLCPP_{prefix}_"

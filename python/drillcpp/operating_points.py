@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._lib import InvalidInputError, StateError, as_double_ptr, check, constants, ffi, lib
+from ._lib import InvalidInputError, StandaloneHandle, as_double_ptr, constants, ffi, lib
 from ._table import Table
 
 #: Settings by name (DRILLCPP_OP_P_*): window, steady_rel, wob_drift_rel,
@@ -46,26 +46,19 @@ def off_bottom_mu(observer: Any, off_bottom_torque: float, wob: float = 0.0) -> 
     return float(off_bottom_torque) / observer.string_torque(wob)
 
 
-class OperatingPointFit:
+class OperatingPointFit(StandaloneHandle):
     """Feed samples with `add` (arrays or scalars: time [s], block velocity
     [m/s], speed [rad/s], torque on bit [N m], on bottom (0/1, None: all on
     bottom), bit depth [m], WOB [N]; None = not logged); read the fit with
     `result()`. Settings by name, e.g. ``OperatingPointFit(window=20,
     bit_radius=0.108)``."""
 
+    _kind, _name = "opfit", "operating-point fit"
+
     def __init__(self, **settings: float):
-        p = ffi.new("drillcpp_opfit **")
-        st = lib.drillcpp_opfit_create(p)
-        if st != lib.DRILLCPP_OK:
-            check(st, lib.drillcpp_opfit_errmsg, ffi.NULL)
-        self._h = ffi.gc(p[0], lib.drillcpp_opfit_destroy)
+        super().__init__()
         for name, value in settings.items():
             self.set(name, value)
-
-    def _call(self, fn: str, *args: Any) -> None:
-        if self._h is None:
-            raise StateError("operating-point fit is closed")
-        check(getattr(lib, f"drillcpp_opfit_{fn}")(self._h, *args), lib.drillcpp_opfit_errmsg, self._h)
 
     def set(self, name: str, value: float) -> None:
         """One setting (SETTINGS); resets the fit."""
@@ -129,14 +122,3 @@ class OperatingPointFit:
         """Forgets every window and point; the settings stay."""
         self._call("reset")
 
-    def close(self) -> None:
-        """Frees the C handle now (later calls raise StateError); closing twice is harmless."""
-        if self._h is not None:
-            ffi.release(self._h)
-            self._h = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()

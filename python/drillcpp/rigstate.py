@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from ._lib import InvalidInputError, StateError, as_double_ptr, check, constants, ffi, lib, out_array
+from ._lib import InvalidInputError, StandaloneHandle, as_double_ptr, check, constants, ffi, lib, out_array
 from ._table import Table
 
 #: Input columns of the core, in order (DRILLCPP_RIG_IN_*), SI.
@@ -53,24 +53,18 @@ SETTINGS = _settings()
 assert len(SETTINGS) == len(constants("RIG_P")) - 1  # all but DRILLCPP_RIG_P_COUNT
 
 
-class RigState:
+class RigState(StandaloneHandle):
     """The rig-state detector of the C core: `update` one row (a live feed) or
     `run` many; settings by key (SETTINGS: ``block_weight_N``,
     ``slips_margin_N``, ``rpm_on_rad_s``, ...), checked at once. Use as a
     context manager or call close()."""
 
+    _kind, _name = "rig", "rig state detector"
+
     def __init__(self, **settings: float):
-        p = ffi.new("drillcpp_rig **")
-        status = lib.drillcpp_rig_create(p)
-        check(status, lib.drillcpp_rig_errmsg, ffi.NULL)
-        self._h = ffi.gc(p[0], lib.drillcpp_rig_destroy)
+        super().__init__()
         for k, v in settings.items():
             self.set(k, v)
-
-    def _call(self, fn: str, *args: Any) -> None:
-        if self._h is None:
-            raise StateError("rig state detector is closed")
-        check(getattr(lib, f"drillcpp_rig_{fn}")(self._h, *args), lib.drillcpp_rig_errmsg, self._h)
 
     def set(self, key: str, value: float) -> None:
         """One setting (SI; NaN un-sets block_weight_N and initial_bit_depth_m)."""
@@ -124,17 +118,6 @@ class RigState:
         """State names of a rig_state column."""
         return [STATES[int(c)] if np.isfinite(c) and 0 <= c < len(STATES) else "unknown" for c in np.asarray(codes)]
 
-    def close(self) -> None:
-        """Frees the C handle now (later calls raise StateError); closing twice is harmless."""
-        if self._h is not None:
-            ffi.release(self._h)
-            self._h = None
-
-    def __enter__(self) -> "RigState":
-        return self
-
-    def __exit__(self, *exc: Any) -> None:
-        self.close()
 
 
 #: What each state needs, for the message of a log that lacks it.
