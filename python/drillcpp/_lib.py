@@ -227,69 +227,6 @@ def lookup(table: dict[str, Any], name: str, what: str) -> Any:
         raise InvalidInputError(f"{what}: unknown name {name!r} (accepted: {', '.join(table)})") from None
 
 
-class Handle:
-    """A C handle (`drillcpp_<kind>`) built from a case: created here, destroyed by
-    close(), by the context manager or by the garbage collector."""
-
-    _kind = ""
-    _name = ""
-
-    def __init__(self, case: Any):
-        self.case = case
-        self._case_h = case.build_handle()  # kept alive: the handle was built from it
-        p = ffi.new(f"drillcpp_{self._kind} **")
-        check(getattr(lib, f"drillcpp_{self._kind}_create")(self._case_h, p), lib.drillcpp_case_errmsg, self._case_h)
-        self._h = ffi.gc(p[0], getattr(lib, f"drillcpp_{self._kind}_destroy"))
-        n = ffi.new("size_t *")
-        self._call("nodes", n)
-        #: Number of profile nodes (junction nodes appear twice).
-        self.nodes = int(n[0])
-        import warnings
-        for line in ffi.string(getattr(lib, f"drillcpp_{self._kind}_warnings")(self._h)).decode().splitlines():
-            warnings.warn(f"{self._name}: {line}", DrillcppWarning, stacklevel=3)
-
-    def _call(self, fn: str, *args: Any) -> None:
-        """Calls drillcpp_<kind>_<fn>(handle, *args); a failure raises with the handle's message."""
-        if self._h is None:
-            raise StateError(f"{self._name} is closed")
-        check(getattr(lib, f"drillcpp_{self._kind}_{fn}")(self._h, *args),
-              getattr(lib, f"drillcpp_{self._kind}_errmsg"), self._h)
-
-    def close(self) -> None:
-        """Frees the C handle now (later calls raise StateError); closing twice is harmless."""
-        if self._h is not None:
-            ffi.release(self._h)  # runs the destroy function now
-            self._h = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-    def profile(self, name: str, out: np.ndarray | None = None) -> np.ndarray:
-        """One profile over the nodes, SI: "x" [m from the top drive], "omega" [rad/s],
-        "tau" [N m], "normal_force" [N/m], "tension" [N], "inclination" [rad],
-        "md" [m] (or the unit-bearing names of PROFILE_COLUMNS: "omega_rad_s", ...).
-        Written into `out` (a float64 array of `nodes` values) if given."""
-        from ._table import PROFILE_COLUMNS
-        which = lookup({**PROFILES, **{c: i for i, c in enumerate(PROFILE_COLUMNS)}}, name, "profile")
-        if out is None:
-            out = np.empty(self.nodes)
-        self._call("profile", which, as_double_ptr(out), out.size)
-        return out
-
-    def profiles(self) -> "Table":
-        """Every profile over the nodes: a (nodes, len(PROFILE_COLUMNS)) Table
-        with columns x_m, omega_rad_s, tau_Nm, normal_force_N_m, tension_N,
-        inclination_rad, md_m."""
-        from ._table import PROFILE_COLUMNS, Table
-        out = np.empty((len(PROFILE_COLUMNS), self.nodes))
-        for row, which in zip(out, PROFILES.values()):  # both in the header's order
-            self._call("profile", which, as_double_ptr(row), row.size)
-        return Table(out.T.copy(), PROFILE_COLUMNS)
-
-
 class StandaloneHandle:
     """A C handle made without a case (`drillcpp_<kind>_create(&h)`: the
     rig-state detector, the operating-point fit): created here, destroyed by
@@ -322,6 +259,51 @@ class StandaloneHandle:
 
     def __exit__(self, *exc: Any) -> None:
         self.close()
+
+
+class Handle(StandaloneHandle):
+    """A C handle (`drillcpp_<kind>`) built from a case: created here (the
+    create call takes the case's handle), destroyed by close(), by the context
+    manager or by the garbage collector."""
+
+    _kind = ""
+    _name = ""
+
+    def __init__(self, case: Any):
+        self.case = case
+        self._case_h = case.build_handle()  # kept alive: the handle was built from it
+        p = ffi.new(f"drillcpp_{self._kind} **")
+        check(getattr(lib, f"drillcpp_{self._kind}_create")(self._case_h, p), lib.drillcpp_case_errmsg, self._case_h)
+        self._h = ffi.gc(p[0], getattr(lib, f"drillcpp_{self._kind}_destroy"))
+        n = ffi.new("size_t *")
+        self._call("nodes", n)
+        #: Number of profile nodes (junction nodes appear twice).
+        self.nodes = int(n[0])
+        import warnings
+        for line in ffi.string(getattr(lib, f"drillcpp_{self._kind}_warnings")(self._h)).decode().splitlines():
+            warnings.warn(f"{self._name}: {line}", DrillcppWarning, stacklevel=3)
+
+    def profile(self, name: str, out: np.ndarray | None = None) -> np.ndarray:
+        """One profile over the nodes, SI: "x" [m from the top drive], "omega" [rad/s],
+        "tau" [N m], "normal_force" [N/m], "tension" [N], "inclination" [rad],
+        "md" [m] (or the unit-bearing names of PROFILE_COLUMNS: "omega_rad_s", ...).
+        Written into `out` (a float64 array of `nodes` values) if given."""
+        from ._table import PROFILE_COLUMNS
+        which = lookup({**PROFILES, **{c: i for i, c in enumerate(PROFILE_COLUMNS)}}, name, "profile")
+        if out is None:
+            out = np.empty(self.nodes)
+        self._call("profile", which, as_double_ptr(out), out.size)
+        return out
+
+    def profiles(self) -> "Table":
+        """Every profile over the nodes: a (nodes, len(PROFILE_COLUMNS)) Table
+        with columns x_m, omega_rad_s, tau_Nm, normal_force_N_m, tension_N,
+        inclination_rad, md_m."""
+        from ._table import PROFILE_COLUMNS, Table
+        out = np.empty((len(PROFILE_COLUMNS), self.nodes))
+        for row, which in zip(out, PROFILES.values()):  # both in the header's order
+            self._call("profile", which, as_double_ptr(row), row.size)
+        return Table(out.T.copy(), PROFILE_COLUMNS)
 
 
 def constants(prefix: str) -> dict[str, int]:
