@@ -28,6 +28,7 @@ core_sources = files(
   'cpp/simulator.cpp',
   'cpp/observer.cpp',
   'cpp/operating_points.cpp',
+  'cpp/string_at_depth.cpp',
   'cpp/rig_state.cpp',
 )
 subdir('include')  # drillcpp_version.h
@@ -90,7 +91,7 @@ if python_build
           'python/drillcpp/plotting.py', 'python/drillcpp/io.py', 'python/drillcpp/py.typed',
           'python/drillcpp/reference.py', 'python/drillcpp/sweeps.py', 'python/drillcpp/formation.py',
           'python/drillcpp/operating_points.py',
-          'python/drillcpp/rigstate.py'),
+          'python/drillcpp/rigstate.py', 'python/drillcpp/friction.py'),
     subdir: 'drillcpp')
   install_data('include/drillcpp.h', install_dir: lib_dir)
   install_data(version_h, install_dir: lib_dir)

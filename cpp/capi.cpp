@@ -25,6 +25,7 @@
 #include "rig_state.hpp"
 #include "survey_csv.hpp"
 #include "simulator.hpp"
+#include "string_at_depth.hpp"
 
 using namespace drillcpp;
 
@@ -148,6 +149,12 @@ struct drillcpp_sim {
 
 struct drillcpp_rig {
   RigState rig;
+  mutable std::string err;
+};
+
+struct drillcpp_string {
+  explicit drillcpp_string(const CaseSpec& s) : at(s) {}
+  StringAtDepth at;
   mutable std::string err;
 };
 
@@ -1201,3 +1208,43 @@ const char* drillcpp_rig_state_string(int state) { return rig_state_name(state);
 int drillcpp_rig_state_wits(int state) { return rig_state_wits(state); }
 
 }  // extern "C"
+
+// ---- The string at a bit depth (cpp/string_at_depth.hpp) ----
+static_assert(DRILLCPP_STR_COLUMNS == 6, "DRILLCPP_STR_* columns");
+
+int drillcpp_string_create(drillcpp_case* c, drillcpp_string** out) {
+  return create(c, out, c ? &c->spec : nullptr);
+}
+
+void drillcpp_string_destroy(drillcpp_string* s) { delete s; }
+
+const char* drillcpp_string_errmsg(const drillcpp_string* s) { return s ? s->err.c_str() : "string handle is NULL"; }
+
+int drillcpp_string_loads(const drillcpp_string* s, double bit_depth, double wob, double mu_axial, double* out,
+                          size_t cols) {
+  if (!s) return kNullHandle;
+  return guarded(&s->err, [&] {
+    if (!out && cols > 0) return fail(s->err, DRILLCPP_ERR_NULL, "string loads: out is NULL");
+    const StringLoads l = s->at.at(bit_depth, wob, mu_axial);
+    const double row[DRILLCPP_STR_COLUMNS] = {l.length,  l.torque_per_mu, l.drag_per_rad_s,
+                                              l.hanging, l.pick_up,       l.slack_off};
+    std::copy(row, row + std::min<size_t>(cols, DRILLCPP_STR_COLUMNS), out);
+    for (size_t i = DRILLCPP_STR_COLUMNS; i < cols; ++i) out[i] = NAN;
+    return DRILLCPP_OK;
+  });
+}
+
+int drillcpp_string_info(const drillcpp_string* s, int which, double* v) {
+  if (!s) return kNullHandle;
+  return guarded(&s->err, [&] {
+    if (!v) return fail(s->err, DRILLCPP_ERR_NULL, "string info: value pointer is NULL");
+    switch (which) {
+      case DRILLCPP_STR_INFO_CASE_BIT_DEPTH: *v = s->at.case_bit_depth(); break;
+      case DRILLCPP_STR_INFO_MIN_BIT_DEPTH: *v = s->at.min_bit_depth(); break;
+      default:
+        return fail(s->err, DRILLCPP_ERR_INVALID,
+                    "string info: which = " + std::to_string(which) + " is not a DRILLCPP_STR_INFO_* id");
+    }
+    return DRILLCPP_OK;
+  });
+}

@@ -105,14 +105,29 @@ void NormalForce::force_range(double wob, Eigen::Index lo, Eigen::Index len, dou
 
 // |w_b g_perp + T dt/ds|: weight across the axis and the tension pulling the
 // string against the curve (soft string); weight alone when weight-only.
-double NormalForce::force_at(Eigen::Index k, double wob) const {
-  const double T = model_ == NormalForceModel::SoftString ? t0_[k] - wob : 0.0;
+double NormalForce::force_at(Eigen::Index k, double wob) const { return force_at_tension(k, t0_[k] - wob); }
+
+double NormalForce::force_at_tension(Eigen::Index k, double T) const {
+  if (model_ != NormalForceModel::SoftString) T = 0.0;
   double s2 = 0;
   for (int c = 0; c < 3; ++c) {
     const double f = wb_[k] * gperp_(k, c) + T * dt_(k, c);
     s2 += f * f;
   }
   return std::sqrt(s2);
+}
+
+double NormalForce::top_tension(double wob, double mu_axial) const {
+  const Eigen::Index n = md_.size();
+  double T = -wob;  // at the bit
+  for (Eigen::Index k = n - 1; k > 0; --k) {
+    const double ds = md_[k] - md_[k - 1];
+    const double f1 = wb_[k] * cos_inc_[k] + mu_axial * force_at_tension(k, T);
+    const double pred = T + ds * f1;
+    const double f0 = wb_[k - 1] * cos_inc_[k - 1] + mu_axial * force_at_tension(k - 1, pred);
+    T += 0.5 * ds * (f0 + f1);
+  }
+  return T;
 }
 
 }  // namespace drillcpp

@@ -48,9 +48,17 @@ class NormalForce {
   const Eigen::ArrayXd& tension() const { return tension_; } // N per node
   const Eigen::ArrayXd& inclination() const { return inc_; } // rad per node
   const Eigen::ArrayXd& md() const { return md_; }
+  // The effective tension at the top node with axial friction along the
+  // string (soft string, Johancsik): integrated from the bit up,
+  // dT/ds = w_b cos(inc) + mu_axial F_N(T), F_N from the tension being
+  // integrated (Heun's step, node to node). mu_axial > 0: the string moves
+  // up (pick-up, tripping out); < 0: down (slack-off, tripping in); 0: the
+  // rotating string's tension[0] at that WOB. Allocates nothing.
+  double top_tension(double wob, double mu_axial) const;
 
  private:
   double force_at(Eigen::Index k, double wob) const;  // F_N at node k
+  double force_at_tension(Eigen::Index k, double T) const;  // F_N at node k under effective tension T
   NormalForceModel model_ = NormalForceModel::WeightOnly;
   // t0_: the effective tension at WOB 0, int_x^L w_b cos(inc) (trapezoid
   // from the bit up); at a WOB the tension is t0_ - WOB, node by node.

@@ -665,6 +665,36 @@ DRILLCPP_API int drillcpp_rig_run(drillcpp_rig* r, size_t n, const double* in, s
  * its WITS activity code (-1 for an unknown code). */
 DRILLCPP_API const char* drillcpp_rig_state_string(int state);
 DRILLCPP_API int drillcpp_rig_state_wits(int state);
+
+/* ---- The string at a bit depth (docs/OPERATING_POINTS.md "The string
+ * follows the depth") ----
+ * The case's string with its top section lengthened (or shortened) so the
+ * bit hangs at another depth (a stand is added at each connection), in the
+ * case's survey, mud and normal-force model: the steady loads a log is
+ * compared with at each depth. No run state. */
+typedef struct drillcpp_string drillcpp_string;
+/* Output columns of drillcpp_string_loads */
+#define DRILLCPP_STR_LENGTH 0          /* m, the string's length at that bit depth */
+#define DRILLCPP_STR_TORQUE_PER_MU 1   /* N m per unit mu: int r_o F_N ds, rotating, at the WOB */
+#define DRILLCPP_STR_DRAG_PER_RAD_S 2  /* N m per rad/s: the whole string's viscous drag */
+#define DRILLCPP_STR_HANGING 3         /* N: effective tension at the top, rotating (no axial friction), less WOB */
+#define DRILLCPP_STR_PICK_UP 4         /* N: the same moving up with axial friction mu_axial */
+#define DRILLCPP_STR_SLACK_OFF 5       /* N: the same moving down */
+#define DRILLCPP_STR_COLUMNS 6
+#define DRILLCPP_STR_INFO_CASE_BIT_DEPTH 0 /* m MD: the case's own bit depth */
+#define DRILLCPP_STR_INFO_MIN_BIT_DEPTH 1  /* m MD: the shallowest bit depth (top section at zero length) */
+/* Allocates; on failure *out is NULL and drillcpp_case_errmsg(c) says why. The
+ * handle copies what it needs: c may be destroyed after. */
+DRILLCPP_API int drillcpp_string_create(drillcpp_case* c, drillcpp_string** out);
+DRILLCPP_API void drillcpp_string_destroy(drillcpp_string* s);
+DRILLCPP_API const char* drillcpp_string_errmsg(const drillcpp_string* s);
+/* The loads with the bit at bit_depth m MD and wob N on it (0 off bottom),
+ * pick-up and slack-off at axial friction mu_axial; cols doubles into out
+ * (caller-sized: beyond DRILLCPP_STR_COLUMNS, NaN). Allocates (not for a
+ * real-time step: tabulate over depth). */
+DRILLCPP_API int drillcpp_string_loads(const drillcpp_string* s, double bit_depth, double wob, double mu_axial,
+                                       double* out, size_t cols);
+DRILLCPP_API int drillcpp_string_info(const drillcpp_string* s, int which, double* v);
 /* CDEF END */
 
 #ifdef __cplusplus
