@@ -25,6 +25,7 @@ from numpy.typing import ArrayLike
 
 from ._lib import InvalidInputError, StandaloneHandle, as_double_ptr, check, ffi, lib
 from ._table import Table
+from .rigstate import SETTINGS as RIG_SETTINGS
 from .rigstate import STATES
 
 #: Columns of StringAtDepth.loads (DRILLCPP_STR_*), SI.
@@ -32,7 +33,10 @@ STRING_COLUMNS = ["length_m", "torque_per_mu_Nm", "drag_Nm_s_rad", "hanging_N", 
 assert len(STRING_COLUMNS) == lib.DRILLCPP_STR_COLUMNS
 #: Columns of off_bottom_friction's windows.
 WINDOW_COLUMNS = ["t_start_s", "t_end_s", "bit_depth_m", "omega_rad_s", "torque_Nm", "tare_Nm", "torque_per_mu_Nm",
-                  "drag_Nm", "rows", "mu_kinetic", "mu_kinetic_lo", "mu_kinetic_hi"]
+                  "drag_Nm", "rows", "mu_kinetic", "mu_kinetic_lo", "mu_kinetic_hi", "trusted"]
+#: A window's mu_k is trusted when its interval is no wider than this (either side) and it lies in MU_PLAUSIBLE.
+MU_HALF_WIDTH_MAX = 0.05
+MU_PLAUSIBLE = (0.02, 1.0)
 #: Columns of torque_tare's periods.
 TARE_COLUMNS = ["t_start_s", "t_end_s", "rows", "tare_Nm", "tare_sd_Nm"]
 #: The mu values of the broomstick's model curves.
@@ -110,18 +114,23 @@ def _column(log: Mapping[str, Any], name: str, what: str) -> np.ndarray:
     return np.asarray(log[name], dtype=float)
 
 
-def torque_tare(log: Mapping[str, Any], states: Mapping[str, Any], min_rows: int = 3) -> Table:
+def torque_tare(log: Mapping[str, Any], states: Mapping[str, Any], min_rows: int = 3,
+                rpm_on_rad_s: float = RIG_SETTINGS["rpm_on_rad_s"][2]) -> Table:
     """The torque sensor's zero offset from every in-slips period of the log
-    (rig state in_slips: the top drive carries no string torque there): the
-    median of its torque samples (robust to the short make-up and break-out
-    spikes), with a robust spread (1.4826 x the median absolute deviation).
-    A Table of TARE_COLUMNS, one row per period of at least `min_rows` finite
-    samples; empty when the log has no such period."""
+    (rig state in_slips: the top drive carries no string torque there), over
+    the rows whose speed reads still (below `rpm_on_rad_s`: a 30 s RPM
+    average still shows the spin-down after the slips are set, while the
+    torque reads the top drive braking): the median of their torque
+    (robust to the short make-up and break-out spikes), with a robust spread
+    (1.4826 x the median absolute deviation). A Table of TARE_COLUMNS, one
+    row per period of at least `min_rows` such samples; empty when the log
+    has no such period."""
     tq = _column(log, "tau_top_Nm", "torque tare")
     t = _column(log, "t_s", "torque tare")
+    still = np.abs(_column(log, "omega_td_rad_s", "torque tare")) <= rpm_on_rad_s
     rows = []
     for a, b in _runs(np.asarray(states["rig_state"]) == _IN_SLIPS):
-        x = tq[a:b][np.isfinite(tq[a:b])]
+        x = tq[a:b][np.isfinite(tq[a:b]) & still[a:b]]
         if len(x) < min_rows:
             continue
         med = float(np.median(x))
@@ -159,19 +168,25 @@ def _mean_interval(x: np.ndarray, confidence: float) -> tuple[float, float]:
 
 
 def off_bottom_friction(log: Mapping[str, Any], states: Mapping[str, Any], string: StringAtDepth,
-                        tare: Mapping[str, Any] | None = None, min_window_s: float = 60.0, settle_s: float = 20.0,
+                        tare: Mapping[str, Any] | None = None, min_window_s: float = 60.0, settle_s: float = 60.0,
                         steady_rel: float = 0.05, confidence: float = 0.9) -> Table:
     """mu_k of every window of rotation off bottom (rig state
     rotating_off_bottom) lasting at least `min_window_s` after its first
-    `settle_s` (the string settles after a pick-up) and with a steady speed
+    `settle_s` (the string settles after a pick-up, and a 30 s RPM average
+    takes its own time to follow) and with a steady speed
     (the speed's standard deviation within `steady_rel` of its mean):
     mu_k = (torque - tare - drag) / int r_o F_N ds, the string's sliding
     torque per unit mu at the window's mean bit depth (StringAtDepth, off
     bottom) and its viscous drag at the window's mean speed. The interval
     (`confidence`, two-sided) comes from the scatter of the window's torque
     (_mean_interval) and the tare's own spread, added in quadrature; it does
-    not contain errors of the string, survey or hole the case assumes. A
-    Table of WINDOW_COLUMNS, one row per window, in order of time."""
+    not contain errors of the string, survey or hole the case assumes.
+    `trusted` is 1 when the interval's half-width is within
+    MU_HALF_WIDTH_MAX and mu_k within MU_PLAUSIBLE, else 0 (a window too
+    short or too unsteady to say much, or a torque the string alone cannot
+    explain: say, a 30 s RPM average still reading rotation after the string
+    stopped). A Table of WINDOW_COLUMNS, one row per window, in order of
+    time."""
     if not 0 < confidence < 1:
         raise InvalidInputError(f"off-bottom friction: confidence = {confidence} must be in (0, 1), e.g. 0.9")
     t = _column(log, "t_s", "off-bottom friction")
@@ -201,10 +216,28 @@ def off_bottom_friction(log: Mapping[str, Any], states: Mapping[str, Any], strin
         tau, half = _mean_interval(tq[ok] - tare_row[ok], confidence)
         half = math.hypot(half, _z(confidence) * tare_sd)
         wm = float(np.mean(w[ok]))
-        mu = (tau - drag * wm) / per_mu
+        mu, dmu = (tau - drag * wm) / per_mu, half / per_mu
+        trusted = dmu <= MU_HALF_WIDTH_MAX and MU_PLAUSIBLE[0] <= mu <= MU_PLAUSIBLE[1]
         rows.append([t[ok[0]], t[ok[-1]], float(np.mean(depth[ok])), wm, tau, float(np.mean(tare_row[ok])), per_mu,
-                     drag * wm, len(ok), mu, mu - half / per_mu, mu + half / per_mu])
+                     drag * wm, len(ok), mu, mu - dmu, mu + dmu, float(trusted)])
     return Table(np.array(rows), WINDOW_COLUMNS)
+
+
+def log_friction(windows: Mapping[str, Any]) -> dict[str, float]:
+    """One mu_k for a log from its windows: the median of the trusted
+    windows' mu_k weighted by their rows, and the range (lo, hi) the trusted
+    windows span (friction changes along a hole: this is a spread, not an
+    interval of the median). NaN, with `windows` 0, when no window is
+    trusted."""
+    ok = np.asarray(windows["trusted"]) == 1
+    if not ok.any():
+        return {"mu_kinetic": math.nan, "mu_kinetic_lo": math.nan, "mu_kinetic_hi": math.nan, "windows": 0}
+    mu = np.asarray(windows["mu_kinetic"])[ok]
+    rows = np.asarray(windows["rows"])[ok]
+    order = np.argsort(mu)
+    cum = np.cumsum(rows[order])
+    med = float(mu[order][np.searchsorted(cum, 0.5 * cum[-1])])
+    return {"mu_kinetic": med, "mu_kinetic_lo": float(mu.min()), "mu_kinetic_hi": float(mu.max()), "windows": int(ok.sum())}
 
 
 def _z(confidence: float) -> float:
