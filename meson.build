@@ -91,7 +91,7 @@ if python_build
           'python/drillcpp/plotting.py', 'python/drillcpp/io.py', 'python/drillcpp/py.typed',
           'python/drillcpp/reference.py', 'python/drillcpp/sweeps.py', 'python/drillcpp/formation.py',
           'python/drillcpp/operating_points.py',
-          'python/drillcpp/rigstate.py', 'python/drillcpp/friction.py'),
+          'python/drillcpp/rigstate.py', 'python/drillcpp/friction.py', 'python/drillcpp/rig_log.py'),
     subdir: 'drillcpp')
   install_data('include/drillcpp.h', install_dir: lib_dir)
   install_data(version_h, install_dir: lib_dir)
