@@ -976,7 +976,8 @@ int drillcpp_obs_info(const drillcpp_obs* o, int which, double* v) {
 
 static_assert(DRILLCPP_OP_OK == static_cast<int>(OpStatus::Ok) && DRILLCPP_OP_NO_POINTS == static_cast<int>(OpStatus::NoPoints) &&
                   DRILLCPP_OP_ONE_LEVEL == static_cast<int>(OpStatus::OneLevel) &&
-                  DRILLCPP_OP_NARROW_SPAN == static_cast<int>(OpStatus::NarrowSpan),
+                  DRILLCPP_OP_NARROW_SPAN == static_cast<int>(OpStatus::NarrowSpan) &&
+                  DRILLCPP_OP_UNPHYSICAL == static_cast<int>(OpStatus::Unphysical),
               "operating-point status codes match the header");
 
 int drillcpp_opfit_create(drillcpp_opfit** out) {
@@ -1118,7 +1119,7 @@ int drillcpp_opfit_reset(drillcpp_opfit* f) {
 }
 
 const char* drillcpp_opfit_status_text(int status) {
-  if (status < DRILLCPP_OP_OK || status > DRILLCPP_OP_NARROW_SPAN) return nullptr;
+  if (status < DRILLCPP_OP_OK || status > DRILLCPP_OP_UNPHYSICAL) return nullptr;
   return op_status_text(static_cast<OpStatus>(status));
 }
 

@@ -54,6 +54,7 @@ enum class OpStatus {
   NoPoints = 1,       // no steady on-bottom window yet
   OneLevel = 2,       // all points at one level of V/omega: the split is not identifiable
   NarrowSpan = 3,     // the levels span too little V/omega
+  Unphysical = 4,     // a1 or a2 negative beyond its interval: the torque on bit does not follow the law
 };
 const char* op_status_text(OpStatus s);
 
@@ -65,7 +66,8 @@ struct OperatingFit {
   OpStatus status = OpStatus::NoPoints;
   int points = 0, levels = 0;
   double span = 0;  // (max - min) / mean of the levels' V/omega
-  // NaN until identifiable: an estimate that does not deserve trust is not a number.
+  // NaN until identifiable: an estimate that does not deserve trust is not a number
+  // (Unphysical: the numbers are given for diagnosis, the status says why not trusted).
   double a1 = NAN, a1_lo = NAN, a1_hi = NAN, a2 = NAN, a2_lo = NAN, a2_hi = NAN;  // N, N m
   double eps = NAN, eps_lo = NAN, eps_hi = NAN;                                    // Pa (NaN without a bit radius)
 };

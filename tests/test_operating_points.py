@@ -8,6 +8,7 @@ import pytest
 from scipy import stats
 
 import drillcpp as dc
+from drillcpp.operating_points import STATUS
 
 CASES = Path(__file__).resolve().parents[1] / "cases"
 A1, A2 = 2.2e6, 4.6e3  # N, N m: the paper's bit (docs/MODEL.md §8)
@@ -211,3 +212,22 @@ def test_bad_input_is_refused_with_the_field():
     with pytest.raises(dc.InvalidInputError, match="unknown setting 'windw'"):
         f.set("windw", 10)
     assert f.get("window") == 20.0 and f.get("min_levels") == 2
+
+
+def test_a_negative_coefficient_is_not_trusted():
+    """Torque on bit that falls with V/omega (a negative a1), or a line that
+    crosses zero torque at a V/omega above 0 (a negative a2): the fit gives
+    its numbers for diagnosis and says they are not the law (status
+    unphysical, not identifiable), as the real Volve log does with a side
+    friction that is off."""
+    rng = np.random.default_rng(3)
+    levels = [(20, 65), (30, 65), (40, 65), (30, 50), (30, 80)]
+    for sign_a1, a2 in ((1.0, -3000.0), (-1.0, 9000.0)):
+        rows = law_log(levels, rng, noise=20.0)
+        v, w = rows[:, 1], rows[:, 2]
+        w_mean = np.repeat([rpm * dc.RPM for _, rpm in levels], len(rows) // len(levels))
+        rows[:, 3] = a2 + sign_a1 * A1 * v / w_mean + rng.normal(0, 20.0, len(rows))
+        r = fit_of(rows).result()
+        assert r["status"] == STATUS["unphysical"] and not r["identifiable"], r
+        assert "not trusted" in r["reason"] and np.isfinite(r["a1_N"]) and np.isfinite(r["a2_Nm"])
+        assert (r["a2_Nm_hi"] < 0) if sign_a1 > 0 else (r["a1_N_hi"] < 0)

@@ -20,6 +20,9 @@ SETTINGS = {k.lower(): v for k, v in constants("OP_P").items() if k != "COUNT"}
 #: Result keys, SI units in the names (DRILLCPP_OP_OUT_*).
 RESULT_KEYS = ["status", "points", "levels", "span", "a1_N", "a1_N_lo", "a1_N_hi", "a2_Nm", "a2_Nm_lo", "a2_Nm_hi",
                "eps_Pa", "eps_Pa_lo", "eps_Pa_hi"]
+#: Fit statuses by name (DRILLCPP_OP_OK, ..._NO_POINTS, ..._ONE_LEVEL, ..._NARROW_SPAN, ..._UNPHYSICAL).
+STATUS = {name: getattr(lib, f"DRILLCPP_OP_{name.upper()}") for name in
+          ("ok", "no_points", "one_level", "narrow_span", "unphysical")}
 #: Columns of `points()` (DRILLCPP_OP_PT_*).
 POINT_COLUMNS = ["v_over_omega_m_rad", "tau_bit_Nm", "depth_m", "wob_N", "t_s"]
 assert len(RESULT_KEYS) == lib.DRILLCPP_OP_OUT_COLUMNS and len(POINT_COLUMNS) == lib.DRILLCPP_OP_PT_COLUMNS
