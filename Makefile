@@ -66,6 +66,7 @@ bench: setup $(BUILD)/c/build.ninja
 	meson compile -C $(BUILD)/c drillcpp_bench drillcpp_bench_observer
 	$(VPY) bench/run_bench.py $(BUILD)/c/drillcpp_bench
 	$(BUILD)/c/drillcpp_bench_observer cases/paper_1750m.toml
+	$(VPY) bench/bench_rig_log.py
 
 # The observer against one truth/model mismatch per row: writes docs/ROBUSTNESS.md
 # (and docs/robustness_hour.png); ~1 min on 2 cores. ARGS="--only NAME" or "--quick".

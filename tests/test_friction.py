@@ -11,7 +11,7 @@ import pytest
 
 import drillcpp as dc
 from drillcpp.friction import (StringAtDepth, broomstick_curves, broomstick_plot, log_friction, off_bottom_friction,
-                               tare_per_row, torque_tare)
+                               t_quantile, tare_per_row, torque_tare)
 from drillcpp.rigstate import STATES, read_rig_log, rig_states
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -47,6 +47,14 @@ viscous_damping_1_s = 0.0
 cell_size_m = 5.0
 """
     return dc.Case.loads(text)
+
+
+def test_t_quantile_against_scipy():
+    from scipy import stats
+    for p in (0.95, 0.975, 0.995):
+        for dof in (1, 2, 3, 5, 10, 30, 200):
+            tol = 8e-3 if dof < 5 else 1e-3 if dof < 10 else 3e-5
+            assert t_quantile(p, dof) == pytest.approx(stats.t.ppf(p, dof), rel=tol), (p, dof)
 
 
 def test_straight_inclined_hole_matches_the_closed_form_at_every_depth():

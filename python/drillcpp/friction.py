@@ -17,6 +17,7 @@ model's curves for mu = 0.1 ... 0.5.
 from __future__ import annotations
 
 import math
+from statistics import NormalDist
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -155,7 +156,6 @@ def _mean_interval(x: np.ndarray, confidence: float) -> tuple[float, float]:
     autocorrelation r taken into account (n_eff = n (1 - r)/(1 + r): a 30 s
     RPM average logged every 4 s is far from independent), Student's t at
     n_eff - 1 degrees of freedom."""
-    from scipy.stats import t as student  # scipy: the t quantile (a dependency of the package's tests and fits)
     n = len(x)
     mean = float(np.mean(x))
     d = x - mean
@@ -164,7 +164,7 @@ def _mean_interval(x: np.ndarray, confidence: float) -> tuple[float, float]:
     r = min(max(r, 0.0), 0.99)
     n_eff = max(2.0, n * (1 - r) / (1 + r))
     se = math.sqrt(var * n / (n - 1) / n_eff) if n > 1 else math.inf
-    return mean, float(student.ppf(0.5 + confidence / 2, n_eff - 1)) * se
+    return mean, t_quantile(0.5 + confidence / 2, int(n_eff) - 1) * se
 
 
 def off_bottom_friction(log: Mapping[str, Any], states: Mapping[str, Any], string: StringAtDepth,
@@ -241,8 +241,28 @@ def log_friction(windows: Mapping[str, Any]) -> dict[str, float]:
 
 
 def _z(confidence: float) -> float:
-    from scipy.stats import norm  # scipy: see _mean_interval
-    return float(norm.ppf(0.5 + confidence / 2))
+    return NormalDist().inv_cdf(0.5 + confidence / 2)
+
+
+def t_quantile(p: float, dof: int) -> float:
+    """Student's t quantile at probability p (0.5 < p < 1) for `dof` >= 1
+    degrees of freedom: exact for 1 and 2, the Cornish-Fisher expansion in
+    1/dof about the normal quantile beyond (for p up to 0.995 within 0.8 %
+    of the exact value at 3 degrees of freedom, 0.1 % from 5, 3e-5 from 10;
+    tests/test_friction.py).
+    The standard library's normal quantile, so that no statistics package
+    is needed at run time."""
+    dof = max(1, int(dof))
+    if dof == 1:
+        return math.tan(math.pi * (p - 0.5))
+    if dof == 2:
+        return (2 * p - 1) / math.sqrt(2 * p * (1 - p))
+    z = NormalDist().inv_cdf(p)
+    g1 = (z ** 3 + z) / 4
+    g2 = (5 * z ** 5 + 16 * z ** 3 + 3 * z) / 96
+    g3 = (3 * z ** 7 + 19 * z ** 5 + 17 * z ** 3 - 15 * z) / 384
+    g4 = (79 * z ** 9 + 776 * z ** 7 + 1482 * z ** 5 - 1920 * z ** 3 - 945 * z) / 92160
+    return z + g1 / dof + g2 / dof ** 2 + g3 / dof ** 3 + g4 / dof ** 4
 
 
 def broomstick_curves(string: StringAtDepth, depths: ArrayLike, block_weight_N: float = 0.0,
