@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 
 import drillcpp as dc
-from drillcpp.friction import (StringAtDepth, broomstick_curves, broomstick_plot, log_friction, off_bottom_friction,
+from drillcpp.friction import (StringAtDepth, broomstick_curves, log_friction, off_bottom_friction,
                                t_quantile, tare_per_row, torque_tare)
+from drillcpp.plotting import broomstick_plot
 from drillcpp.rigstate import STATES, read_rig_log, rig_states
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -252,7 +253,7 @@ def test_the_real_volve_log_gives_mu_along_depth(path, tmp_path):
         assert summary["windows"] == ok.sum() and 0.1 <= summary["mu_kinetic"] <= 0.5
         assert summary["mu_kinetic_lo"] <= summary["mu_kinetic"] <= summary["mu_kinetic_hi"]
         assert np.all(np.asarray(win["mu_kinetic_lo"])[ok] < mu) and np.all(mu < np.asarray(win["mu_kinetic_hi"])[ok])
-        out = broomstick_plot(str(tmp_path / "broom.png"), log, states, s, win, tare)
-        assert Path(out).stat().st_size > 10_000
+        broomstick_plot(str(tmp_path / "broom.png"), log, states, s, win, tare)
+        assert (tmp_path / "broom.png").stat().st_size > 10_000
         c = broomstick_curves(s, [800.0, 900.0], 6e5)
         assert np.all(c["pick_up_N_mu0.3"] > c["rotating_N"]) and np.all(c["rotating_N"] > c["slack_off_N_mu0.3"])

@@ -19,7 +19,9 @@ import numpy as np
 from ._lib import InvalidInputError, MissingDependencyError
 from ._table import COLUMNS, EST_COLUMNS, ColumnData, Table, as_columns
 from .case import RPM
+from .friction import _OFF_BOTTOM, BROOMSTICK_MU, StringAtDepth, broomstick_curves, tare_per_row, torque_tare
 from .observer import FLAGS, HEALTH
+from .rigstate import STATES as RIG_STATES
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -284,4 +286,57 @@ def plot_formation(flog: ColumnData, path: str | None = None, truth: Sequence[tu
     ax[0].invert_yaxis()
     if title:
         fig.suptitle(title)
+    return _done(fig, path)
+
+
+def broomstick_plot(path: str | None, log: Mapping[str, Any], states: Mapping[str, Any], string: StringAtDepth,
+                    windows: Mapping[str, Any] | None = None, tare: Mapping[str, Any] | None = None,
+                    mu: Sequence[float] = BROOMSTICK_MU, title: str = "") -> "Figure":
+    """A broomstick plot into `path` (PNG): off-bottom torque (tare removed)
+    and hook load against depth, the log's rows (rotating off bottom,
+    tripping in and out) over the model's curves for each mu, the windows'
+    mu_k (with their intervals) beside (drillcpp.friction). Returns the
+    Figure, saved to `path` when given."""
+    t = np.asarray(log["t_s"], dtype=float)
+    depth = np.asarray(states["bit_depth_m"], dtype=float)
+    state = np.asarray(states["rig_state"])
+    tare = tare if tare is not None else torque_tare(log, states)
+    tq = np.asarray(log["tau_top_Nm"], dtype=float) - tare_per_row(t, tare)
+    hl = np.asarray(log.get("hook_load_N", np.full(len(t), np.nan)), dtype=float)
+    bw = np.asarray(states["block_weight_N"], dtype=float)
+    block = float(np.nanmedian(bw)) if np.isfinite(bw).any() else 0.0
+    ok = np.isfinite(depth)
+    if not ok.any():
+        raise InvalidInputError("broomstick: no row has a bit depth (log one, or the block position to track it)")
+    lo, hi = max(float(np.nanmin(depth)), string.min_bit_depth + 1.0), float(np.nanmax(depth))
+    grid = np.linspace(lo, max(hi, lo + 1.0), 25)
+    off = state == _OFF_BOTTOM
+    w_off = float(np.nanmedian(np.abs(np.asarray(log["omega_td_rad_s"], dtype=float)[off]))) if off.any() else 0.0
+    curves = broomstick_curves(string, grid, block, mu, w_off)
+    fig = _figure(figsize=(14, 7))
+    ax = fig.subplots(1, 3, sharey=True)
+    for k, m in enumerate(mu):
+        c = f"C{k}"
+        ax[0].plot(curves[f"torque_Nm_mu{m:g}"] / 1e3, grid, color=c, lw=1, label=f"model mu = {m:g}")
+        ax[1].plot(curves[f"pick_up_N_mu{m:g}"] / 1e3, grid, color=c, lw=1, label=f"pick-up mu = {m:g}")
+        ax[1].plot(curves[f"slack_off_N_mu{m:g}"] / 1e3, grid, color=c, lw=1, ls="--")
+    ax[1].plot(curves["rotating_N"] / 1e3, grid, color="k", lw=1, label="rotating (no drag)")
+    ax[0].plot(tq[off] / 1e3, depth[off], ".", color="k", ms=2, label="log, rotating off bottom")
+    for name, marker in (("tripping_out", "^"), ("tripping_in", "v"), ("rotating_off_bottom", ".")):
+        sel = state == RIG_STATES.index(name)
+        if sel.any():
+            ax[1].plot(hl[sel] / 1e3, depth[sel], marker, ms=2, label=f"log, {name.replace('_', ' ')}")
+    if windows is not None and len(windows["mu_kinetic"]):
+        mk = np.asarray(windows["mu_kinetic"])
+        err = np.vstack([mk - np.asarray(windows["mu_kinetic_lo"]), np.asarray(windows["mu_kinetic_hi"]) - mk])
+        ax[2].errorbar(mk, windows["bit_depth_m"], xerr=err, fmt="o", ms=3, color="C3", label="90 % interval")
+    ax[0].set_xlabel("off-bottom torque, tare removed [kN m]")
+    ax[1].set_xlabel("hook load [kN]")
+    ax[2].set_xlabel("mu_k per off-bottom window")
+    ax[0].set_ylabel("bit depth [m MD]")
+    ax[0].invert_yaxis()
+    for a in ax:
+        a.grid(alpha=0.3)
+        a.legend(fontsize=7, loc="lower left")
+    fig.suptitle(title or "Broomstick: the log against the model's string for mu = " + ", ".join(f"{m:g}" for m in mu))
     return _done(fig, path)
