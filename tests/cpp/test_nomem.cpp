@@ -132,6 +132,19 @@ int main() {
   starved("rig_create", [&] { return drillcpp_rig_create(&rig2); });
   drillcpp_rig_destroy(rig2);
   drillcpp_rig_destroy(rig);
+  // The string at depth (ABI 1.8): its loads allocate the nodes of that depth.
+  drillcpp_string* str = nullptr;
+  REQUIRE(drillcpp_string_create(c, &str) == DRILLCPP_OK);
+  double loads[DRILLCPP_STR_COLUMNS];
+  REQUIRE(drillcpp_string_info(str, DRILLCPP_STR_INFO_CASE_BIT_DEPTH, &v) == DRILLCPP_OK);
+  const double depth = v;
+  REQUIRE(drillcpp_string_loads(str, depth, 0.0, 0.2, loads, DRILLCPP_STR_COLUMNS) == DRILLCPP_OK);
+  starved("string_loads", [&] { return drillcpp_string_loads(str, depth, 0.0, 0.2, loads, DRILLCPP_STR_COLUMNS); });
+  starved("string_loads NaN", [&] { return drillcpp_string_loads(str, NAN, 0.0, 0.2, loads, DRILLCPP_STR_COLUMNS); });
+  drillcpp_string* str2 = nullptr;
+  starved("string_create", [&] { return drillcpp_string_create(c, &str2); });
+  REQUIRE(str2 == nullptr);
+  drillcpp_string_destroy(str);
   std::printf("%d error paths with malloc failing (%ld allocations refused): %d let an exception out\n", calls,
               refused.load(), escapes);
   REQUIRE(refused > 0);  // the test did starve something
