@@ -35,7 +35,7 @@ import numpy as np
 from . import io
 from ._lib import DrillcppWarning, InvalidInputError, MissingDependencyError
 from ._table import COLUMNS, EST_COLUMNS, Table
-from .case import RPM, Case, ObserverSettings
+from .case import RPM, Case, ObserverSettings, bit_coefficients
 from .estimate import measurement_matrix
 from .observer import FLAGS, HEALTH, Observer
 from .plotting import check_plot_path, plot_demo, plot_maps
@@ -372,3 +372,77 @@ def run_formation_demo(out_dir: str = "out", case_path: str | None = None,
     if plots:
         plot_formation(flog, png, truth=layers, title="formation log: " + os.path.basename(path))
     return {"files": [csv, png] if plots else [csv], "rows": len(flog), "layers": layers}
+
+
+#: The driller's step test of run_step_test_demo: (start s, ROP m/h, RPM) of each level, after STEP_OFF_S off bottom.
+STEP_OFF_S = 150.0
+STEP_LEVELS = [(100.0, 20.0, 65.0), (100.0, 30.0, 65.0), (100.0, 40.0, 65.0), (60.0, 30.0, 50.0), (60.0, 30.0, 80.0)]
+
+
+def step_test_case(case: Case) -> Case:
+    """The coupled truth under a driller's step test: rotating off bottom at
+    65 RPM to STEP_OFF_S (the side friction's window), the hole bottom 5 cm
+    below the bit, then STEP_LEVELS of ROP and RPM held in turn."""
+    case = case.copy()
+    case.drilling.hole_depth_m = float(case.value("drilling.bit_depth_m")) + 0.05
+    t, rop, rpm = STEP_OFF_S, [[0.0, 0.0], [STEP_OFF_S, 0.0]], [[0.0, 0.0], [5.0, 65.0]]
+    for hold, v, w in STEP_LEVELS:
+        rop += [[t + 1.0, v], [t + hold, v]]
+        rpm += [[t + 1.0, w], [t + hold, w]]
+        t += hold
+    case.drilling.rop_m_h, case.top_drive.setpoint_rpm = rop, rpm
+    case.numerics.duration_s = t
+    return case
+
+
+def run_step_test_demo(out_dir: str = "out", case_path: str | None = None, truth_cell_m: float = 1.0) -> dict[str, Any]:
+    """The operating-point path (drillcpp.rig_log.sense) on the paper's own
+    truth, the coupled axial-torsional model on `truth_cell_m` cells, under a
+    driller's step test (step_test_case), from the rig's channels only
+    (surface RPM and torque, hook load, depths, block velocity; no WOB, no
+    downhole channel) at 100 Hz, as 1 s and as 4 s means: mu_k, a1 and a2
+    with their 90 % intervals against the truth's a1 = pi a^2 eps and
+    a2 = mu_gamma a^2 l sigma. Writes step_test.csv (the 1 s rows) to
+    out_dir; returns {"rates": [...], "a1_true_N", "a2_true_Nm", "files"}."""
+    from .rig_log import ROW_COLUMNS, sense
+    case = step_test_case(Case.load(case_path or default_case_path()))
+    truth_case = case.copy()
+    truth_case.numerics.cell_size_m = truth_cell_m
+    truth = np.asarray(simulate(truth_case, case.numerics.duration_s))
+    b = case.bit
+    a1t, a2t = bit_coefficients(b.radius_m, b.specific_energy_Pa, b.mu_gamma, b.wear_flat_m, b.contact_stress_Pa)
+    names = ["t_s", "omega_td_rad_s", "tau_top_Nm", "hook_load_N", "bit_depth_m", "hole_depth_m", "rop_m_s"]
+    rates, rows_1s = [], None
+    for label, k in (("100 Hz", 1), ("1 s means", 100), ("4 s means", 400)):
+        n = len(truth) // k * k
+        o = truth[:n].reshape(-1, k, truth.shape[1]).mean(axis=1)
+        log = {c: o[:, COLUMNS.index(c)] for c in names}
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", DrillcppWarning)  # no flow channel: said once by the detector
+            res = sense(log, case, friction={"settle_s": 30.0, "min_window_s": 60.0},
+                        rig={"on_bottom_tolerance_m": 0.01})  # the hole 5 cm below the bit: 1 cm tells the tag
+        last = dict(zip(ROW_COLUMNS, np.asarray(res.rows[-1], dtype=float).tolist()))
+        rates.append({"data": label, "mu_kinetic": res.summary["mu_kinetic"], "reason": res.summary["reason"],
+                      **{key: last[key] for key in ("a1_N", "a1_N_lo", "a1_N_hi", "a2_Nm", "a2_Nm_lo", "a2_Nm_hi",
+                                                    "eps_Pa", "eps_Pa_lo", "eps_Pa_hi")}})
+        if k == 100:
+            rows_1s = res.rows
+    os.makedirs(out_dir, exist_ok=True)
+    csv = os.path.join(out_dir, "step_test.csv")
+    io.write_table(csv, ROW_COLUMNS, rows_1s)
+    return {"rates": rates, "a1_true_N": a1t, "a2_true_Nm": a2t, "mu_true": float(case.friction.mu_kinetic),
+            "files": [csv]}
+
+
+def step_test_lines(s: dict[str, Any]) -> list[str]:
+    """run_step_test_demo's result as lines for the terminal."""
+    a1t, a2t = s["a1_true_N"], s["a2_true_Nm"]
+    out = [f"step test on the coupled truth, rig channels only (truth a1 {a1t / 1e6:.3f} MN, a2 {a2t / 1e3:.2f} kN m, "
+           f"mu_k {s['mu_true']:.3f}):"]
+    for r in s["rates"]:
+        pct = lambda v, t: 100 * (v / t - 1)  # noqa: E731
+        out.append(f"  {r['data']:>10}: mu_k {r['mu_kinetic']:.4f}; a1 {pct(r['a1_N'], a1t):+.1f} % "
+                   f"[{pct(r['a1_N_lo'], a1t):+.1f}, {pct(r['a1_N_hi'], a1t):+.1f}], "
+                   f"a2 {pct(r['a2_Nm'], a2t):+.1f} % [{pct(r['a2_Nm_lo'], a2t):+.1f}, {pct(r['a2_Nm_hi'], a2t):+.1f}] "
+                   f"(90 % intervals; {r['reason']})")
+    return out

@@ -46,6 +46,8 @@ FORMATION_COLUMNS = ["depth_top_m", "depth_bottom_m", "points", "levels", "eps_P
                      "contact_N_m", "contact_lo_N_m", "contact_hi_N_m", "mse_Pa", "mse_samples", "fit_status"]
 _ON = {STATES.index("rotating_on_bottom"), STATES.index("sliding")}
 _OFF = STATES.index("rotating_off_bottom")
+#: The hook load off bottom that a WOB is taken against: the median over the last REF_S of each off-bottom run.
+REF_S = 20.0
 
 
 @dataclass
@@ -98,10 +100,17 @@ def _wob(log: Mapping[str, Any], states: Mapping[str, Any], hanging_at) -> np.nd
         raise InvalidInputError("rig log: neither wob_N nor hook_load_N: the WOB cannot be had; map a WOB or a hook "
                                 "load channel")
     hl = np.asarray(log["hook_load_N"], dtype=float)
+    t = np.asarray(log["t_s"], dtype=float)
     depth = np.asarray(states["bit_depth_m"], dtype=float)
-    off = np.asarray(states["rig_state"]) == _OFF
-    ref = _ffill(np.where(off & np.isfinite(hl), hl, np.nan))
-    ref_depth = _ffill(np.where(off & np.isfinite(hl), depth, np.nan))
+    off = (np.asarray(states["rig_state"]) == _OFF) & np.isfinite(hl)
+    # each run of rotation off bottom: the median hook load (and mean depth) of its last REF_S, from its end on
+    ref = np.full(n, np.nan)
+    ref_depth = np.full(n, np.nan)
+    from .friction import _runs
+    for a, b in _runs(off):
+        k = a + int(np.searchsorted(t[a:b], t[b - 1] - REF_S))
+        ref[b - 1], ref_depth[b - 1] = float(np.median(hl[k:b])), float(np.nanmean(depth[k:b]))
+    ref, ref_depth = _ffill(ref), _ffill(ref_depth)
     if not np.isfinite(ref).any():
         return np.zeros(n)
     growth = hanging_at(np.nan_to_num(depth, nan=0.0)) - hanging_at(np.nan_to_num(ref_depth, nan=0.0))
