@@ -233,3 +233,72 @@ def _formation_table(found, bin_m, radius, t, rop, w, tq, wob, on, depth) -> Tab
         out.append([key * bin_m, (key + 1) * bin_m, r["points"], r["levels"], r["eps_Pa"], r["eps_Pa_lo"],
                     r["eps_Pa_hi"], *contact, mse, len(drill), r["status"]])
     return Table(np.array(out, dtype=float).reshape(-1, len(FORMATION_COLUMNS)), FORMATION_COLUMNS)
+
+
+def write_rows_csv(path: str, rows: Table) -> None:
+    """sense()'s rows as CSV with the rig state by name (STATES) and its WITS
+    code beside it; written to path.part, then renamed."""
+    import csv
+    import os
+    tmp = path + ".part"
+    state = np.asarray(rows["rig_state"]).astype(int)
+    j = ROW_COLUMNS.index("rig_state")
+    try:
+        with open(tmp, "w", newline="", encoding="utf-8") as f:
+            w = csv.writer(f)
+            w.writerow(ROW_COLUMNS)
+            for i, row in enumerate(np.asarray(rows)):
+                cells = ["" if not np.isfinite(v) else f"{v:.10g}" for v in row]
+                cells[j] = STATES[state[i]]
+                w.writerow(cells)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+
+
+def sense_file(case_path: str, data_path: str, out_path: str, channel_map: Any = None, units: str = "si",
+               formation_path: str | None = None, windows_path: str | None = None, broomstick_path: str | None = None,
+               bin_m: float = 5.0, warn: Any = None) -> dict[str, Any]:
+    """The CLI's operating-point path (`drillcpp estimate --path
+    operating-points`, and the default for logs slower than 5 Hz): reads the
+    whole rig log (CSV, LAS or WITSML; columns by the case's [log] map, then
+    `channel_map`, then the built-in aliases, with the rig-state channels),
+    runs sense() and writes its rows (ROW_COLUMNS; in an SI CSV rig_state is
+    the state's name, elsewhere its code; rig_state_code the WITS activity
+    code) to out_path, the
+    formation log to formation_path, the off-bottom windows to windows_path
+    (CSV or LAS, SI or field units), and the broomstick plot to
+    broomstick_path. Returns the summary with rows, out_path and files."""
+    from . import io
+    from .case import Case
+    from .friction import WINDOW_COLUMNS
+    case = Case.load(case_path)
+    cmap = io.case_log_map(case, f"case {case_path}") or io.ChannelMap()
+    cmap = cmap.merged(io.load_map(channel_map, io.RIG_CHANNELS) if isinstance(channel_map, str) else channel_map)
+    io.output_column("t_s", units)  # a bad unit system fails before the run
+    if broomstick_path:
+        from .plotting import check_plot_path
+        check_plot_path(broomstick_path)
+    log = io.read_log(data_path, cmap, ("time", "omega_td", "torque"), warn, channels=io.RIG_CHANNELS)
+    res = sense(log, case, bin_m=bin_m)
+    meta = {"source": data_path, "case": case_path, "path": "operating points (docs/OPERATING_POINTS.md)"}
+    if units == "si" and out_path.lower().endswith(".csv"):
+        write_rows_csv(out_path, res.rows)
+    else:  # LAS or field units: numbers only (rig_state as its code, STATES)
+        io.write_table(out_path, ROW_COLUMNS, res.rows, units, meta)
+    files = [out_path]
+    for path, cols, tab in ((formation_path, FORMATION_COLUMNS, res.formation), (windows_path, WINDOW_COLUMNS,
+                                                                                   res.windows)):
+        if path:
+            io.write_table(path, cols, tab, units, meta)
+            files.append(path)
+    if broomstick_path:
+        from .plotting import broomstick_plot
+        from .rigstate import rig_states
+        with StringAtDepth(case) as s:
+            broomstick_plot(broomstick_path, log, rig_states(log), s, res.windows, res.tare,
+                            title=f"broomstick: {data_path}")
+        files.append(broomstick_path)
+    return {**res.summary, "out_path": out_path, "files": files}
