@@ -83,15 +83,20 @@ drillcpp_dep = declare_dependency(link_with: libdrillcpp, include_directories: i
 
 if python_build
   py.install_sources(
-    files('python/drillcpp/__init__.py', 'python/drillcpp/_lib.py', 'python/drillcpp/case.py',
-          'python/drillcpp/cli.py', 'python/drillcpp/simulator.py',
-          'python/drillcpp/observer.py', 'python/drillcpp/estimate.py', 'python/drillcpp/demo.py',
-          'python/drillcpp/__main__.py', 'python/drillcpp/_stream.py', 'python/drillcpp/_table.py',
-          'python/drillcpp/plotting.py', 'python/drillcpp/io.py', 'python/drillcpp/py.typed',
-          'python/drillcpp/reference.py', 'python/drillcpp/sweeps.py', 'python/drillcpp/formation.py',
-          'python/drillcpp/operating_points.py',
-          'python/drillcpp/rigstate.py'),
+    files('python/drillcpp/__init__.py', 'python/drillcpp/__main__.py', 'python/drillcpp/py.typed',
+          'python/drillcpp/_ffi.py', 'python/drillcpp/_table.py', 'python/drillcpp/_handle.py',
+          'python/drillcpp/_stream.py', 'python/drillcpp/_tasks.py', 'python/drillcpp/units.py',
+          'python/drillcpp/case.py', 'python/drillcpp/reference.py', 'python/drillcpp/simulator.py',
+          'python/drillcpp/observer.py', 'python/drillcpp/operating_points.py', 'python/drillcpp/formation.py',
+          'python/drillcpp/rigstate.py', 'python/drillcpp/plotting.py', 'python/drillcpp/_state.py',
+          'python/drillcpp/estimate.py', 'python/drillcpp/sweeps.py', 'python/drillcpp/demo.py',
+          'python/drillcpp/cli.py'),
     subdir: 'drillcpp')
+  py.install_sources(
+    files('python/drillcpp/io/__init__.py', 'python/drillcpp/io/channels.py', 'python/drillcpp/io/log.py',
+          'python/drillcpp/io/csv.py', 'python/drillcpp/io/las.py', 'python/drillcpp/io/witsml.py',
+          'python/drillcpp/io/writers.py', 'python/drillcpp/io/read.py', 'python/drillcpp/io/survey.py'),
+    subdir: 'drillcpp/io')
   install_data('include/drillcpp.h', install_dir: lib_dir)
   install_data(version_h, install_dir: lib_dir)
   install_subdir('cases', install_dir: lib_dir)

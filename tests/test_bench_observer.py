@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 import drillcpp as dc
-from drillcpp._lib import library_path
+from drillcpp._ffi import library_path
 
 ROOT = Path(__file__).resolve().parents[1]
 PKG = Path(dc.__file__).parent

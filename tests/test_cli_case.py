@@ -81,10 +81,10 @@ def test_run_with_input_arrays_matches_schedules():
 
 
 def test_python_header_matches_library():
-    from drillcpp import _lib
+    from drillcpp import _ffi
     assert dc.lib.drillcpp_version_number() == dc.lib.DRILLCPP_VERSION_NUMBER
     repo_header = (Path(__file__).parents[1] / "include" / "drillcpp.h").read_text()
-    assert _lib.cdef_text(repo_header) == _lib.cdef_text(_lib.header_text())
+    assert _ffi.cdef_text(repo_header) == _ffi.cdef_text(_ffi.header_text())
 
 
 def test_cli_simulate_log_feeds_estimate(tmp_path):

@@ -13,7 +13,8 @@ from pathlib import Path
 import pytest
 
 from drillcpp import cli, io
-from drillcpp._lib import InvalidInputError
+from drillcpp.io import witsml as witsml_reader
+from drillcpp._ffi import InvalidInputError
 from test_cli_errors import one_error
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -325,7 +326,7 @@ def test_a_witsml_log_is_read_in_memory_about_its_size(tmp_path):
 
 
 def test_witsml_rows_across_chunks_and_text_columns_read_as_one(tmp_path, monkeypatch):
-    monkeypatch.setattr(io, "_WITSML_CHUNK", 3)
+    monkeypatch.setattr(witsml_reader, "_WITSML_CHUNK", 3)
     src = tmp_path / "log.xml"
     src.write_text(big_witsml(10, stamps=True).replace(",62,", ",NULL,"))  # a null word in the 2nd chunk
     d = io.read_log(str(src), needs=io.ESTIMATE_NEEDS)

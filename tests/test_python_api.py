@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 import drillcpp as dc
-from drillcpp import _lib, _table, cli, plotting
+from drillcpp import _ffi, _table, cli, plotting
 from conftest import well_b_case
 
 ROOT = Path(__file__).parents[1]
@@ -189,11 +189,10 @@ def test_every_public_name_of_case_has_a_docstring():
     assert missing(from_case) == []
 
 
-@pytest.mark.parametrize("module", sorted(p.stem for p in PKG.glob("*.py")))
+@pytest.mark.parametrize("module", sorted(str(p.relative_to(PKG).with_suffix("")) for p in PKG.rglob("*.py")))
 def test_every_module_has_a_docstring(module):
-    name = "drillcpp" if module == "__init__" else f"drillcpp.{module}"
     tree = ast.parse((PKG / f"{module}.py").read_text())
-    assert ast.get_docstring(tree), name
+    assert ast.get_docstring(tree), module
 
 
 def test_public_functions_have_type_hints():
@@ -213,7 +212,8 @@ def test_py_typed_and_every_module_are_installed():
     assert resources.files("drillcpp").joinpath("py.typed").is_file()
     build = (ROOT / "meson.build").read_text()
     listed = set(re.findall(r"'python/drillcpp/([^']+)'", build))
-    shipped = {p.name for p in PKG.iterdir() if p.is_file() and (p.suffix == ".py" or p.name == "py.typed")}
+    shipped = {str(p.relative_to(PKG)) for p in PKG.rglob("*") if p.is_file() and "__pycache__" not in p.parts
+               and (p.suffix == ".py" or p.name == "py.typed")}
     assert listed == shipped
     for name in shipped:
         assert resources.files("drillcpp").joinpath(name).is_file(), name
@@ -237,7 +237,7 @@ def test_importing_the_library_imports_neither_matplotlib_nor_pandas():
 
 
 def test_figures_are_drawn_only_in_the_plotting_module():
-    for path in PKG.glob("*.py"):
+    for path in PKG.rglob("*.py"):
         if path.name != "plotting.py":
             assert not [m for m in imports_of(path) if "matplotlib" in m], path.name
 
@@ -303,11 +303,11 @@ STATUSES = [("INVALID", dc.InvalidInputError), ("NULL", dc.InternalError), ("STA
 @pytest.mark.parametrize("name,kind", STATUSES, ids=[s[0] for s in STATUSES])
 def test_check_maps_every_status_code(name, kind):
     status = getattr(lib, f"DRILLCPP_ERR_{name}")
-    assert status in _lib.ERRORS
+    assert status in _ffi.ERRORS
     with pytest.raises(kind) as e:
-        _lib.check(status, lib.drillcpp_case_errmsg, ffi.NULL)
+        _ffi.check(status, lib.drillcpp_case_errmsg, ffi.NULL)
     assert e.value.status == status and str(e.value) == ffi.string(lib.drillcpp_status_string(status)).decode()
-    assert set(_lib.ERRORS) == {getattr(lib, f"DRILLCPP_ERR_{n}") for n, _ in STATUSES}
+    assert set(_ffi.ERRORS) == {getattr(lib, f"DRILLCPP_ERR_{n}") for n, _ in STATUSES}
 
 
 @pytest.mark.parametrize("mutate,field", [
@@ -389,25 +389,25 @@ def test_a_non_numeric_value_set_in_python_names_the_field(case):
 # ---- 6. the platform's library name ----
 
 def test_library_names_per_platform():
-    assert _lib.library_names("linux") == ["libdrillcpp.so"]
-    assert _lib.library_names("darwin") == ["libdrillcpp.dylib"]
-    assert _lib.library_names("win32")[0] == "drillcpp.dll"
-    assert "cygdrillcpp.dll" in _lib.library_names("cygwin")
+    assert _ffi.library_names("linux") == ["libdrillcpp.so"]
+    assert _ffi.library_names("darwin") == ["libdrillcpp.dylib"]
+    assert _ffi.library_names("win32")[0] == "drillcpp.dll"
+    assert "cygdrillcpp.dll" in _ffi.library_names("cygwin")
 
 
 def test_the_library_is_found_by_its_platform_name(monkeypatch):
     monkeypatch.delenv("DRILLCPP_LIBRARY", raising=False)
-    path = Path(_lib.library_path())
-    assert path.is_file() and path.name in _lib.library_names()
+    path = Path(_ffi.library_path())
+    assert path.is_file() and path.name in _ffi.library_names()
     monkeypatch.setenv("DRILLCPP_LIBRARY", "/elsewhere/libdrillcpp.so")
-    assert _lib.library_path() == "/elsewhere/libdrillcpp.so"
+    assert _ffi.library_path() == "/elsewhere/libdrillcpp.so"
 
 
 def test_a_missing_library_is_an_import_error_naming_the_file(monkeypatch):
     monkeypatch.delenv("DRILLCPP_LIBRARY", raising=False)
     monkeypatch.setattr(sys, "platform", "darwin")  # no .dylib in this package
     with pytest.raises(ImportError, match=r"libdrillcpp\.dylib.*DRILLCPP_LIBRARY"):
-        _lib.library_path()
+        _ffi.library_path()
 
 
 # ---- 7. CLI: version, units, a leaf; no print in the library ----
@@ -455,7 +455,7 @@ def imports_of(path):
 
 
 def test_cli_is_a_leaf():
-    for path in PKG.glob("*.py"):
+    for path in PKG.rglob("*.py"):
         if path.name in ("cli.py", "__main__.py"):
             continue
         bad = [m for m in imports_of(path) if m in (".cli", "drillcpp.cli") or m.endswith(".cli")]
@@ -463,7 +463,7 @@ def test_cli_is_a_leaf():
 
 
 def test_library_code_does_not_print():
-    for path in PKG.glob("*.py"):
+    for path in PKG.rglob("*.py"):
         if path.name in ("cli.py", "reference.py"):  # the command-line entry points (python -m)
             continue
         tree = ast.parse(path.read_text())

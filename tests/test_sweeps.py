@@ -12,6 +12,7 @@ import drillcpp as dc
 from drillcpp import sweeps
 from drillcpp._stream import CsvWriter
 from drillcpp.cli import main
+from drillcpp.estimate import settled_estimates
 
 
 def write_csv(path, columns, data):
@@ -160,7 +161,7 @@ def test_with_estimates_last_healthy_settled():
     est = {"t_s": np.arange(6.0), "mu_static": [0.3, 0.40, 0.41, 0.41, 0.41, 0.9],
            "mu_kinetic": [0.2, 0.28, 0.29, 0.29, 0.29, 0.9], "a1_N": [1e6, 1e6, 1e6, 1.5e6, 2.1e6, 9e9],
            "a2_Nm": [2e3, 2e3, 2e3, 3e3, 4.4e3, 9e9], "phase": [0, 1, 1, 4, 4, 4], "health": [0, 0, 1, 0, 0, 2]}
-    vals = sweeps.settled_estimates(est)
+    vals = settled_estimates(est)
     assert vals == {"mu_static": 0.41, "mu_kinetic": 0.29, "a1_N": 2.1e6, "a2_Nm": 4.4e3}
     c = dc.with_estimates(paper, est)
     assert c.friction.mu_static == 0.41 and c.friction.mu_kinetic == 0.29
@@ -175,7 +176,7 @@ def test_with_estimates_last_healthy_settled():
         c3 = dc.with_estimates(paper, off)
     assert c3.bit.coefficients() == paper.bit.coefficients()
     with pytest.raises(dc.InvalidInputError, match="health"):
-        sweeps.settled_estimates({k: v for k, v in est.items() if k != "health"})
+        settled_estimates({k: v for k, v in est.items() if k != "health"})
 
 
 def test_cli_map_and_from(tmp_path, capsys, well_b):
@@ -231,11 +232,10 @@ def test_replay_folder_matches_estimate(tmp_path, capsys, well_b):
     assert main(["replay", str(case), str(tmp_path / "nothing"), "-o", str(tmp_path / "e")]) == 2
 
 
-def test_case_with_estimates_is_the_sweeps_function():
-    """Case.with_estimates (issue 13's spelling) puts the estimates into a copy."""
-    import drillcpp as dc
+def test_with_estimates_of_values_puts_them_into_a_copy():
+    """drillcpp.with_estimates (drillcpp.estimate; Case itself knows no estimates) puts the values into a copy."""
     case = dc.Case.load(str(Path(__file__).resolve().parents[1] / "cases" / "paper_1750m.toml"))
-    tuned = case.with_estimates({"mu_static": 0.4, "mu_kinetic": 0.3, "a1_N": 2e6, "a2_Nm": 4000.0})
+    tuned = dc.with_estimates(case, {"mu_static": 0.4, "mu_kinetic": 0.3, "a1_N": 2e6, "a2_Nm": 4000.0})
     assert (tuned.friction.mu_static, tuned.friction.mu_kinetic) == (0.4, 0.3)
     assert tuned.bit.coefficients() == pytest.approx((2e6, 4000.0), rel=1e-12)
     assert case.friction.mu_static == 0.42  # the original is untouched

@@ -12,18 +12,19 @@ drillcpp.plotting (``pip install 'drillcpp[plot]'``).
     est = dc.estimate(case, out)           # Table of dc.EST_COLUMNS
     res = dc.sweep(case, {"top_drive.setpoint_rpm": [40, 80, 120]})   # one run per point, in parallel
 """
-from ._lib import (DrillcppError, DrillcppWarning, InternalError, InvalidInputError, MissingDependencyError,
+from ._ffi import (DrillcppError, DrillcppWarning, InternalError, InvalidInputError, MissingDependencyError,
                    NumericError, ResourceError, StateError, ffi, lib)
 from ._table import COLUMNS, EST_COLUMNS, INPUTS, MEAS_COLUMNS, PROFILE_COLUMNS, Table
 from .case import (AxialSettings, Bit, Case, CaseError, Drilling, Friction, Numerics, ObserverSettings, Section, Survey,
-                   TopDrive, bit_coefficients, RPM, DEG, M_H)
-from .estimate import estimate
+                   TopDrive, bit_coefficients)
+from .estimate import estimate, with_estimates
 from .observer import FLAGS, HEALTH, PHASES, Observer, flag_names
 from .operating_points import OperatingPointFit
 from .rigstate import RIG_IN_COLUMNS, RIG_OUT_COLUMNS, RigState, rig_states
 from .rigstate import STATES as RIG_STATES
 from .simulator import Simulator, simulate
-from .sweeps import SweepResult, stick_slip_map, sweep, with_estimates
+from .sweeps import SweepResult, stick_slip_map, sweep
+from .units import DEG, M_H, RPM
 
 #: The loaded C library's version, "major.minor.patch" (the package's: one version source, meson.build).
 __version__: str = ffi.string(lib.drillcpp_version_string()).decode()
@@ -33,7 +34,7 @@ __all__ = [
     "Case", "Simulator", "simulate", "Observer", "estimate", "OperatingPointFit",
     # rig state (drillcpp.rigstate, docs/RIGSTATE.md)
     "RigState", "rig_states", "RIG_IN_COLUMNS", "RIG_OUT_COLUMNS", "RIG_STATES",
-    # sweeps (drillcpp.sweeps): parallel runs, the stick-slip map
+    # sweeps (drillcpp.sweeps): parallel runs, the stick-slip map of a case tuned by an estimate run
     "sweep", "stick_slip_map", "with_estimates", "SweepResult",
     # results
     "Table", "COLUMNS", "EST_COLUMNS", "MEAS_COLUMNS", "INPUTS", "PROFILE_COLUMNS",

@@ -1,20 +1,24 @@
-"""Bounded-memory helpers for the CLI: CSV written block by block, a
-decimated copy of a series for plotting, early size and disk-space checks."""
+"""Streams: the progress callback of a long run (Progress), CSV written block
+by block, a decimated copy of a series for plotting, early size and
+disk-space checks (bounded memory for the CLI)."""
 from __future__ import annotations
 
 import os
 import secrets
 import shutil
+from collections.abc import Callable
 
 import numpy as np
 
-from ._lib import InvalidInputError, ResourceError
+from ._ffi import InvalidInputError, ResourceError
 
 BLOCK_ROWS = 10_000          # rows per block simulated
 LOG_BLOCK_ROWS = 2_000       # rows per block read from a log (its text, parsed numbers and estimates are held)
 PLOT_POINTS = 20_000         # a plot keeps at most this many rows
 BYTES_PER_VALUE = 16         # "%.9g," is at most 16 characters ("-1.23456789e+06,")
 MAX_ARRAY_BYTES = 2 << 30    # the in-memory API refuses results larger than this
+
+Progress = Callable[[int, int], object]  # progress(done, total) after each block of a run, a log or a batch
 
 
 def check_array_size(rows: int, cols: int, what: str) -> None:

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from ._lib import InvalidInputError, MissingDependencyError, constants, lib
+from ._ffi import InvalidInputError, MissingDependencyError, constants, lib
 
 # Name (with unit) of each column macro, by the macro's suffix.
 NAMES: dict[str, dict[str, str]] = {

@@ -40,11 +40,8 @@ from typing import Iterable, NamedTuple
 
 import numpy as np
 
-from ._lib import InvalidInputError, check, ffi, lib
-
-RPM = 2.0 * math.pi / 60.0   # rad/s per rpm
-DEG = math.pi / 180.0        # rad per degree
-M_H = 1.0 / 3600.0           # m/s per m/h
+from ._ffi import InvalidInputError, check, ffi, lib
+from .units import DEG
 
 
 class CaseError(InvalidInputError):
@@ -425,13 +422,6 @@ class Case:
         if not isinstance(t, _Table):
             raise CaseError(f"no case table '{table}' (known: {', '.join(['survey', *_TABLES])})")
         return getattr(t, key)
-
-    def with_estimates(self, estimates) -> "Case":
-        """A copy with the observer's estimates (mu_static, mu_kinetic, a1_N, a2_Nm from
-        an estimate table or a dict) as the case's side friction and bit law: the
-        model of this well now (drillcpp.sweeps.with_estimates)."""
-        from . import sweeps
-        return sweeps.with_estimates(self, estimates)
 
     def __eq__(self, other) -> bool:
         return isinstance(other, Case) and self.to_dict() == other.to_dict()

@@ -14,13 +14,17 @@ import sys
 import threading
 from typing import Any, NoReturn, TextIO
 
-from . import io
-from ._lib import DrillcppError, InvalidInputError, ffi, lib
+from . import io, rigstate, sweeps
+from ._ffi import DrillcppError, InvalidInputError, ffi, lib
 from ._stream import Decimator, check_disk
 from ._table import COLUMNS, Table
+from ._tasks import CONNECT_TIMEOUT_S, TASK_WAIT_S
 from .case import Case
+from .demo import figures_available, run_demo, run_formation_demo, table
+from .estimate import estimate_file, settled_estimates, with_estimates
 from .observer import PHASES
-from .plotting import check_plot_path, plot_simulation
+from .plotting import check_plot_path, plot_map, plot_simulation
+from .simulator import Simulator
 
 
 class Progress:
@@ -42,7 +46,6 @@ class Progress:
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
-    from .simulator import Simulator
     case = Case.load(args.case)
     src = "[numerics] duration_s" if args.duration is None else "--duration"
     duration = case.numerics.duration_s if args.duration is None else args.duration
@@ -80,7 +83,6 @@ def estimate_line(s: dict[str, Any]) -> str:
 
 
 def cmd_estimate(args: argparse.Namespace) -> int:
-    from .estimate import estimate_file
     check_plot_path(args.plot)
     check_plot_path(args.formation_plot)
     follow = io.Follow(idle_exit_s=args.idle_exit) if args.follow else None
@@ -119,7 +121,6 @@ def cmd_survey(args: argparse.Namespace) -> int:
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
-    from .demo import figures_available, run_demo, run_formation_demo, table
     plots = figures_available()  # without matplotlib: one warning, the figures skipped
     summary = run_demo(out_dir=args.out, duration_s=args.duration, plots=plots)
     print(table(summary))
@@ -132,11 +133,10 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 # ---- sweeps: drillcpp map, drillcpp replay (drillcpp.sweeps) ----
 def cmd_map(args: argparse.Namespace) -> int:
-    from . import sweeps
     case = Case.load(args.case)
     if args.from_:
-        est = sweeps.settled_estimates(args.from_)
-        case = sweeps.with_estimates(case, est)
+        est = settled_estimates(args.from_)
+        case = with_estimates(case, est)
         print(f"from {args.from_}: " + ", ".join(f"{k} {v:.4g}" for k, v in est.items()))
     modes = [m.strip() for m in args.top_drive.split(",")] if args.top_drive else None
     axis = {"wob_kN": sweeps.parse_range(args.wob, "--wob")} if args.wob else \
@@ -147,7 +147,6 @@ def cmd_map(args: argparse.Namespace) -> int:
                                  duration_s=args.duration, transient_s=args.transient, engage_s=args.engage,
                                  scheduler=args.scheduler, workers=args.workers, wait_s=args.task_timeout,
                                  progress=Progress("map"), **axis)
-    from .plotting import plot_map
     os.makedirs(args.out, exist_ok=True)
     unit = "WOB kN" if args.wob else "ROP m/h"
     for mode, res in maps.items():
@@ -168,7 +167,6 @@ def cmd_map(args: argparse.Namespace) -> int:
 
 
 def cmd_replay(args: argparse.Namespace) -> int:
-    from . import sweeps
     failed = 0
     for s in sweeps.replay(Case.load(args.case), args.folder, args.output, scheduler=args.scheduler,
                            workers=args.workers, progress=Progress("replay"), wait_s=args.task_timeout):
@@ -183,11 +181,9 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
 
 def sweeps_timeouts() -> tuple[float, float]:
-    """(the Dask scheduler's answer, the wait per task) [s] (drillcpp.sweeps)."""
-    from . import sweeps
-    return sweeps.CONNECT_TIMEOUT_S, sweeps.TASK_WAIT_S
+    """(the Dask scheduler's answer, the wait per task) [s] (drillcpp.sweeps runs its tasks on drillcpp._tasks)."""
+    return CONNECT_TIMEOUT_S, TASK_WAIT_S
 def cmd_rigstate(args: argparse.Namespace) -> int:
-    from . import rigstate
     settings = dict(rigstate.parse_setting(x) for x in args.set or [])
     s = rigstate.rigstate_file(args.log, args.output, args.map, settings,
                                warn=lambda m: print(f"drillcpp: warning: {m}", file=sys.stderr))

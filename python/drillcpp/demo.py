@@ -32,15 +32,17 @@ from typing import Any
 
 import numpy as np
 
-from . import io
-from ._lib import DrillcppWarning, InvalidInputError, MissingDependencyError
-from ._table import COLUMNS, EST_COLUMNS, Table
-from .case import RPM, Case, ObserverSettings
-from .estimate import measurement_matrix
+from . import io, sweeps
+from ._ffi import DrillcppWarning, InvalidInputError, MissingDependencyError
+from ._table import EST_COLUMNS, Table
+from .case import Case, ObserverSettings
+from .estimate import measurement_matrix, settled_estimates, with_estimates
+from .formation import COLUMNS as FORMATION_COLUMNS
+from .formation import bit_radius, formation_log
 from .observer import FLAGS, HEALTH, Observer
-from .plotting import check_plot_path, plot_demo, plot_maps
+from .plotting import check_plot_path, plot_demo, plot_formation, plot_maps
 from .simulator import Simulator, simulate
-from . import sweeps
+from .units import RPM
 
 NOISE = 0.01          # relative measurement noise on surface speed and torque (1 %)
 TRUTH_OMEGA_C = 0.05  # rad/s; the case (and the observer) use 0.1
@@ -275,13 +277,13 @@ def table(summary: dict[str, Any]) -> str:
 
 
 def tuned_map(case: Case, est: Table, workers: int | None = None) -> tuple[dict[str, Any], dict[str, Any]]:
-    """The stick-slip map of the case tuned with the estimates (sweeps.with_estimates;
+    """The stick-slip map of the case tuned with the estimates (drillcpp.estimate.with_estimates;
     a value that never settled keeps the case's, the summary's "estimates" has those
     used): ({controller: SweepResult}, a summary: grid, free set points per WOB, wall time)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DrillcppWarning)  # a short run: the summary says what was used
-        used = sweeps.settled_estimates(est)
-    tuned = sweeps.with_estimates(case, used)
+        used = settled_estimates(est)
+    tuned = with_estimates(case, used)
     t0 = time.perf_counter()
     maps = sweeps.stick_slip_map(tuned, MAP_RPM, rop_m_h=MAP_ROP_M_H, top_drive=MAP_CONTROLLERS, workers=workers)
     wall = time.perf_counter() - t0
@@ -353,8 +355,6 @@ def run_formation_demo(out_dir: str = "out", case_path: str | None = None,
     "rows", "layers"}."""
     if plots is None:
         plots = figures_available()
-    from .formation import COLUMNS as FCOLS, bit_radius, formation_log
-    from .plotting import plot_formation
     path = case_path or str(resources.files("drillcpp").joinpath("cases", "two_formations.toml"))
     case = Case.load(path)
     truth = simulate(case, case.numerics.duration_s)
@@ -366,7 +366,7 @@ def run_formation_demo(out_dir: str = "out", case_path: str | None = None,
     flog = formation_log(est, data, bit_radius(case), 0.5, case.observer.rop_threshold_m_h / 3600.0)
     os.makedirs(out_dir, exist_ok=True)
     csv, png = os.path.join(out_dir, "formation_log.csv"), os.path.join(out_dir, "formation_log.png")
-    io.write_table(csv, FCOLS, flog)
+    io.write_table(csv, FORMATION_COLUMNS, flog)
     layers = [(float(case.value("drilling.bit_depth_m")), float(case.bit.specific_energy_Pa))]
     layers += [(float(t), float(e)) for t, e, _ in case.bit.formations]
     if plots:

@@ -1,34 +1,31 @@
 """Whole-log estimation: drillcpp.estimate(case, data) in memory, and
 estimate_file (the CLI's `drillcpp estimate CASE.toml --data LOG -o EST.csv
-[--plot EST.png]`) block by block. In memory the data name their columns with
+[--plot EST.png]`) block by block; with_estimates(case, est) puts an estimate
+run's settled values into a copy of the case (the model of the well now). In memory the data name their columns with
 SI units (t_s [s], omega_td_rad_s [rad/s], tau_top_Nm or tau_motor_Nm [N m],
 ...); files are read by drillcpp.io (CSV, LAS, WITSML; rig names and units)."""
 from __future__ import annotations
 
-import contextlib
 import datetime as _dt
-import json
 import math
 import os
 import re
-import signal
-import stat
-import tempfile
-import threading
 import warnings
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from typing import Any
 
 import numpy as np
 
 from . import io
-from ._lib import DrillcppError, DrillcppWarning, InvalidInputError
-from ._stream import Decimator, check_array_size, check_disk
+from ._ffi import DrillcppError, DrillcppWarning, InvalidInputError
+from ._stream import Decimator, Progress, check_array_size, check_disk
 from ._table import EST_COLUMNS, MEAS_COLUMNS, ColumnData, Table, as_columns
-from .case import Case
+from .case import Case, CaseError
+from ._state import StateFile, signals_held
+from .formation import COLUMNS as FORMATION_COLUMNS
+from .formation import FormationLog, bit_radius
 from .observer import FLAG_CLOCK_STALLED, Observer
-from .plotting import plot_estimates
-from .simulator import Progress
+from .plotting import plot_estimates, plot_formation
 
 #: The optional measurement columns a log may have, in MEAS_COLUMNS order:
 #: block velocity [m/s], bit and hole depth [m MD], weight on bit [N], on bottom (0/1).
@@ -305,7 +302,7 @@ def estimate_file(case_path: str, data_path: str, out_path: str, plot_path: str 
     warn = warn or _warn
     _distinct_outputs(data_path, {"-o": out_path, "--plot": plot_path, "--formation-log": formation_path,
                                   "--formation-plot": formation_plot, "--state": state_path})
-    state = _StateFile(state_path) if state_path else None
+    state = StateFile(state_path) if state_path else None
     if state_every is not None and not (follow and state):
         raise InvalidInputError("--state-every needs --follow and --state (a batch run writes its output, and so "
                                 "its state, only at the end)")
@@ -356,7 +353,7 @@ def estimate_file(case_path: str, data_path: str, out_path: str, plot_path: str 
                             continue
                     meas = np.full((len(data), len(MEAS_COLUMNS)), np.nan)
                     meas[:, dst] = data[:, src]
-                    with _signals_held(live_state):  # a stop lands between rows: the state matches the output
+                    with signals_held(live_state):  # a stop lands between rows: the state matches the output
                         est = run(meas, lines, out)
                         writer.write(est)
                     if len(est):
@@ -397,14 +394,12 @@ def estimate_file(case_path: str, data_path: str, out_path: str, plot_path: str 
         lg = {"t_s": d[:, ne], **{k: d[:, ne + 1 + i] for i, k in enumerate(shown)}}
         plot_estimates(Table(d[:, :ne], EST_COLUMNS), plot_path, lg)
     if flog is not None:
-        from . import formation
         ft = flog.table()
         flog.report(warn, formation_path or formation_plot)
         if formation_path:
-            io.write_table(formation_path, formation.COLUMNS, ft, units,
+            io.write_table(formation_path, FORMATION_COLUMNS, ft, units,
                            {**_meta(case_path, data_path, log.time_origin), "bin": f"{flog.bin:g} m"})
         if formation_plot:
-            from .plotting import plot_formation
             plot_formation(ft, formation_plot, title=os.path.basename(data_path))
     n = run.rows
     deg, lost = (run.health[1] / n, run.health[2] / n) if n else (0.0, 0.0)
@@ -420,139 +415,11 @@ def estimate_file(case_path: str, data_path: str, out_path: str, plot_path: str 
 
 def _formation_log(case: Case, names: Iterable[str], bin_len: str | float | None, units: str):
     """The formation log to fill while estimating (checked before the run)."""
-    from .formation import FormationLog, bit_radius
     if not {"bit_depth_m", "hole_depth_m"} & set(names):
         raise InvalidInputError("--formation-log needs the bit depth: the log has no bit or hole depth column")
     default = "1ft" if units == "field" else "0.5m"
     return FormationLog(bit_radius(case), bin_len if bin_len is not None else default,
                         float(case.observer.rop_threshold_m_h) / 3600.0)
-
-
-class _StateFile:
-    """--state FILE: the observer's checkpoint, and FILE.json beside it with the
-    time of t_s = 0 (ISO 8601, null for elapsed times) and the checkpoint's last
-    time, so the next log's clock is related to the state's, not to its own
-    first row."""
-
-    def __init__(self, path: str):
-        self.path, self.meta_path = path, path + ".json"
-        for p in (self.path, self.meta_path):
-            _regular_or_missing(p, f"--state {path}" if p == path else f"--state {path}: its time record {p}")
-        self.meta: dict[str, Any] | None = None
-        self.last: float | None = None
-
-    def load(self, obs: Observer) -> float | None:
-        """Loads the checkpoint into obs when it exists; the time of its last sample, or None."""
-        if not os.path.exists(self.path):
-            return None
-        try:
-            with open(self.path, "rb") as f:
-                data = f.read()
-        except OSError as e:
-            raise InvalidInputError(f"--state {self.path}: cannot read: {e.strerror}") from None
-        try:
-            obs.load(data)
-        except DrillcppError as e:
-            raise InvalidInputError(f"--state {self.path}: {e} (delete it to start afresh)") from None
-        self.last = obs.last_time
-        if os.path.exists(self.meta_path):
-            try:
-                with open(self.meta_path, encoding="utf-8") as f:
-                    meta = json.load(f)
-                origin = meta["time_origin"]
-                meta["origin"] = None if origin is None else _dt.datetime.fromisoformat(origin)
-                last = float(meta["last_time_s"])
-            except (OSError, ValueError, KeyError, TypeError) as e:
-                raise InvalidInputError(f"--state {self.path}: its time record {self.meta_path} is damaged ({e}): "
-                                        f"delete both to start afresh") from None
-            if not (last == self.last or (math.isnan(last) and math.isnan(self.last))):
-                raise InvalidInputError(f"--state {self.path}: its time record {self.meta_path} is for a state "
-                                        f"ending at t_s = {last:.9g} s, the state ends at {self.last:.9g} s (one "
-                                        f"of them replaced?): delete both to start afresh")
-            self.meta = meta
-        return self.last
-
-    def relate(self, log: io.Log, data_path: str) -> tuple[float, _dt.datetime | None]:
-        """(shift [s] to add to the log's t_s, time of t_s = 0) for a log whose clock is now known."""
-        mine = log.time_origin
-        if self.last is None:
-            return 0.0, mine
-        if self.meta is None:
-            if mine is None:
-                return 0.0, None  # elapsed times, a state from before the time record: as before
-            raise InvalidInputError(f"--state {self.path} has no time record {self.meta_path} (written by an older "
-                                    f"drillcpp, or copied alone) and log {data_path} has absolute times: its rows "
-                                    f"cannot be placed on the state's clock; delete the state to start afresh")
-        theirs = self.meta["origin"]
-        if (theirs is None) != (mine is None):
-            have = "elapsed times (no date)" if mine is None else f"absolute times (from {io.iso(mine)})"
-            was = "absolute times" if theirs is not None else "elapsed times"
-            raise InvalidInputError(f"--state {self.path} continues a log with {was}; log {data_path} has {have}: "
-                                    f"the two clocks cannot be related (a log of another well or run?); delete "
-                                    f"the state to start afresh")
-        if mine is None:
-            return 0.0, None
-        return (mine - theirs).total_seconds(), theirs
-
-    def save(self, obs: Observer, origin: _dt.datetime | None) -> None:
-        """Writes the checkpoint and its time record, each atomically."""
-        meta = {"time_origin": None if origin is None else origin.isoformat(), "last_time_s": obs.last_time}
-        _atomic_write(self.meta_path, json.dumps(meta).encode(), f"--state {self.path}")
-        _atomic_write(self.path, obs.save(), f"--state {self.path}")
-
-
-def _regular_or_missing(path: str, what: str) -> None:
-    """Refuses a path that exists and is not a regular file (a FIFO would block, a device never end)."""
-    try:
-        st = os.stat(path)
-    except FileNotFoundError:
-        return
-    except OSError as e:
-        raise InvalidInputError(f"{what}: cannot use it: {e.strerror}") from None
-    if not stat.S_ISREG(st.st_mode):
-        kind = "a directory" if stat.S_ISDIR(st.st_mode) else "a FIFO" if stat.S_ISFIFO(st.st_mode) else \
-            "a device or socket"
-        raise InvalidInputError(f"{what} is {kind}, not a regular file: give a file path for the checkpoint")
-
-
-def _atomic_write(path: str, data: bytes, what: str) -> None:
-    """data to path through a temporary file of its folder, fsynced and renamed over it."""
-    d = os.path.dirname(os.path.abspath(path))
-    try:
-        fd, tmp = tempfile.mkstemp(dir=d, prefix=os.path.basename(path) + ".", suffix=".part")
-    except OSError as e:
-        raise InvalidInputError(f"{what}: cannot write in {d}: {e.strerror}") from None
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except OSError as e:
-        with contextlib.suppress(OSError):
-            os.remove(tmp)
-        raise InvalidInputError(f"{what}: cannot write: {e.strerror}") from None
-    with contextlib.suppress(OSError):  # the rename itself made durable
-        dfd = os.open(d, os.O_RDONLY)
-        try:
-            os.fsync(dfd)
-        finally:
-            os.close(dfd)
-
-
-@contextlib.contextmanager
-def _signals_held(on: bool):
-    """SIGINT and SIGTERM held (delivered at the end) while on: the observer's step and
-    the output row of a live feed happen both or neither."""
-    if not (on and hasattr(signal, "pthread_sigmask") and threading.current_thread() is threading.main_thread()):
-        yield
-        return
-    held = {signal.SIGINT, signal.SIGTERM}
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def _distinct_outputs(data_path: str, paths: dict[str, str | None]) -> None:
@@ -583,3 +450,85 @@ def _meta(case_path: str, data_path: str, origin: _dt.datetime | None) -> dict[s
     if origin is not None:
         meta["time0"] = io.iso(origin) + " (t_s = 0)"
     return meta
+
+
+# ---- estimates into the case ----
+ESTIMATED = {"mu_static": ("friction", "mu_static"), "mu_kinetic": ("friction", "mu_kinetic"),
+             "a1_N": ("bit", "a1_N"), "a2_Nm": ("bit", "a2_Nm")}
+#: Observer phases whose estimates have settled: mu_s, mu_k are tuned in
+#: off-bottom tuning (1) and then held; a1, a2 in on-bottom tuning (4).
+MU_PHASES, BIT_PHASES = (1, 2, 3, 4), (4,)
+
+
+def _read_csv(path: str) -> dict[str, np.ndarray]:
+    """The columns of a CSV table of numbers with a header line ("#" lines skipped)."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            lines = [ln for ln in f if ln.strip() and not ln.lstrip().startswith("#")]
+    except (OSError, UnicodeDecodeError) as e:
+        raise InvalidInputError(f"estimates {path}: cannot read it: {e}") from None
+    if len(lines) < 2:
+        raise InvalidInputError(f"estimates {path}: a header line and rows of numbers are needed")
+    names = [h.strip() for h in lines[0].split(",")]
+    try:
+        data = np.loadtxt(lines[1:], delimiter=",", ndmin=2)
+    except ValueError as e:
+        raise InvalidInputError(f"estimates {path}: not a CSV table of numbers ({e})") from None
+    if data.shape[1] != len(names):
+        raise InvalidInputError(f"estimates {path}: {data.shape[1]} values a row, {len(names)} names")
+    return {n: data[:, i] for i, n in enumerate(names)}
+
+
+def settled_estimates(est: Any) -> dict[str, float]:
+    """The last healthy settled values of an estimate run (a CSV path or columns with
+    mu_static, mu_kinetic, a1_N, a2_Nm, phase, health): mu_s, mu_k from the last
+    row with health ok (0) at or after off-bottom tuning, a1, a2 from the last such
+    row in on-bottom tuning. A value never settled is left out (warned)."""
+    if isinstance(est, (str, os.PathLike)):
+        cols = _read_csv(os.fspath(est))
+    else:
+        cols = as_columns(est, "with_estimates")
+    missing = [k for k in (*ESTIMATED, "phase", "health") if k not in cols]
+    if missing:
+        raise InvalidInputError(f"estimates: no column {', '.join(missing)} (an `estimate` run's output has them)")
+    phase = np.asarray(cols["phase"])
+    ok = np.asarray(cols["health"]) == 0
+    out = {}
+    for names, phases in ((("mu_static", "mu_kinetic"), MU_PHASES), (("a1_N", "a2_Nm"), BIT_PHASES)):
+        rows = np.nonzero(ok & np.isin(phase, phases))[0]
+        if len(rows) == 0:
+            warnings.warn(f"estimates: {' and '.join(names)} never settled with health ok (phases "
+                          f"{', '.join(map(str, phases))}): the case's values are kept", DrillcppWarning,
+                          stacklevel=3)
+            continue
+        for k in names:
+            out[k] = float(np.asarray(cols[k])[rows[-1]])
+    return out
+
+
+def with_estimates(case: Case, est: Any) -> Case:
+    """A copy of case with the side friction (mu_static, mu_kinetic) and bit-rock law
+    (a1, a2) of an estimate run's last healthy settled values (settled_estimates; est:
+    an estimate output, CSV path or columns, or settled_estimates' dict of values),
+    so a map of it is the map of the well as the observer sees it now. A physical
+    [bit] keeps its radius and wear flat: the rock's specific energy and contact
+    stress are set to give a1 and a2 (so its WOB response stays defined)."""
+    vals = dict(est) if isinstance(est, Mapping) and all(np.ndim(v) == 0 for v in est.values()) \
+        else settled_estimates(est)
+    c = case.copy()
+    for k in ("mu_static", "mu_kinetic"):
+        if k in vals:
+            setattr(c.friction, k, vals[k])
+    if "a1_N" in vals:
+        b = c.bit
+        if b.is_set("radius_m"):
+            a, mg, l = float(b.radius_m), float(b.mu_gamma), float(b.wear_flat_m)
+            b.specific_energy_Pa = vals["a1_N"] / (math.pi * a * a)
+            if mg > 0 and l > 0:
+                b.contact_stress_Pa = vals["a2_Nm"] / (mg * a * a * l)
+            else:
+                raise CaseError("with_estimates: the [bit] has mu_gamma or wear_flat_m = 0, so a2 cannot be set "
+                                "through the contact stress; give a1_N and a2_Nm instead")
+        else:
+            b.a1_N, b.a2_Nm = vals["a1_N"], vals["a2_Nm"]
+    return c

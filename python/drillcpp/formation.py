@@ -39,7 +39,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from ._lib import DrillcppWarning, InvalidInputError
+from ._ffi import DrillcppWarning, InvalidInputError
 from ._table import EST_COLUMNS, Table
 
 #: The formation log's columns (SI; io.open_output gives ft, psi, lbf/ft in field units).

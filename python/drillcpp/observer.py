@@ -7,7 +7,8 @@ from typing import overload
 
 import numpy as np
 
-from ._lib import Handle, InvalidInputError, Out, as_double_ptr, constants, ffi, lib, lookup, out_array
+from ._ffi import InvalidInputError, as_double_ptr, constants, ffi, lib, lookup
+from ._handle import Handle, Out, out_array
 from ._table import EST_COLUMNS, MEAS_COLUMNS, Table
 
 assert len(MEAS_COLUMNS) == lib.DRILLCPP_MEAS_COLUMNS and len(EST_COLUMNS) == lib.DRILLCPP_EST_COLUMNS

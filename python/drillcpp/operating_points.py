@@ -11,7 +11,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._lib import InvalidInputError, StandaloneHandle, as_double_ptr, constants, ffi, lib
+from ._ffi import InvalidInputError, as_double_ptr, constants, ffi, lib
+from ._handle import StandaloneHandle
 from ._table import Table
 
 #: Settings by name (DRILLCPP_OP_P_*): window, steady_rel, wob_drift_rel,

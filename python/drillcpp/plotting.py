@@ -16,10 +16,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ._lib import InvalidInputError, MissingDependencyError
+from ._ffi import InvalidInputError, MissingDependencyError
 from ._table import COLUMNS, EST_COLUMNS, ColumnData, Table, as_columns
-from .case import RPM
+from .formation import COLUMNS as FORMATION_COLUMNS
 from .observer import FLAGS, HEALTH
+from .units import RPM
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -256,8 +257,7 @@ def plot_formation(flog: ColumnData, path: str | None = None, truth: Sequence[tu
     the intrinsic specific energy eps (MPa, mean +- std per bin), the contact term
     a2/a^2 (kN/m) and Teale's MSE (MPa). truth: optional (top MD [m], eps [Pa])
     layers drawn as a step line on the eps track."""
-    from .formation import COLUMNS as FCOLS
-    d = _named(flog, FCOLS)
+    d = _named(flog, FORMATION_COLUMNS)
     z = np.asarray(d["depth_m"])
     fig = _figure(figsize=(8, 7))
     ax = fig.subplots(1, 3, sharey=True)

@@ -15,15 +15,22 @@ use.
 """
 from __future__ import annotations
 
+import csv
+import datetime as dt
 import math
 import os
+import time as _time
+import warnings
 from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
-from ._lib import InvalidInputError, StandaloneHandle, as_double_ptr, check, constants, ffi, lib, out_array
+from ._ffi import DrillcppWarning, InvalidInputError, as_double_ptr, check, constants, ffi, lib
+from ._handle import StandaloneHandle, out_array
+from ._stream import check_array_size
 from ._table import Table
+from .io import RIG_CHANNELS, load_map, open_log, read_log
 
 #: Input columns of the core, in order (DRILLCPP_RIG_IN_*), SI.
 RIG_IN_COLUMNS = ["t_s", "block_position_m", "hook_load_N", "omega_td_rad_s", "tau_top_Nm", "flow_in_m3_s",
@@ -197,9 +204,6 @@ def rig_states(log: Mapping[str, np.ndarray], detector: RigState | None = None, 
     InvalidInputError naming the channel. Without block_weight_N (and with
     learn) the block weight is learned from the whole log first
     (learn_block_weight); the core alone learns it from the first connection on."""
-    import warnings
-
-    from ._lib import DrillcppWarning
     for w in check_channels(log):
         warnings.warn(w, DrillcppWarning, stacklevel=2)
     n = len(np.asarray(log["t_s"]))
@@ -223,8 +227,7 @@ def read_rig_log(path: str, channel_map: Any = None, warn: Any = None) -> dict[s
     """A whole rig log as {SI column name: values} with the rig-state channels
     (drillcpp.io.RIG_CHANNELS: block_position_m, flow_in_m3_s, ...), for
     rig_states. channel_map: a ChannelMap or the path of a map file."""
-    from . import io
-    return io.read_log(path, channel_map, ("time",), warn, channels=io.RIG_CHANNELS)
+    return read_log(path, channel_map, ("time",), warn, channels=RIG_CHANNELS)
 
 
 #: The log channels the detector reads (channel map keys), for open_log's needs.
@@ -251,14 +254,9 @@ def rigstate_file(path: str, out_path: str, channel_map: Any = None, settings: M
     (``time``, when the log's times are absolute), rig_state (name),
     rig_state_code (WITS), bit_depth_m, hole_depth_m, in_slips, on_bottom.
     Returns a summary: rows, the share of each state, the time per row."""
-    import csv
-    import datetime as dt
-    import time as _time
-
-    from . import io
-    cmap = io.load_map(channel_map, io.RIG_CHANNELS) if isinstance(channel_map, str) else channel_map
-    with io.open_log(path, cmap, ("time",), warn, channels=io.RIG_CHANNELS) as log:
-        io.check_array_size(log.size // 16 if log.format == "csv" else log.size, len(log.names), f"log {path}")
+    cmap = load_map(channel_map, RIG_CHANNELS) if isinstance(channel_map, str) else channel_map
+    with open_log(path, cmap, ("time",), warn, channels=RIG_CHANNELS) as log:
+        check_array_size(log.size // 16 if log.format == "csv" else log.size, len(log.names), f"log {path}")
         parts = [b for _, b in log.blocks()]
         origin = log.time_origin
         names = list(log.names)

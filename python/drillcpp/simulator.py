@@ -2,13 +2,14 @@
 columns of COLUMNS, SI units in the names), read profiles and scalar information."""
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from typing import overload
 
 import numpy as np
 
-from ._lib import Handle, InvalidInputError, Out, as_double_ptr, constants, ffi, lib, lookup, out_array
-from ._stream import BLOCK_ROWS, check_array_size
+from ._ffi import InvalidInputError, as_double_ptr, constants, ffi, lib, lookup
+from ._handle import Handle, Out, out_array
+from ._stream import BLOCK_ROWS, Progress, check_array_size
 from ._table import COLUMNS, INPUTS, Table
 from .case import Case
 
@@ -17,8 +18,6 @@ assert len(COLUMNS) == lib.DRILLCPP_SIM_COLUMNS
 # travel_time [s], time [s], length [m], breakoff_torque [N m], sliding_torque [N m],
 # twist [rad], sections.
 INFO = {name.lower(): v for name, v in constants("INFO").items()}
-
-Progress = Callable[[int, int], object]  # progress(done, total) after each block
 
 
 class Simulator(Handle):

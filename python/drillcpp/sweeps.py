@@ -9,37 +9,39 @@ default ``stick_slip_metrics`` over the run after its transient).
 driller's question: each point drills on bottom at a constant set point and a
 constant WOB (or ROP) from rest, and the stick-slip index of the bit speed
 after the transient says whether the string stick-slips there. ``CLI: drillcpp
-map``. ``with_estimates(case, est)`` takes mu_s, mu_k, a1, a2 from an
-``estimate`` run so the map is that of the well as the observer sees it now.
+map``. ``drillcpp.with_estimates(case, est)`` (drillcpp.estimate) takes mu_s,
+mu_k, a1, a2 from an ``estimate`` run so the map is that of the well as the
+observer sees it now.
 
 Every point is a task: the case as TOML text (``Case.to_toml``), rebuilt on
 the worker (``Case.loads``) and simulated by the C core. Tasks run in this
 process (``workers=1``), in local processes (default: one per core,
 concurrent.futures), or on a Dask cluster (``scheduler="tcp://HOST:PORT"`` or a
 ``distributed.Client``; ``pip install 'drillcpp[dask]'``; the workers need
-drillcpp installed). The simulation is deterministic, so the results are
-identical whatever runs them.
+drillcpp installed): drillcpp._tasks.run_tasks. The simulation is
+deterministic, so the results are identical whatever runs them.
 """
 from __future__ import annotations
 
-import concurrent.futures
 import itertools
 import math
-import multiprocessing
 import os
 import re
-import threading
+import tempfile
 import warnings
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
-from ._lib import DrillcppError, DrillcppWarning, InvalidInputError, MissingDependencyError
-from ._stream import CsvWriter, PartFile
+from ._ffi import DrillcppError, DrillcppWarning, InvalidInputError, MissingDependencyError
+from ._stream import CsvWriter, PartFile, Progress
 from ._table import Table
-from .case import RPM, M_H, Case, CaseError, _Table
-from .simulator import Progress, Simulator
+from ._tasks import ClusterError, run_tasks  # noqa: F401 (ClusterError: raised by sweeps on Dask)
+from .case import Case, CaseError, _Table
+from .estimate import estimate_file
+from .simulator import Simulator
+from .units import M_H, RPM
 
 #: The columns of stick_slip_metrics (names carry their unit; no unit: dimensionless).
 METRICS = ["ssi", "bit_mean_rpm", "bit_peak_rpm", "stick_fraction", "tau_bit_mean_Nm", "rop_m_h",
@@ -109,188 +111,6 @@ def _simulate_text(text: str, duration_s: float, transient_s: float,
 
 def _simulate_task(args: tuple) -> tuple[dict[str, float], str, list[str]]:
     return _simulate_text(*args)
-
-
-# ---- running tasks ----
-#: A Dask scheduler must answer within this [s] (the connection and its first reply).
-CONNECT_TIMEOUT_S = 10.0
-#: The longest wait [s] for the next task of a batch to finish (each is one simulation or one log).
-TASK_WAIT_S = 1800.0
-_ADDRESS = re.compile(r"^(tcp://)?(\[[0-9A-Fa-f:.]+\]|[^/:\[\]\s]+):(\d{1,5})$")
-
-
-class ClusterError(DrillcppError):
-    """The Dask cluster failed a batch: its workers died, or no task finished in time."""
-
-
-def _probe(address: str, timeout: float) -> None:
-    """Connects to a Dask scheduler and waits for its identity, all within timeout [s]
-    (distributed.Client's own timeout covers only the connection: a server that
-    accepts it and never answers would hold the Client forever)."""
-    import asyncio
-    from distributed.comm import connect
-
-    async def ask():
-        comm = await connect(address, timeout=timeout)
-        try:
-            await comm.write({"op": "identity"})
-            return await comm.read()
-        finally:
-            comm.abort()
-
-    box: dict[str, Any] = {}
-
-    def target():  # its own thread and event loop: the caller may be running one (Jupyter)
-        try:
-            box["reply"] = asyncio.run(asyncio.wait_for(ask(), timeout))
-        except BaseException as e:  # noqa: BLE001 - reported below
-            box["error"] = e
-
-    t = threading.Thread(target=target, name="drillcpp-dask-probe", daemon=True)
-    t.start()
-    t.join(timeout + 5.0)
-    reply, err = box.get("reply"), box.get("error")
-    if "reply" not in box and (err is None or isinstance(err, (TimeoutError, asyncio.TimeoutError))):
-        raise InvalidInputError(f"the Dask scheduler at {address} accepted the connection but did not answer in "
-                                f"{timeout:g} s: is it a Dask scheduler (its port, not the dashboard's), and "
-                                f"not overloaded?")
-    if err is not None:
-        raise InvalidInputError(f"cannot reach the Dask scheduler at {address}: {_one_line(err)}")
-    if not (isinstance(reply, dict) and reply.get("type") == "Scheduler"):
-        raise InvalidInputError(f"{address} answered, but not as a Dask scheduler (it says "
-                                f"{str(reply)[:60]!r}): give the scheduler's address tcp://HOST:PORT")
-
-
-def _one_line(e: BaseException) -> str:
-    text = str(e).strip()
-    return f"{type(e).__name__}: {text.splitlines()[0]}" if text else type(e).__name__
-
-
-def _client(scheduler: Any):
-    """(a distributed.Client, whether we made it) for an address or a Client."""
-    try:
-        import distributed
-    except ImportError:
-        raise MissingDependencyError("a Dask scheduler needs dask.distributed: pip install 'drillcpp[dask]'") \
-            from None
-    if isinstance(scheduler, distributed.Client):
-        return scheduler, False
-    if not (isinstance(scheduler, str) and _ADDRESS.match(scheduler.strip())):
-        raise InvalidInputError(f"scheduler {scheduler!r} is not a Dask scheduler address: give tcp://HOST:PORT "
-                                f"(e.g. tcp://10.0.0.5:8786)")
-    scheduler = scheduler.strip()
-    _probe(scheduler, CONNECT_TIMEOUT_S)
-    try:
-        return distributed.Client(scheduler, timeout=f"{CONNECT_TIMEOUT_S}s"), True
-    except (OSError, TimeoutError) as e:
-        raise InvalidInputError(f"cannot reach the Dask scheduler at {scheduler}: {e}") from None
-
-
-def _dask_results(futures: list, results: list, tick: Callable[[], None], wait_s: float) -> None:
-    """Fills results[i] from futures[i] as they finish, each wait bounded by wait_s [s]."""
-    import distributed
-    index = {f.key: i for i, f in enumerate(futures)}
-    pending = set(futures)
-    while pending:
-        done, pending = _wait_some(pending, wait_s)
-        for f in done:
-            try:
-                results[index[f.key]] = f.result()
-            except distributed.KilledWorker as e:
-                raise ClusterError(f"the Dask workers died running a task ({_one_line(e)}): a worker that "
-                                   f"crashes or runs out of memory is restarted and the task retried, then "
-                                   f"given up; see the workers' logs (memory limit, a core dump)") from None
-            tick()
-
-
-def _wait_some(pending: set, wait_s: float) -> tuple[set, set]:
-    import distributed
-    try:
-        return distributed.wait(pending, timeout=wait_s, return_when="FIRST_COMPLETED")
-    except TimeoutError:
-        raise ClusterError(f"no task finished in {wait_s:g} s ({len(pending)} waiting): does the Dask cluster "
-                           f"have workers, and are they alive? (the wait per task: --task-timeout)") from None
-
-
-def _mp_context() -> multiprocessing.context.BaseContext:
-    """fork (fast, and a script needs no __main__ guard) unless this process runs
-    threads (a Dask client, a GUI): forking those is unsafe, so forkserver then."""
-    methods = multiprocessing.get_all_start_methods()
-    if "fork" in methods and threading.active_count() == 1:
-        return multiprocessing.get_context("fork")
-    return multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
-
-
-def run_tasks(fn: Callable[[Any], Any], items: Sequence[Any], scheduler: Any = None, workers: int | None = None,
-              progress: Progress | None = None, wait_s: float | None = None) -> list[Any]:
-    """[fn(item) for item in items], in order, computed in parallel: on the Dask
-    cluster of `scheduler` (an address "tcp://HOST:PORT" or a distributed.Client),
-    else in `workers` local processes (default: one per core; 1: in this process).
-    fn must be a module-level function (it is pickled). progress(done, total)
-    after each task. On Dask, the scheduler must answer within CONNECT_TIMEOUT_S
-    and each wait for the next task is bounded by wait_s [s] (default
-    TASK_WAIT_S); a timeout or workers that keep dying raise ClusterError."""
-    items = list(items)
-    n = len(items)
-    results: list[Any] = [None] * n
-    done = 0
-
-    def tick():
-        nonlocal done
-        done += 1
-        if progress:
-            progress(done, n)
-
-    if scheduler is not None:
-        client, own = _client(scheduler)
-        try:
-            futures = client.map(fn, items, pure=False)
-            try:
-                _dask_results(futures, results, tick, TASK_WAIT_S if wait_s is None else float(wait_s))
-            except BaseException:
-                client.cancel(futures)
-                raise
-        finally:
-            if own:
-                client.close()
-        return results
-    workers = (os.cpu_count() or 1) if workers is None else int(workers)
-    if workers < 1:
-        raise InvalidInputError(f"workers must be >= 1, got {workers}")
-    if workers == 1 or n <= 1:
-        for i, item in enumerate(items):
-            results[i] = fn(item)
-            tick()
-        return results
-    pool = concurrent.futures.ProcessPoolExecutor(max_workers=min(workers, n), mp_context=_mp_context(),
-                                                  initializer=_quiet_worker)
-    try:
-        futures = {pool.submit(fn, item): i for i, item in enumerate(items)}
-        for f in concurrent.futures.as_completed(futures):
-            results[futures[f]] = f.result()
-            tick()
-    except BaseException:  # Ctrl-C, an error: stop the workers now, without waiting for their tasks
-        _stop(pool)
-        raise
-    pool.shutdown()
-    return results
-
-
-def _quiet_worker() -> None:
-    """A local worker leaves Ctrl-C (SIGINT to the terminal's process group) to the
-    parent, which stops the workers: no traceback from each of them."""
-    import signal
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
-def _stop(pool: concurrent.futures.ProcessPoolExecutor) -> None:
-    procs = list((getattr(pool, "_processes", None) or {}).values())  # the executor's own processes
-    pool.shutdown(wait=False, cancel_futures=True)
-    for p in procs:
-        if p.is_alive():
-            p.terminate()
-    for p in procs:
-        p.join(5.0)
 
 
 # ---- setting case values by name ----
@@ -648,97 +468,11 @@ def format_ranges(ranges: Mapping[float, Sequence[tuple[float, float]]]) -> str:
     return "; ".join(f"{y:g}: {', '.join(map(one, rs)) if rs else 'none'}" for y, rs in ranges.items())
 
 
-# ---- estimates into the case ----
-ESTIMATED = {"mu_static": ("friction", "mu_static"), "mu_kinetic": ("friction", "mu_kinetic"),
-             "a1_N": ("bit", "a1_N"), "a2_Nm": ("bit", "a2_Nm")}
-#: Observer phases whose estimates have settled: mu_s, mu_k are tuned in
-#: off-bottom tuning (1) and then held; a1, a2 in on-bottom tuning (4).
-MU_PHASES, BIT_PHASES = (1, 2, 3, 4), (4,)
-
-
-def _read_csv(path: str) -> dict[str, np.ndarray]:
-    """The columns of a CSV table of numbers with a header line ("#" lines skipped)."""
-    try:
-        with open(path, encoding="utf-8") as f:
-            lines = [ln for ln in f if ln.strip() and not ln.lstrip().startswith("#")]
-    except (OSError, UnicodeDecodeError) as e:
-        raise InvalidInputError(f"estimates {path}: cannot read it: {e}") from None
-    if len(lines) < 2:
-        raise InvalidInputError(f"estimates {path}: a header line and rows of numbers are needed")
-    names = [h.strip() for h in lines[0].split(",")]
-    try:
-        data = np.loadtxt(lines[1:], delimiter=",", ndmin=2)
-    except ValueError as e:
-        raise InvalidInputError(f"estimates {path}: not a CSV table of numbers ({e})") from None
-    if data.shape[1] != len(names):
-        raise InvalidInputError(f"estimates {path}: {data.shape[1]} values a row, {len(names)} names")
-    return {n: data[:, i] for i, n in enumerate(names)}
-
-
-def settled_estimates(est: Any) -> dict[str, float]:
-    """The last healthy settled values of an estimate run (a CSV path or columns with
-    mu_static, mu_kinetic, a1_N, a2_Nm, phase, health): mu_s, mu_k from the last
-    row with health ok (0) at or after off-bottom tuning, a1, a2 from the last such
-    row in on-bottom tuning. A value never settled is left out (warned)."""
-    if isinstance(est, (str, os.PathLike)):
-        cols = _read_csv(os.fspath(est))
-    else:
-        from ._table import as_columns
-        cols = as_columns(est, "with_estimates")
-    missing = [k for k in (*ESTIMATED, "phase", "health") if k not in cols]
-    if missing:
-        raise InvalidInputError(f"estimates: no column {', '.join(missing)} (an `estimate` run's output has them)")
-    phase = np.asarray(cols["phase"])
-    ok = np.asarray(cols["health"]) == 0
-    out = {}
-    for names, phases in ((("mu_static", "mu_kinetic"), MU_PHASES), (("a1_N", "a2_Nm"), BIT_PHASES)):
-        rows = np.nonzero(ok & np.isin(phase, phases))[0]
-        if len(rows) == 0:
-            warnings.warn(f"estimates: {' and '.join(names)} never settled with health ok (phases "
-                          f"{', '.join(map(str, phases))}): the case's values are kept", DrillcppWarning,
-                          stacklevel=3)
-            continue
-        for k in names:
-            out[k] = float(np.asarray(cols[k])[rows[-1]])
-    return out
-
-
-def with_estimates(case: Case, est: Any) -> Case:
-    """A copy of case with the side friction (mu_static, mu_kinetic) and bit-rock law
-    (a1, a2) of an estimate run's last healthy settled values (settled_estimates; est:
-    an estimate output, CSV path or columns, or settled_estimates' dict of values),
-    so a map of it is the map of the well as the observer sees it now. A physical
-    [bit] keeps its radius and wear flat: the rock's specific energy and contact
-    stress are set to give a1 and a2 (so its WOB response stays defined)."""
-    vals = dict(est) if isinstance(est, Mapping) and all(np.ndim(v) == 0 for v in est.values()) \
-        else settled_estimates(est)
-    c = case.copy()
-    for k in ("mu_static", "mu_kinetic"):
-        if k in vals:
-            setattr(c.friction, k, vals[k])
-    if "a1_N" in vals:
-        b = c.bit
-        if b.is_set("radius_m"):
-            a, mg, l = float(b.radius_m), float(b.mu_gamma), float(b.wear_flat_m)
-            b.specific_energy_Pa = vals["a1_N"] / (math.pi * a * a)
-            if mg > 0 and l > 0:
-                b.contact_stress_Pa = vals["a2_Nm"] / (mg * a * a * l)
-            else:
-                raise CaseError("with_estimates: the [bit] has mu_gamma or wear_flat_m = 0, so a2 cannot be set "
-                                "through the contact stress; give a1_N and a2_Nm instead")
-        else:
-            b.a1_N, b.a2_Nm = vals["a1_N"], vals["a2_Nm"]
-    return c
-
-
-
 # ---- many logs through the observer ----
 LOG_SUFFIXES = (".csv", ".las", ".xml")
 def _replay_task(args: tuple[str, str, str]) -> dict[str, Any]:
     """One log: the case (TOML text, written to a temporary file) and estimate_file.
     Returns the summary (last: {column: value}) with "warnings" and "error"."""
-    import tempfile
-    from .estimate import estimate_file
     text, log, out = args
     msgs: list[str] = []
     fd, tmp = tempfile.mkstemp(suffix=".toml")
