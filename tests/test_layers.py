@@ -110,6 +110,13 @@ def package_imports(name: str, path: Path) -> list[tuple[int, str, bool]]:
     return sorted(set(found))
 
 
+def test_the_check_sees_imports_in_functions_and_through_subpackages(tmp_path):
+    src = tmp_path / "m.py"
+    src.write_text("def f():\n    from . import sweeps\nfrom .io.csv import CsvLog\nimport drillcpp\n")
+    got = {(m, top) for _, m, top in package_imports("case", src)}
+    assert got == {("sweeps", False), ("io", True), ("io.csv", True), ("__init__", True)}
+
+
 def test_every_module_has_a_layer():
     assert sorted(modules()) == sorted(LAYER), "add a new module to LAYERS (and the README's layout)"
 
