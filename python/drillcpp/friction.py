@@ -24,7 +24,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._lib import InvalidInputError, StandaloneHandle, as_double_ptr, check, ffi, lib
+from ._ffi import InvalidInputError, as_double_ptr, check, ffi, lib
+from ._handle import StandaloneHandle
 from ._table import Table
 from .rigstate import SETTINGS as RIG_SETTINGS
 from .rigstate import STATES

@@ -30,10 +30,14 @@ from typing import Any
 
 import numpy as np
 
-from ._lib import InvalidInputError
+from . import io
+from ._ffi import InvalidInputError
 from ._table import Table
-from .friction import StringAtDepth, log_friction, off_bottom_friction, tare_per_row, torque_tare
+from .case import Case
+from .friction import (WINDOW_COLUMNS, StringAtDepth, _runs, log_friction, off_bottom_friction, tare_per_row,
+                       torque_tare)
 from .operating_points import OperatingPointFit
+from .plotting import broomstick_plot, check_plot_path
 from .rigstate import STATES, WITS, rig_states
 
 #: Columns of SensingResult.rows (SI).
@@ -60,6 +64,7 @@ class SensingResult:
     tare: Table
     formation: Table
     summary: dict[str, Any] = field(default_factory=dict)
+    states: Any = None  # the rig states (drillcpp.rig_states' Table) the rows were decided from
 
 
 def _ffill(x: np.ndarray) -> np.ndarray:
@@ -106,7 +111,6 @@ def _wob(log: Mapping[str, Any], states: Mapping[str, Any], hanging_at) -> np.nd
     # each run of rotation off bottom: the median hook load (and mean depth) of its last REF_S, from its end on
     ref = np.full(n, np.nan)
     ref_depth = np.full(n, np.nan)
-    from .friction import _runs
     for a, b in _runs(off):
         k = a + int(np.searchsorted(t[a:b], t[b - 1] - REF_S))
         ref[b - 1], ref_depth[b - 1] = float(np.median(hl[k:b])), float(np.nanmean(depth[k:b]))
@@ -207,7 +211,7 @@ def sense(log: Mapping[str, Any], case: Any, *, states: Mapping[str, Any] | None
     summary.update({"identifiable": last["identifiable"], "reason": last["reason"], "a1_N": last["a1_N"],
                     "a2_Nm": last["a2_Nm"], "eps_Pa": last["eps_Pa"], "tare_periods": len(tare["tare_Nm"]),
                     "rows": n, "wits_codes": sorted(set(WITS.values()))})
-    return SensingResult(Table(rows, ROW_COLUMNS), windows, tare, formation_tab, summary)
+    return SensingResult(Table(rows, ROW_COLUMNS), windows, tare, formation_tab, summary, states)
 
 
 def _formation_table(found, bin_m, radius, t, rop, w, tq, wob, on, depth) -> Table:
@@ -271,15 +275,11 @@ def sense_file(case_path: str, data_path: str, out_path: str, channel_map: Any =
     formation log to formation_path, the off-bottom windows to windows_path
     (CSV or LAS, SI or field units), and the broomstick plot to
     broomstick_path. Returns the summary with rows, out_path and files."""
-    from . import io
-    from .case import Case
-    from .friction import WINDOW_COLUMNS
     case = Case.load(case_path)
     cmap = io.case_log_map(case, f"case {case_path}") or io.ChannelMap()
     cmap = cmap.merged(io.load_map(channel_map, io.RIG_CHANNELS) if isinstance(channel_map, str) else channel_map)
     io.output_column("t_s", units)  # a bad unit system fails before the run
     if broomstick_path:
-        from .plotting import check_plot_path
         check_plot_path(broomstick_path)
     log = io.read_log(data_path, cmap, ("time", "omega_td", "torque"), warn, channels=io.RIG_CHANNELS)
     res = sense(log, case, bin_m=bin_m)
@@ -295,10 +295,8 @@ def sense_file(case_path: str, data_path: str, out_path: str, channel_map: Any =
             io.write_table(path, cols, tab, units, meta)
             files.append(path)
     if broomstick_path:
-        from .plotting import broomstick_plot
-        from .rigstate import rig_states
         with StringAtDepth(case) as s:
-            broomstick_plot(broomstick_path, log, rig_states(log), s, res.windows, res.tare,
+            broomstick_plot(broomstick_path, log, res.states, s, res.windows, res.tare,
                             title=f"broomstick: {data_path}")
         files.append(broomstick_path)
     return {**res.summary, "out_path": out_path, "files": files}
