@@ -14,7 +14,7 @@ import sys
 import threading
 from typing import Any, NoReturn, TextIO
 
-from . import io, rigstate, sweeps
+from . import io, rig_log, rigstate, sweeps
 from ._ffi import DrillcppError, InvalidInputError, ffi, lib
 from ._stream import Decimator, check_disk
 from ._table import COLUMNS, Table
@@ -22,6 +22,7 @@ from ._tasks import CONNECT_TIMEOUT_S, TASK_WAIT_S
 from .case import Case
 from .demo import figures_available, run_demo, run_formation_demo, table
 from .estimate import estimate_file, settled_estimates, with_estimates
+from .formation import parse_bin
 from .observer import PHASES
 from .plotting import check_plot_path, plot_map, plot_simulation
 from .simulator import Simulator
@@ -82,9 +83,38 @@ def estimate_line(s: dict[str, Any]) -> str:
             f"{100 * s['lost']:.1f} % lost{skipped}")
 
 
+def sense_line(s: dict[str, Any]) -> str:
+    """The one-line report of rig_log.sense_file's summary."""
+    mu = (f"mu_k {s['mu_kinetic']:.3f} (trusted windows span {s['mu_kinetic_lo']:.3f} to {s['mu_kinetic_hi']:.3f}, "
+          f"{s['windows']} of them)" if s["windows"] else "mu_k not measured (no trusted off-bottom window)")
+    fit = (f"a1 {s['a1_N']:.4g} N, a2 {s['a2_Nm']:.4g} N m" if s["identifiable"] else s["reason"])
+    return (f"wrote {s['rows']} rows (operating-point path) to {', '.join(s['files'])}; {mu}; "
+            f"{s['tare_periods']} tare period(s); bit-rock law: {fit}")
+
+
 def cmd_estimate(args: argparse.Namespace) -> int:
     check_plot_path(args.plot)
     check_plot_path(args.formation_plot)
+    path = args.path
+    if path == "auto" and not args.follow:
+        dt = rig_log.sample_interval(args.case, args.data, args.map)
+        path = "operating-points" if dt > rig_log.SLOW_LOG_S else "observer"
+    if path == "operating-points":
+        for flag, value in (("--follow", args.follow), ("--state", args.state), ("--plot", args.plot),
+                            ("--formation-plot", args.formation_plot)):
+            if value:
+                raise InvalidInputError(f"{flag} is for the observer's path; the operating-point path (a log slower "
+                                        f"than {1 / rig_log.SLOW_LOG_S:g} Hz, or --path operating-points) takes "
+                                        f"--formation-log, --windows and --broomstick")
+        s = rig_log.sense_file(args.case, args.data, args.output, args.map, args.units, args.formation_log,
+                               args.windows, args.broomstick,
+                               bin_m=parse_bin(args.formation_bin) if args.formation_bin else 5.0, warn=lambda m: print(printable(f"drillcpp: warning: {m}"), file=sys.stderr))
+        print(sense_line(s), file=sys.stderr if args.output == "-" else sys.stdout)
+        return 0
+    for flag, value in (("--windows", args.windows), ("--broomstick", args.broomstick)):
+        if value:
+            raise InvalidInputError(f"{flag} is for the operating-point path (--path operating-points, or auto on a "
+                                    f"log slower than {1 / rig_log.SLOW_LOG_S:g} Hz)")
     follow = io.Follow(idle_exit_s=args.idle_exit) if args.follow else None
     line = estimate_line(estimate_file(args.case, args.data, args.output, args.plot,
                                        progress=Progress("estimating"), channel_map=args.map, units=args.units,
@@ -363,6 +393,16 @@ def parser() -> argparse.ArgumentParser:
                         "--units field]")
     e.add_argument("--formation-plot", metavar="PNG", help="depth tracks of the formation log [image file: png, pdf, svg, ...; needs pip install "
                         "'drillcpp[plot]']")
+    e.add_argument("--path", choices=("auto", "observer", "operating-points"), default="auto",
+                   help="the high-rate observer, or the operating-point path for rig logs at any rate (rig states, "
+                        "tare, mu per off-bottom window, torque on bit, the bit-rock law with 90 %% intervals; "
+                        "docs/OPERATING_POINTS.md) [default auto: operating points for a log slower than 5 Hz]")
+    e.add_argument("--windows", metavar="OUT",
+                   help="operating-point path: also write mu_k of every off-bottom window with its interval [CSV "
+                        "or LAS file]")
+    e.add_argument("--broomstick", metavar="PNG",
+                   help="operating-point path: a broomstick plot, off-bottom torque and hook load against depth "
+                        "with the model's curves for mu = 0.1 ... 0.5 [image file; needs 'drillcpp[plot]']")
     e.set_defaults(func=cmd_estimate)
     v = sub.add_parser("survey", help="convert a vendor survey (CSV or LAS) to the core's survey CSV",
                        description="Reads a survey export (columns such as 'MD (ft)', 'Inc', 'Azi'; CSV or LAS) "

@@ -309,9 +309,9 @@ def estimate_file(case_path: str, data_path: str, out_path: str, plot_path: str 
     if state_every is not None and not (isinstance(state_every, int) and state_every >= 1):
         raise InvalidInputError(f"--state-every must be a number of rows >= 1, got {state_every!r}")
     cmap = io.case_log_map(case, f"case {case_path}") or io.ChannelMap()
-    cmap = cmap.merged(io.load_map(channel_map) if isinstance(channel_map, str) else channel_map)
+    cmap = cmap.merged(io.load_map(channel_map, io.RIG_CHANNELS) if isinstance(channel_map, str) else channel_map)
     io.output_column("t_s", units)  # a bad unit system fails before the run
-    with io.open_log(data_path, cmap, io.ESTIMATE_NEEDS, warn, follow=follow) as log:
+    with io.open_log(data_path, cmap, io.ESTIMATE_NEEDS, warn, follow=follow, channels=io.RIG_CHANNELS) as log:
         case, cols = plan(case, log.names)
         flog = _formation_log(case, log.names, formation_bin, units) if formation_path or formation_plot else None
         src = [log.names.index(k) for k in cols.values()]

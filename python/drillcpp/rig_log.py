@@ -239,6 +239,26 @@ def _formation_table(found, bin_m, radius, t, rop, w, tq, wob, on, depth) -> Tab
     return Table(np.array(out, dtype=float).reshape(-1, len(FORMATION_COLUMNS)), FORMATION_COLUMNS)
 
 
+#: Logs sampled slower than this (median interval, s) take the operating-point
+#: path in `drillcpp estimate --path auto`: the high-rate observer needs 25 Hz or
+#: more (docs/ROBUSTNESS.md), rig logs are 1 Hz or slower.
+SLOW_LOG_S = 0.2
+
+
+def sample_interval(case_path: str, data_path: str, channel_map: Any = None, warn: Any = None) -> float:
+    """The median interval [s] of the first block of a log's times (the
+    columns found as sense_file finds them); NaN with fewer than two rows."""
+    case = Case.load(case_path)
+    cmap = io.case_log_map(case, f"case {case_path}") or io.ChannelMap()
+    cmap = cmap.merged(io.load_map(channel_map, io.RIG_CHANNELS) if isinstance(channel_map, str) else channel_map)
+    with io.open_log(data_path, cmap, ("time",), lambda m: None, channels=io.RIG_CHANNELS) as log:
+        for _, block in log.blocks():
+            t = block[:, log.names.index("t_s")]
+            d = np.diff(t[np.isfinite(t)])
+            return float(np.median(d)) if len(d) else math.nan
+    return math.nan
+
+
 def write_rows_csv(path: str, rows: Table) -> None:
     """sense()'s rows as CSV with the rig state by name (STATES) and its WITS
     code beside it; written to path.part, then renamed."""
