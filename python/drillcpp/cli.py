@@ -20,7 +20,7 @@ from ._stream import Decimator, check_disk
 from ._table import COLUMNS, Table
 from ._tasks import CONNECT_TIMEOUT_S, TASK_WAIT_S
 from .case import Case
-from .demo import figures_available, run_demo, run_formation_demo, table
+from .demo import figures_available, run_demo, run_formation_demo, run_step_test_demo, step_test_lines, table
 from .estimate import estimate_file, settled_estimates, with_estimates
 from .formation import parse_bin
 from .observer import PHASES
@@ -108,7 +108,8 @@ def cmd_estimate(args: argparse.Namespace) -> int:
                                         f"--formation-log, --windows and --broomstick")
         s = rig_log.sense_file(args.case, args.data, args.output, args.map, args.units, args.formation_log,
                                args.windows, args.broomstick,
-                               bin_m=parse_bin(args.formation_bin) if args.formation_bin else 5.0, warn=lambda m: print(printable(f"drillcpp: warning: {m}"), file=sys.stderr))
+                               bin_m=parse_bin(args.formation_bin) if args.formation_bin else 5.0,
+                               warn=lambda m: print(printable(f"drillcpp: warning: {m}"), file=sys.stderr))
         print(sense_line(s), file=sys.stderr if args.output == "-" else sys.stdout)
         return 0
     for flag, value in (("--windows", args.windows), ("--broomstick", args.broomstick)):
@@ -158,6 +159,9 @@ def cmd_demo(args: argparse.Namespace) -> int:
     print(f"wrote {', '.join(summary['files'])}")
     f = run_formation_demo(out_dir=args.out, plots=plots)
     print(f"formation log: {f['rows']} bins of 0.5 m; wrote {', '.join(f['files'])}")
+    st = run_step_test_demo(out_dir=args.out)
+    print("\n".join(step_test_lines(st)))
+    print(f"wrote {', '.join(st['files'])}")
     return 0
 
 
