@@ -62,3 +62,53 @@ def test_a_map_naming_a_missing_column_is_one_line(tmp_path, capsys):
     bad.write_text(Path(MAP).read_text().replace('"Average Surface Torque kN.m"', '"Surface Torque"'))
     rc = cli.main(["estimate", CASE, "--data", LOG, "--map", str(bad), "-o", str(tmp_path / "o.csv")])
     one_error(capsys, rc, "no column 'Surface Torque'")
+
+
+def test_many_logs_give_the_rows_of_one_by_one(tmp_path, capsys):
+    """`drillcpp estimate` over a glob of logs, in local processes and on a
+    Dask cluster (a LocalCluster on 127.0.0.1): the same files, byte for
+    byte, as one run per log; a slow log takes the operating-point path, a
+    100 Hz one the observer (auto, per log)."""
+    distributed = pytest.importorskip("distributed")
+    logs = tmp_path / "logs"
+    logs.mkdir()
+    lines = Path(LOG).read_text().splitlines(True)
+    (logs / "a.csv").write_text("".join(lines))
+    (logs / "b.csv").write_text("".join(lines[:1501]))
+    single = tmp_path / "single"
+    single.mkdir()
+    for name in ("a", "b"):
+        assert cli.main(["estimate", CASE, "--data", str(logs / f"{name}.csv"), "--map", MAP, "-o",
+                         str(single / f"{name}_est.csv")]) == 0
+    capsys.readouterr()
+    rc = cli.main(["estimate", CASE, "--data", str(logs / "*.csv"), "--map", MAP, "-o", str(tmp_path / "local"),
+                   "--workers", "2"])
+    out = capsys.readouterr().out
+    assert rc == 0 and out.count("(operating-point path)") == 2
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster:
+        rc = cli.main(["estimate", CASE, "--data", str(logs / "*.csv"), "--map", MAP, "-o",
+                       str(tmp_path / "dask"), "--scheduler", cluster.scheduler_address])
+    assert rc == 0
+    for where in ("local", "dask"):
+        for name in ("a", "b"):
+            assert (tmp_path / where / f"{name}_est.csv").read_bytes() == (single / f"{name}_est.csv").read_bytes()
+    # auto is per log: a 100 Hz export beside them keeps the observer
+    fast = tmp_path / "mixed"
+    fast.mkdir()
+    paper = (ROOT / "examples" / "data" / "paper_1750m_si.csv").read_text().splitlines(True)
+    (fast / "fast.csv").write_text("".join(paper))
+    (fast / "slow.csv").write_text("".join(paper[:1] + paper[1::100]))  # the same log at 1 s
+    from drillcpp import sweeps
+    import drillcpp as dc
+    res = sweeps.replay(dc.Case.load(str(ROOT / "cases" / "paper_1750m.toml")), str(fast), str(tmp_path / "mixed_out"),
+                        workers=1, path="auto")
+    assert [(Path(r["log"]).name, r["path"], r["error"]) for r in res] == [
+        ("fast.csv", "observer", ""), ("slow.csv", "operating-points", "")]
+
+
+def test_many_logs_refusals(tmp_path, capsys):
+    rc = cli.main(["estimate", CASE, "--data", str(tmp_path / "nothing*.csv"), "-o", str(tmp_path / "o")])
+    one_error(capsys, rc, "no file matches")
+    rc = cli.main(["estimate", CASE, "--data", str(REAL / "*.csv"), "-o", str(tmp_path / "o"), "--broomstick", "b.png"])
+    one_error(capsys, rc, "--broomstick takes one log")

@@ -92,9 +92,35 @@ def sense_line(s: dict[str, Any]) -> str:
             f"{s['tare_periods']} tare period(s); bit-rock law: {fit}")
 
 
+def _print_replay(summaries: list[dict[str, Any]]) -> int:
+    """One line per log of a replay (its warnings and errors on stderr); 2 when any log failed."""
+    failed = 0
+    for s in summaries:
+        for w in s["warnings"]:
+            print(printable(f"drillcpp: warning: {s['log']}: {w}"), file=sys.stderr)
+        if s["error"]:
+            failed += 1
+            print(printable(f"drillcpp: error: {s['log']}: {s['error']}"), file=sys.stderr)
+        else:
+            line = sense_line(s) if s["path"] == "operating-points" else estimate_line(s)
+            print(f"{os.path.basename(s['log'])}: {line}")
+    return 2 if failed else 0
+
+
 def cmd_estimate(args: argparse.Namespace) -> int:
     check_plot_path(args.plot)
     check_plot_path(args.formation_plot)
+    many = os.path.isdir(args.data) or any(c in args.data for c in "*?[") or args.scheduler or args.workers
+    if many:  # a folder or a glob of logs: one run per log, locally or on Dask (drillcpp.sweeps.replay)
+        for flag, value in (("--follow", args.follow), ("--state", args.state), ("--plot", args.plot),
+                            ("--formation-log", args.formation_log), ("--formation-plot", args.formation_plot),
+                            ("--windows", args.windows), ("--broomstick", args.broomstick)):
+            if value:
+                raise InvalidInputError(f"{flag} takes one log; with a folder or glob of logs (--data "
+                                        f"{args.data!r}) -o is a directory of NAME_est.csv")
+        return _print_replay(sweeps.replay(Case.load(args.case), args.data, args.output, scheduler=args.scheduler,
+                                           workers=args.workers, progress=Progress("estimating"),
+                                           wait_s=args.task_timeout, channel_map=args.map, path=args.path))
     path = args.path
     if path == "auto" and not args.follow:
         dt = rig_log.sample_interval(args.case, args.data, args.map)
@@ -201,17 +227,9 @@ def cmd_map(args: argparse.Namespace) -> int:
 
 
 def cmd_replay(args: argparse.Namespace) -> int:
-    failed = 0
-    for s in sweeps.replay(Case.load(args.case), args.folder, args.output, scheduler=args.scheduler,
-                           workers=args.workers, progress=Progress("replay"), wait_s=args.task_timeout):
-        for w in s["warnings"]:
-            print(printable(f"drillcpp: warning: {s['log']}: {w}"), file=sys.stderr)
-        if s["error"]:
-            failed += 1
-            print(printable(f"drillcpp: error: {s['log']}: {s['error']}"), file=sys.stderr)
-        else:
-            print(f"{os.path.basename(s['log'])}: {estimate_line(s)}")
-    return 2 if failed else 0
+    return _print_replay(sweeps.replay(Case.load(args.case), args.folder, args.output, scheduler=args.scheduler,
+                                       workers=args.workers, progress=Progress("replay"), wait_s=args.task_timeout,
+                                       channel_map=args.map, path=args.path))
 
 
 def sweeps_timeouts() -> tuple[float, float]:
@@ -245,11 +263,17 @@ def _add_rigstate_command(sub: Any) -> None:
     g.set_defaults(func=cmd_rigstate)
 
 
-def _add_sweep_commands(sub: Any) -> None:
+def _cluster_options() -> tuple[dict[str, Any], dict[str, Any]]:
+    """argparse keywords of --scheduler and --task-timeout (sweeps, replay, estimate over many logs)."""
     where = dict(help="Dask scheduler [address tcp://HOST:PORT; default: local processes]; it must answer "
                       f"within {sweeps_timeouts()[0]:g} s")
     waits = dict(type=float, metavar="S", help="on a Dask cluster: the longest wait for the next task to finish [s] "
                                                f"(default: {sweeps_timeouts()[1]:g})")
+    return where, waits
+
+
+def _add_sweep_commands(sub: Any) -> None:
+    where, waits = _cluster_options()
     m = sub.add_parser("map", help="the stick-slip map: stick-slip index over set point and WOB (or ROP)",
                        description="Drills each point on bottom from rest at a constant set point and WOB (or "
                                    "ROP), leaves out the transient and reports the stick-slip index, mean and "
@@ -286,6 +310,10 @@ def _add_sweep_commands(sub: Any) -> None:
     r.add_argument("--scheduler", **where)
     r.add_argument("--workers", type=int, help="local processes [count; default: one per core]")
     r.add_argument("--task-timeout", **waits)
+    r.add_argument("--map", help=MAP_HELP)
+    r.add_argument("--path", choices=("auto", "observer", "operating-points"), default="observer",
+                   help="per log: the observer, the operating-point path, or auto by the log's rate [default "
+                        "observer]")
     r.set_defaults(func=cmd_replay)
 
 
@@ -404,6 +432,11 @@ def parser() -> argparse.ArgumentParser:
     e.add_argument("--windows", metavar="OUT",
                    help="operating-point path: also write mu_k of every off-bottom window with its interval [CSV "
                         "or LAS file]")
+    where, waits = _cluster_options()
+    e.add_argument("--scheduler", **where)
+    e.add_argument("--workers", type=int, help="with a folder or glob of logs: local processes [count; default: one "
+                                                "per core]")
+    e.add_argument("--task-timeout", **waits)
     e.add_argument("--broomstick", metavar="PNG",
                    help="operating-point path: a broomstick plot, off-bottom torque and hook load against depth "
                         "with the model's curves for mu = 0.1 ... 0.5 [image file; needs 'drillcpp[plot]']")

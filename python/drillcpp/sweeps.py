@@ -40,6 +40,7 @@ from ._table import Table
 from ._tasks import ClusterError, run_tasks  # noqa: F401 (ClusterError: raised by sweeps on Dask)
 from .case import Case, CaseError, _Table
 from .estimate import estimate_file
+from .rig_log import SLOW_LOG_S, sample_interval, sense_file
 from .simulator import Simulator
 from .units import M_H, RPM
 
@@ -470,43 +471,80 @@ def format_ranges(ranges: Mapping[float, Sequence[tuple[float, float]]]) -> str:
 
 # ---- many logs through the observer ----
 LOG_SUFFIXES = (".csv", ".las", ".xml")
-def _replay_task(args: tuple[str, str, str]) -> dict[str, Any]:
-    """One log: the case (TOML text, written to a temporary file) and estimate_file.
-    Returns the summary (last: {column: value}) with "warnings" and "error"."""
-    text, log, out = args
+def _replay_task(args: tuple) -> dict[str, Any]:
+    """One log: the case (TOML text, written to a temporary file), then
+    estimate_file (the observer) or rig_log.sense_file (the operating-point
+    path: `path`, or "auto" by the log's rate as `drillcpp estimate` decides).
+    Returns the summary (last: {column: value}) with "path", "warnings" and
+    "error"."""
+    text, log, out, channel_map, path = args
     msgs: list[str] = []
     fd, tmp = tempfile.mkstemp(suffix=".toml")
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as f:
             f.write(text)
-        s = estimate_file(tmp, log, out, warn=msgs.append)
-        s["last"] = {k: float(v) for k, v in zip(s["last"].columns, np.asarray(s["last"]))}
+        if path == "auto":
+            path = "operating-points" if sample_interval(tmp, log, channel_map) > SLOW_LOG_S else "observer"
+        if path == "operating-points":
+            s = sense_file(tmp, log, out, channel_map, warn=msgs.append)
+        else:
+            s = estimate_file(tmp, log, out, warn=msgs.append, channel_map=channel_map)
+            s["last"] = {k: float(v) for k, v in zip(s["last"].columns, np.asarray(s["last"]))}
         s["error"] = ""
     except (DrillcppError, OSError, ValueError) as e:
         s = {"error": str(e).splitlines()[0] if str(e) else type(e).__name__, "out_path": out}
     finally:
         os.remove(tmp)
-    s.update(log=log, warnings=msgs)
+    s.update(log=log, warnings=msgs, path=path)
     return s
 
 
-def replay(case: Case, folder: str, out_dir: str, scheduler: Any = None, workers: int | None = None,
-           progress: Progress | None = None, wait_s: float | None = None) -> list[dict[str, Any]]:
-    """Runs the observer (drillcpp.estimate's estimate_file) over every log in folder
-    (*.csv, *.las, *.xml: the formats drillcpp.io reads), writing out_dir/NAME_est.csv
-    for each (NAME_EXT_est.csv when two logs differ only in the extension), in parallel (run_tasks; on a Dask
-    cluster the paths must be visible to the workers, a shared file system).
-    Returns one summary per log, in name order: estimate_file's, with "log",
-    "warnings" and "error" ("" when it ran)."""
-    if not os.path.isdir(folder):
-        raise InvalidInputError(f"replay: {folder} is not a directory of CSV logs")
-    logs = sorted(os.path.join(folder, f) for f in os.listdir(folder) if f.lower().endswith(LOG_SUFFIXES))
-    if not logs:
-        raise InvalidInputError(f"replay: no logs ({', '.join('*' + x for x in LOG_SUFFIXES)}) in {folder}")
+def log_files(where: str | Sequence[str], what: str = "replay") -> list[str]:
+    """The logs (LOG_SUFFIXES) of a folder, of a glob pattern ("logs/*.csv",
+    "run*/**/*.las"), or of a list of paths, in name order; refused when
+    none is found or a listed path is missing."""
+    import glob
+    if isinstance(where, str):
+        if os.path.isdir(where):
+            found = [os.path.join(where, f) for f in os.listdir(where) if f.lower().endswith(LOG_SUFFIXES)]
+            if not found:
+                raise InvalidInputError(f"{what}: no logs ({', '.join('*' + x for x in LOG_SUFFIXES)}) in {where}")
+            return sorted(found)
+        if glob.has_magic(where):
+            found = [p for p in glob.glob(where, recursive=True) if os.path.isfile(p)]
+            if not found:
+                raise InvalidInputError(f"{what}: no file matches {where!r}")
+            return sorted(found)
+        where = [where]
+    missing = [p for p in where if not os.path.isfile(p)]
+    if missing:
+        raise InvalidInputError(f"{what}: no log {missing[0]!r} (a file, a folder of logs or a glob such as "
+                                f"'logs/*.csv')")
+    return sorted(where)
+
+
+def replay(case: Case, folder: str | Sequence[str], out_dir: str, scheduler: Any = None, workers: int | None = None,
+           progress: Progress | None = None, wait_s: float | None = None, channel_map: str | None = None,
+           path: str = "observer") -> list[dict[str, Any]]:
+    """Runs the estimate over every log of `folder` (a directory: its *.csv,
+    *.las, *.xml, the formats drillcpp.io reads; a glob pattern; or a list of
+    paths: log_files), writing out_dir/NAME_est.csv for each (NAME_EXT_est.csv
+    when two logs differ only in the extension), in parallel (run_tasks; on a
+    Dask cluster the paths must be visible to the workers, a shared file
+    system). `path`: "observer" (estimate_file), "operating-points"
+    (rig_log.sense_file) or "auto" (by each log's rate); `channel_map`: a map
+    file for every log. The rows are those of one run per log. Returns one
+    summary per log, in name order, with "log", "path", "warnings" and
+    "error" ("" when it ran)."""
+    if path not in ("observer", "operating-points", "auto"):
+        raise InvalidInputError(f"replay: path {path!r} must be observer, operating-points or auto")
+    if isinstance(folder, str) and not os.path.exists(folder) and not any(c in folder for c in "*?["):
+        raise InvalidInputError(f"replay: {folder} is not a directory of logs, a log or a glob")
+    logs = log_files(folder)
     os.makedirs(out_dir, exist_ok=True)
     case.build_handle()
     text = case.to_toml()
-    items = [(text, os.path.abspath(p), os.path.abspath(os.path.join(out_dir, name)))
+    items = [(text, os.path.abspath(p), os.path.abspath(os.path.join(out_dir, name)), channel_map, path)
              for p, name in zip(logs, replay_names(logs))]
     return run_tasks(_replay_task, items, scheduler, workers, progress, wait_s)
 
