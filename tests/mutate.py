@@ -259,6 +259,18 @@ MUTANTS = [
            "operating points: residual variance without the two fitted parameters' degrees of freedom"),
     Mutant("cpp/operating_points.cpp", "pt = {mv / mw, st_ / n,", "pt = {mv / mw, st_ / (n + 1),",
            "operating points: a window's mean torque one sample short"),
+    # -- the string at depth, side friction along a log, the fit's trust (issue 19)
+    Mutant("cpp/string_at_depth.cpp", "specs.front().length = bit_depth - md_top_ - below_top_;",
+           "specs.front().length = bit_depth - md_top_;", "string at depth: the top section as long as the whole string"),
+    Mutant("cpp/survey.cpp", "const double f0 = wb_[k - 1] * cos_inc_[k - 1] + mu_axial * force_at_tension(k - 1, pred);",
+           "const double f0 = wb_[k - 1] * cos_inc_[k - 1];", "drag: the axial friction half left out of Heun's step"),
+    Mutant("cpp/string_at_depth.cpp", "out.drag_per_rad_s += viscous_damping_ * s.spec.density * s.J * s.spec.length;",
+           "out.drag_per_rad_s += viscous_damping_ * s.spec.density * s.A * s.spec.length;",
+           "string at depth: viscous drag on the area instead of the polar moment"),
+    Mutant("cpp/string_at_depth.cpp", "out.hanging = nf.top_tension(0.0, 0.0) - wob;", "out.hanging = nf.top_tension(0.0, 0.0);",
+           "string at depth: the hook load not lightened by the WOB"),
+    Mutant("cpp/operating_points.cpp", "f.status = neg1 || neg2 ? OpStatus::Unphysical : OpStatus::Ok;",
+           "f.status = OpStatus::Ok;", "operating points: a negative a1 or a2 trusted"),
 ]
 
 
