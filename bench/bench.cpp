@@ -42,7 +42,7 @@ static CaseSpec paper_case(double cell_size) {
 // 2000 m of 127/108 mm pipe, depth-of-cut bit, drilling at 120 RPM and 30 m/h.
 static CaseSpec axial_case(double cell_size) {
   CaseSpec c;
-  c.sections = {SectionSpec{"drill pipe", 2000, 0.127, 0.108, 77e9, 8000, 0, 0, 0, 200e9}};
+  c.sections = {SectionSpec{"drill pipe", 2000, 0.127, 0.108, 77e9, 8000, 0, 0, 0}};  // E: the table's 200e9
   c.survey_md = {0, 3000};
   c.survey_inc = {0, 0};
   c.survey_azi = {0, 0};

@@ -9,15 +9,20 @@ namespace drillcpp {
 
 enum class BitModel { Rate = 0, DepthOfCut = 1 };
 
+// The [bit] rows of the parameter table (cpp/params.def): the constructor
+// (params.cpp) gives every member the table's default; none is written here.
 struct BitParams {
-  double a1 = 0;        // N       (cutting: a1 = pi a^2 eps)
-  double a2 = 0;        // N m     (wear-flat friction: a2 = mu gamma a^2 l sigma)
-  double omega_c = 0.1; // rad/s   regularisation threshold of (18)
+  BitParams();
+  // The rate law alone (the observer's model, tests); the rest from the table.
+  BitParams(double a1, double a2, double omega_c);
+  double a1;        // N       (cutting: a1 = pi a^2 eps)
+  double a2;        // N m     (wear-flat friction: a2 = mu gamma a^2 l sigma)
+  double omega_c;   // rad/s   regularisation threshold of (18)
   // The physical bit (NaN: not given) and the depth-of-cut law (MODEL.md §12).
-  BitModel model = BitModel::Rate;
-  double radius = NAN, specific_energy = NAN, mu_gamma = NAN, wear_flat = NAN, contact_stress = NAN;  // m, Pa, -, m, Pa
-  int blades = 4;
-  double cutting_ratio = 0.6;  // zeta of W_c = a zeta eps d
+  BitModel model;
+  double radius, specific_energy, mu_gamma, wear_flat, contact_stress;  // m, Pa, -, m, Pa
+  int blades;
+  double cutting_ratio;  // zeta of W_c = a zeta eps d
   // All five physical values given.
   bool physical() const {
     return !std::isnan(radius) && !std::isnan(specific_energy) && !std::isnan(mu_gamma) && !std::isnan(wear_flat) &&

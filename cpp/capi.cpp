@@ -111,12 +111,24 @@ static_assert(kRigPBlockWeight == DRILLCPP_RIG_P_BLOCK_WEIGHT && kRigPSlipsMargi
                   kRigParams == DRILLCPP_RIG_P_COUNT,
               "DRILLCPP_RIG_P_* differ from RigParam");
 
-// Every handle keeps the message of its last failure. `err` is mutable so that
-// read-only calls (const handles) can still report why they failed.
+// Every handle keeps the message of its last failure and the field it names
+// (InputError::field, "" if none). `err` is mutable so that read-only calls
+// (const handles) can still report why they failed. Assigning a message
+// clears the field: only an InputError carries one.
+struct HandleError {
+  std::string msg, field;
+  HandleError& operator=(std::string m) {
+    msg = std::move(m);
+    field.clear();
+    return *this;
+  }
+  const char* c_str() const { return msg.c_str(); }
+};
+
 struct drillcpp_case {
   CaseSpec spec;
   ObserverParams obs;
-  mutable std::string err;
+  mutable HandleError err;
 };
 
 struct drillcpp_obs {
@@ -128,13 +140,13 @@ struct drillcpp_obs {
   // so the copies allocate nothing.
   Observer restoring;
   mutable Eigen::ArrayXd fn_scratch;  // drillcpp_obs_string_torque's normal force at a WOB
-  mutable std::string err;
+  mutable HandleError err;
   bool failed = false;  // a non-finite estimate: refuses updates until reset
 };
 
 struct drillcpp_opfit {
   OperatingPoints fit;
-  mutable std::string err;
+  mutable HandleError err;
   double last_t = 0;
   bool started = false;
 };
@@ -142,25 +154,29 @@ struct drillcpp_opfit {
 struct drillcpp_sim {
   explicit drillcpp_sim(const CaseSpec& s) : sim(s) {}
   Simulator sim;
-  mutable std::string err;
+  mutable HandleError err;
   bool failed = false;  // a non-finite output: refuses steps until reset
 };
 
 struct drillcpp_rig {
   RigState rig;
-  mutable std::string err;
+  mutable HandleError err;
 };
 
 namespace {
 
-// Runs f(); maps exceptions to a status and stores the message in `err`.
-// std::string assignment may allocate, but only on the error path.
-template <class F>
-int guarded(std::string* err, F&& f) {
+// Runs f(); maps exceptions to a status and stores the message (and an
+// InputError's field) in `err`. std::string assignment may allocate, but only
+// on the error path.
+void keep_field(HandleError& err, const InputError& e) { err.field = e.field(); }
+void keep_field(std::string&, const InputError&) {}
+template <class E, class F>
+int guarded(E* err, F&& f) {
   try {
     return f();
   } catch (const InputError& e) {
     if (err) *err = e.what();
+    if (err) keep_field(*err, e);
     return DRILLCPP_ERR_INVALID;
   } catch (const std::bad_alloc&) {
     if (err) *err = "out of memory";
@@ -174,7 +190,8 @@ int guarded(std::string* err, F&& f) {
   }
 }
 
-int fail(std::string& err, int code, const std::string& msg) {
+template <class E>
+int fail(E& err, int code, const std::string& msg) {
   err = msg;
   return code;
 }
@@ -199,7 +216,7 @@ bool finite_cols(const double* row, std::initializer_list<int> cols) {
 }
 
 // The batch rule of ERR_NUMERIC: rows from `i` on are NaN, the handle is failed.
-int numeric_failure(std::string& err, bool& failed, double t, double* out, std::size_t i, std::size_t n,
+int numeric_failure(HandleError& err, bool& failed, double t, double* out, std::size_t i, std::size_t n,
                     std::size_t cols) {
   for (std::size_t k = i * cols; k < n * cols; ++k) out[k] = NAN;
   failed = true;
@@ -208,7 +225,7 @@ int numeric_failure(std::string& err, bool& failed, double t, double* out, std::
   return DRILLCPP_ERR_NUMERIC;
 }
 
-int refuse_failed(std::string& err) {
+int refuse_failed(HandleError& err) {
   err = "the handle failed earlier with non-finite values (DRILLCPP_ERR_NUMERIC); call *_reset first";
   return DRILLCPP_ERR_STATE;
 }
@@ -297,7 +314,7 @@ const char* drillcpp_status_string(int status) {
 int drillcpp_case_create(drillcpp_case** out) {
   if (!out) return DRILLCPP_ERR_NULL;
   *out = nullptr;
-  return guarded(nullptr, [&] {
+  return guarded(static_cast<std::string*>(nullptr), [&] {
     *out = new drillcpp_case();
     return DRILLCPP_OK;
   });
@@ -306,6 +323,11 @@ int drillcpp_case_create(drillcpp_case** out) {
 void drillcpp_case_destroy(drillcpp_case* c) { delete c; }
 
 const char* drillcpp_case_errmsg(const drillcpp_case* c) { return c ? c->err.c_str() : "case handle is NULL"; }
+const char* drillcpp_case_errfield(const drillcpp_case* c) { return c ? c->err.field.c_str() : ""; }
+const char* drillcpp_sim_errfield(const drillcpp_sim* h) { return h ? h->err.field.c_str() : ""; }
+const char* drillcpp_obs_errfield(const drillcpp_obs* h) { return h ? h->err.field.c_str() : ""; }
+const char* drillcpp_opfit_errfield(const drillcpp_opfit* h) { return h ? h->err.field.c_str() : ""; }
+const char* drillcpp_rig_errfield(const drillcpp_rig* h) { return h ? h->err.field.c_str() : ""; }
 
 
 int drillcpp_case_load_file(const char* path, drillcpp_case** out) {
@@ -375,8 +397,7 @@ int drillcpp_case_add_section(drillcpp_case* c, const char* name, size_t* index)
   if (!c) return kNullHandle;
   return guarded(&c->err, [&] {
     if (c->spec.sections.size() >= 100000) throw InputError("section: more than 100000 sections");
-    SectionSpec s;
-    apply_section_defaults(s);
+    SectionSpec s;  // the table's defaults
     s.name = name ? name : "";
     c->spec.sections.push_back(s);
     if (index) *index = c->spec.sections.size() - 1;
@@ -393,7 +414,7 @@ int drillcpp_case_set_section(drillcpp_case* c, size_t i, int p, double v) {
     SectionSpec& s = c->spec.sections[i];
     const KeyRow* r = find_row(kSection, p);
     if (!r) throw InputError("unknown section parameter id " + std::to_string(p));
-    check_si(*r, v, section_field(i, s) + "." + r->key);
+    check_si(*r, v, section_field(i, s) + "." + r->key, "section[" + std::to_string(i) + "]." + r->key);
     section_value(s, p) = v;
     return DRILLCPP_OK;
   });
@@ -532,15 +553,137 @@ int drillcpp_case_set_schedule(drillcpp_case* c, int which, size_t n, const doub
     Schedule s(field_name(*r), t, v, n);
     check_si(*r, s.min_value(), field_name(*r));
     check_si(*r, s.max_value(), field_name(*r));
-    switch (which) {
-      case DRILLCPP_S_SETPOINT: c->spec.setpoint = std::move(s); break;
-      case DRILLCPP_S_TORQUE: c->spec.torque = std::move(s); break;
-      case DRILLCPP_S_ROP: c->spec.rop = std::move(s); break;
-      case DRILLCPP_S_WOB_SETPOINT: c->spec.axial.wob_setpoint = std::move(s); break;
-      default: c->spec.wob = std::move(s); break;
+    *schedule_of(c->spec, which) = std::move(s);
+    return DRILLCPP_OK;
+  });
+}
+
+}  // extern "C"
+
+namespace {
+// Row `key` of the table with what messages call it: "[table] key" (as the
+// loader) or "section[i] (name).key", and the field "table.key" or "section[i].key".
+struct NamedKey {
+  const KeyRow* row = nullptr;
+  std::string where, field;
+};
+NamedKey named_key(const drillcpp_case* c, size_t key, size_t section) {
+  if (key >= key_count()) throw InputError("unknown key index " + std::to_string(key) + " (drillcpp_key_count() = " +
+                                           std::to_string(key_count()) + ")");
+  NamedKey k;
+  k.row = &key_row(key);
+  if (k.row->domain == kSection) {
+    if (section >= c->spec.sections.size())
+      throw InputError("section index " + std::to_string(section) + " does not exist (the case has " +
+                       std::to_string(c->spec.sections.size()) + " sections)");
+    k.where = section_field(section, c->spec.sections[section]) + "." + k.row->key;
+    k.field = "section[" + std::to_string(section) + "]." + k.row->key;
+  } else {
+    k.where = "[" + std::string(k.row->table) + "] " + k.row->key;
+    k.field = field_name(*k.row);
+  }
+  return k;
+}
+}  // namespace
+
+extern "C" {
+
+int drillcpp_case_set_key(drillcpp_case* c, size_t key, size_t section, size_t n, const double* t, const double* v) {
+  if (!c) return kNullHandle;
+  return guarded(&c->err, [&] {
+    const NamedKey k = named_key(c, key, section);
+    const KeyRow& p = primary_of(*k.row);
+    if (!v || (p.flags & kSched && n > 1 && !t)) return fail(c->err, DRILLCPP_ERR_NULL, "set_key: an array is NULL");
+    if (p.flags & (kList | kText) || p.domain == kFile)
+      throw InputError(k.where + ": a list or text key (drillcpp_case_set_key_text, _set_survey, _set_formations)",
+                       k.field);
+    if (p.flags & kSched) {
+      if (n == 0) throw InputError(k.where + " must be a number or a non-empty list of [time_s, value] pairs", k.field);
+      std::vector<double> tt(n), x(n);
+      for (size_t i = 0; i < n; ++i) {
+        tt[i] = n == 1 ? 0.0 : t[i];
+        x[i] = check_given(*k.row, v[i], n == 1 ? k.where : k.where + "[" + std::to_string(i) + "]", k.field);
+      }
+      try {
+        *schedule_of(c->spec, p.id) = Schedule(k.where, tt.data(), x.data(), n);
+      } catch (const InputError& e) {
+        throw InputError(e.what(), k.field);
+      }
+      return DRILLCPP_OK;
+    }
+    if (n != 1) throw InputError(k.where + " takes one value, got " + std::to_string(n), k.field);
+    const double si = check_given(*k.row, v[0], k.where, k.field);
+    if (p.domain == kSection) section_value(c->spec.sections[section], p.id) = si;
+    else set_param(c->spec, c->obs, p.id, si);
+    return DRILLCPP_OK;
+  });
+}
+
+int drillcpp_case_set_key_text(drillcpp_case* c, size_t key, size_t section, const char* text) {
+  if (!c) return kNullHandle;
+  return guarded(&c->err, [&] {
+    if (!text) return fail(c->err, DRILLCPP_ERR_NULL, "set_key_text: the text is NULL");
+    const NamedKey k = named_key(c, key, section);
+    const KeyRow& p = primary_of(*k.row);
+    if (p.flags & kEnum) {
+      const int idx = enum_index(p, text);
+      if (idx < 0) {
+        std::string choices = p.text;
+        std::replace(choices.begin(), choices.end(), '|', ',');
+        throw InputError(k.where + " must be one of " + choices + " (a string in quotes), got '" + text + "'", k.field);
+      }
+      set_param(c->spec, c->obs, p.id, idx);
+    } else if (p.domain == kSection && p.flags & kText) {
+      c->spec.sections[section].name = text;
+    } else if (p.flags & kText) {  // [survey] file
+      const int st = drillcpp_case_set_survey_file(c, text);
+      if (st != DRILLCPP_OK && c->err.field.empty()) c->err.field = k.field;
+      return st;
+    } else {
+      throw InputError(k.where + " must be a number, got a string" + kUnitInValue, k.field);
     }
     return DRILLCPP_OK;
   });
+}
+
+size_t drillcpp_group_count(void) { return group_count(); }
+const char* drillcpp_group_text(size_t i, int what) {
+  if (i >= group_count()) return nullptr;
+  const KeyGroup& g = group(i);
+  switch (what) {
+    case DRILLCPP_GROUPTEXT_TABLE: return g.table;
+    case DRILLCPP_GROUPTEXT_FIRST: return g.first;
+    case DRILLCPP_GROUPTEXT_SECOND: return g.second;
+    case DRILLCPP_GROUPTEXT_RULE: return g.rule;
+    default: return nullptr;
+  }
+}
+
+size_t drillcpp_table_count(void) { return table_count(); }
+const char* drillcpp_table_text(size_t i, int what) {
+  return what == DRILLCPP_TABLETEXT_NAME ? table_name(i) : what == DRILLCPP_TABLETEXT_DOC ? table_doc(i) : nullptr;
+}
+
+int drillcpp_unit_info(const char* unit, const char** si, double* factor) {
+  if (!unit) return DRILLCPP_ERR_NULL;
+  const char* s = nullptr;
+  double f = 0;
+  if (!unit_info(unit, &s, &f)) return DRILLCPP_ERR_INVALID;
+  if (si) *si = s;
+  if (factor) *factor = f;
+  return DRILLCPP_OK;
+}
+
+const char* drillcpp_column_text(const char* kind, size_t i, int what) {
+  const ColumnRow* c = kind ? column_row(kind, i) : nullptr;
+  if (!c) return nullptr;
+  switch (what) {
+    case DRILLCPP_COLTEXT_NAME: return c->name;
+    case DRILLCPP_COLTEXT_UNIT: return c->unit;
+    case DRILLCPP_COLTEXT_DOC: return c->doc;
+    case DRILLCPP_COLTEXT_MACRO: return c->macro;
+    default: return nullptr;
+  }
 }
 
 int drillcpp_bit_params(double radius, double eps, double mu_gamma, double l, double sigma, double* a1, double* a2) {
@@ -570,7 +713,15 @@ int drillcpp_bit_params_msg(double radius, double eps, double mu_gamma, double l
   return st;
 }
 
-int drillcpp_sim_create(drillcpp_case* c, drillcpp_sim** out) { return create(c, out, c ? &c->spec : nullptr); }
+int drillcpp_sim_create(drillcpp_case* c, drillcpp_sim** out) {
+  if (out) *out = nullptr;
+  if (!c) return kNullHandle;
+  const int st = guarded(&c->err, [&] {
+    c->spec.validate_for_simulator();
+    return DRILLCPP_OK;
+  });
+  return st != DRILLCPP_OK ? st : create(c, out, &c->spec);
+}
 
 void drillcpp_sim_destroy(drillcpp_sim* s) { delete s; }
 
@@ -603,17 +754,23 @@ int drillcpp_sim_run(drillcpp_sim* s, size_t n, const double* in, size_t in_cols
     if (s->failed) return refuse_failed(s->err);
     const size_t used = std::min<size_t>(in_cols, DRILLCPP_SIM_INPUTS);
     if (in) {
-      static const char* names[] = {"command", "rop_m_s", "wob_N"};
+      // The block velocity's bound is the ROP schedule's (params.def, drilling.rop_m_h).
+      const KeyRow& rop = *find_row(kSchedule, DRILLCPP_S_ROP);
+      const double rop_max = rop.hi * rop.scale;
       for (size_t i = 0; i < n; ++i)
         for (size_t col = 0; col < used; ++col) {
           const double v = in[i * in_cols + col];
-          if (!std::isfinite(v) || (col == DRILLCPP_IN_WOB && v < 0) || (col == DRILLCPP_IN_ROP && std::abs(v) > 1)) {
+          if (!std::isfinite(v) || (col == DRILLCPP_IN_WOB && v < 0) || (col == DRILLCPP_IN_ROP && std::abs(v) > rop_max)) {
             // Error path only: building the message may allocate.
-            return fail(s->err, DRILLCPP_ERR_INVALID,
-                        "run: inputs[" + std::to_string(i) + "]." + names[col] + " = " + fmt_num(v) +
-                            (std::isfinite(v) ? (col == DRILLCPP_IN_ROP ? " m/s is beyond 1 m/s (3600 m/h): a unit mistake?"
-                                                                        : " N must be >= 0")
-                                              : " is not finite"));
+            const std::string field =
+                "inputs[" + std::to_string(i) + "]." + column_row("IN", col)->name;
+            throw InputError("run: " + field + " = " + fmt_num(v) +
+                                 (std::isfinite(v) ? (col == DRILLCPP_IN_ROP
+                                                          ? " m/s is beyond " + fmt_num(rop_max) + " " + si_unit(rop) +
+                                                                " (" + fmt_num(rop.hi) + " " + rop.unit + "): a unit mistake?"
+                                                          : " N must be >= 0")
+                                                   : " is not finite"),
+                             field);
           }
         }
     }
@@ -644,7 +801,7 @@ int drillcpp_sim_nodes(const drillcpp_sim* s, size_t* n) {
 
 namespace {
 // Profiles of a model (shared by the simulator and the observer handles).
-int write_profile(std::string& err, const Model& m, const Data& d, int which, double* out, size_t n) {
+int write_profile(HandleError& err, const Model& m, const Data& d, int which, double* out, size_t n) {
   if (!out) return fail(err, DRILLCPP_ERR_NULL, "profile: output array is NULL");
   if (n != static_cast<size_t>(m.grid.nodes))
     return fail(err, DRILLCPP_ERR_INVALID, "profile: n must equal the node count (*_nodes)");
@@ -746,7 +903,11 @@ static int run_rows(drillcpp_obs* o, size_t n, const double* meas, size_t meas_c
       double prev = o->obs.last_time();
       for (size_t i = 0; i < n; ++i) {
         const double t = meas[i * meas_cols + DRILLCPP_MEAS_TIME];
-        o->obs.check_time(t, has_prev, prev, i);
+        try {
+          o->obs.check_time(t, has_prev, prev, i);
+        } catch (const InputError& e) {  // the field of the refused row's time
+          throw InputError(e.what(), "measurements[" + std::to_string(i) + "].t_s");
+        }
         has_prev = true;
         prev = t;
       }
@@ -1119,7 +1280,7 @@ const char* drillcpp_opfit_status_text(int status) {
 int drillcpp_rig_create(drillcpp_rig** out) {
   if (!out) return DRILLCPP_ERR_NULL;
   *out = nullptr;
-  return guarded(nullptr, [&] {
+  return guarded(static_cast<std::string*>(nullptr), [&] {
     *out = new drillcpp_rig();
     return DRILLCPP_OK;
   });

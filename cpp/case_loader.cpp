@@ -28,9 +28,6 @@ namespace drillcpp {
 
 namespace {
 
-const char* const kTables[] = {"section", "survey", "friction", "top_drive", "numerics", "bit", "drilling", "observer",
-                               "log", "axial"};
-
 std::string type_name(const toml::node& n) {
   switch (n.type()) {
     case toml::node_type::string: return "a string";
@@ -65,10 +62,10 @@ class Loader {
     for (const auto& [key, np] : in_file_order(root)) {
       const toml::node& node = *np;
       bool known = false;
-      for (const char* t : kTables) known |= key == t;
+      for (std::size_t i = 0; i < table_count(); ++i) known |= key == table_name(i);
       if (!known) {
         std::string list;
-        for (const char* t : kTables) list += (list.empty() ? "" : ", ") + std::string(t);
+        for (std::size_t i = 0; i < table_count(); ++i) list += (list.empty() ? "" : ", ") + std::string(table_name(i));
         fail(node, "unknown table or key '" + key + "' (known tables: " + list + ")");
       }
       if (key == "log") {  // the channel map of rig logs: read by the I/O layer (Python), not the core
@@ -85,8 +82,10 @@ class Loader {
   }
 
  private:
+  // The field of a failure is the key being read (field_), "table.key" or
+  // "section[i].key" with the key as written; empty between keys.
   [[noreturn]] void fail_at(long line, const std::string& msg) const {
-    throw InputError(source_ + ":" + std::to_string(line) + ": " + msg);
+    throw InputError(source_ + ":" + std::to_string(line) + ": " + msg, field_);
   }
   [[noreturn]] void fail(const toml::node& n, const std::string& msg) const {
     fail_at(static_cast<long>(n.source().begin.line), msg);
@@ -96,22 +95,13 @@ class Loader {
     if (n.is_integer()) return static_cast<double>(n.as_integer()->get());
     if (n.is_floating_point()) return n.as_floating_point()->get();
     std::string hint;
-    if (n.is_string()) hint = ": the unit is in the key's name; write the number alone (for example 5.0, not \"5in\")";
+    if (n.is_string()) hint = kUnitInValue;
     fail(n, where + " must be a number, got " + type_name(n) + hint);
   }
   // A value of row r (the key as typed) checked in its unit; returns SI.
   double value(const toml::node& n, const KeyRow& r, const std::string& where) const {
     try {
-      const double v = number(n, where);
-      // 0 stands for "not given" in an optional key's slot, so a 0 written in
-      // the file would read as if the key were absent (cell_size_m = 0 then
-      // blamed cells): refuse it for the keys that must be > 0 (cell size,
-      // bit radius and specific energy, bit and hole depth). Elsewhere an
-      // explicit 0 means what the key's doc says (mud_density 0: no mud).
-      const KeyRow& p = primary_of(r);
-      if ((p.flags & kOptional) && (p.flags & kOpenLo) && v == 0)
-        fail(n, where + " = 0 must be > " + fmt_num(p.lo * p.scale / r.scale) + " (leave the key out instead)");
-      return check_key(r, v, where);
+      return check_given(r, number(n, where), where, field_);
     } catch (const InputError& e) {
       if (std::string(e.what()).rfind(source_ + ":", 0) == 0) throw;
       fail(n, e.what());
@@ -123,13 +113,25 @@ class Loader {
     if (!r) fail(n, "[" + table + "] has an unknown key '" + key + "' (known: " + known_keys(table) + ")");
     return *r;
   }
-  // One spelling per value: a second key setting the same (domain, id) is refused.
-  void claim(std::map<std::pair<int, int>, std::string>& seen, const KeyRow& r, const std::string& table,
-             const toml::node& n) const {
+  // One spelling per value: a second key setting the same (domain, id) is
+  // refused; and one side of each group (GROUP_ROW): a key whose group's other
+  // side was given is refused with the group's rule.
+  using Seen = std::map<std::pair<int, int>, std::string>;
+  void claim(Seen& seen, const KeyRow& r, const std::string& table, const toml::node& n) const {
     auto [it, fresh] = seen.emplace(std::make_pair(static_cast<int>(r.domain), r.id), r.key);
     if (!fresh)
       fail(n, "[" + table + "] has both " + it->second + " and " + r.key + " for the same value: keep one");
+    for (std::size_t i = 0; i < group_count(); ++i) {
+      const KeyGroup& g = group(i);
+      const int side = group_side(g, r);
+      if (!side) continue;
+      for (const auto& [id, key] : seen)
+        if (const KeyRow* o = find_key(table, key); o && group_side(g, *o) == 3 - side)
+          fail(n, "[" + table + "] " + g.rule);
+    }
   }
+  // "table.key" of a key being read (the key as written).
+  void reading(const std::string& field) { field_ = field; }
 
   void sections(const toml::node& node) {
     if (node.is_array() && node.as_array()->empty()) fail(node, "the case needs at least one section ([[section]] table)");
@@ -137,21 +139,22 @@ class Loader {
     for (const toml::node& item : *node.as_array()) {
       const toml::table& t = *item.as_table();
       SectionSpec s;
-      apply_section_defaults(s);
       const std::size_t i = spec_.sections.size();
       if (const toml::node* nm = t.get("name")) {
         if (!nm->is_string()) fail(*nm, "[[section]] " + std::to_string(i) + " name must be a string");
         s.name = nm->as_string()->get();
       }
       const std::string f = section_field(i, s);
-      std::map<std::pair<int, int>, std::string> seen;
+      Seen seen;
       for (const auto& [key, vp] : in_file_order(t)) {
         const toml::node& v = *vp;
+        reading("section[" + std::to_string(i) + "]." + key);
         if (key == "name") continue;
         const KeyRow& r = row("section", key, v);
         claim(seen, r, "section", v);
         section_value(s, r.id) = value(v, r, f + "." + key);
       }
+      reading("");
       for (std::size_t k = 0; k < key_count(); ++k) {
         const KeyRow& r = key_row(k);
         if (r.domain == kSection && !r.is_alt() && std::isnan(r.def) && !seen.count({kSection, r.id}))
@@ -175,7 +178,11 @@ class Loader {
     const toml::table& t = *node.as_table();
     have_survey_ = true;
     if (const toml::node* file = t.get("file")) {
-      if (t.size() > 1) fail(node, "[survey] with file = ... takes no other keys");
+      reading("survey.file");
+      if (t.size() > 1) {  // the file's group (GROUP_ROW) is stricter here: no other key at all
+        for (std::size_t i = 0; i < group_count(); ++i)
+          if (group_side(group(i), *find_key("survey", "file"))) fail(node, "[survey] " + std::string(group(i).rule));
+      }
       if (!file->is_string() || file->as_string()->get().find_first_not_of(" \t") == std::string::npos)
         fail(*file, "[survey] file must be the path of a CSV file (a string in quotes), got " + type_name(*file));
       std::string p = file->as_string()->get();
@@ -191,10 +198,11 @@ class Loader {
       }
       return;
     }
-    std::map<std::pair<int, int>, std::string> seen;
+    Seen seen;
     std::vector<double>* dst[3] = {&spec_.survey_md, &spec_.survey_inc, &spec_.survey_azi};
     for (const auto& [key, vp] : in_file_order(t)) {
       const toml::node& v = *vp;
+      reading("survey." + key);
       const KeyRow& r = row("survey", key, v);
       claim(seen, r, "survey", v);
       if (!v.is_array()) fail(v, "[survey] " + key + " must be a list of numbers, got " + type_name(v));
@@ -206,6 +214,7 @@ class Loader {
         out.push_back(value(x, r, where));
       }
     }
+    reading("");
     for (int id = 0; id < 3; ++id)
       if (!seen.count({kFile, id})) fail(node, std::string("[survey] needs ") + find_row(kFile, id)->key +
                                                    alternatives(*find_row(kFile, id)) + " (or file = \"...\")");
@@ -218,9 +227,10 @@ class Loader {
 
   void table(const std::string& name, const toml::node& node) {
     if (!node.is_table()) fail(node, "[" + name + "] must be a table, got " + type_name(node));
-    std::map<std::pair<int, int>, std::string> seen;
+    Seen seen;
     for (const auto& [key, vp] : in_file_order(*node.as_table())) {
       const toml::node& v = *vp;
+      reading(name + "." + key);
       const KeyRow& r = row(name, key, v);
       const KeyRow& p = primary_of(r);
       claim(seen, r, name, v);
@@ -251,9 +261,7 @@ class Loader {
         if (is_physical_bit(p.id)) bit_line_ = static_cast<long>(v.source().begin.line);
       }
     }
-    if (seen.count({kCase, DRILLCPP_P_CELLS}) && seen.count({kCase, DRILLCPP_P_CELL_SIZE}))
-      fail(node, "[numerics] give either cells or cell_size_m, not both");
-    if (name == "bit") bit_given_a_ = seen.count({kCase, DRILLCPP_P_BIT_A1}) || seen.count({kCase, DRILLCPP_P_BIT_A2});
+    reading("");
   }
 
   // [bit] formations = [[top_md_m, specific_energy_Pa, contact_stress_Pa], ...] (MODEL.md §8).
@@ -298,30 +306,26 @@ class Loader {
     } else {
       fail(v, where + " must be a number or a list of [time_s, value] pairs, got " + type_name(v));
     }
-    Schedule* dst = r.id == DRILLCPP_S_SETPOINT       ? &spec_.setpoint
-                    : r.id == DRILLCPP_S_TORQUE       ? &spec_.torque
-                    : r.id == DRILLCPP_S_ROP          ? &spec_.rop
-                    : r.id == DRILLCPP_S_WOB_SETPOINT ? &spec_.axial.wob_setpoint
-                                                      : &spec_.wob;
     try {
-      *dst = Schedule(where, t.data(), x.data(), t.size());
+      *schedule_of(spec_, r.id) = Schedule(where, t.data(), x.data(), t.size());
     } catch (const InputError& e) {
       fail(v, e.what());
     }
   }
 
-  // The physical bit data (radius, eps, mu_gamma, wear flat, sigma) give a1 and a2.
+  // The physical bit data (radius, eps, mu_gamma, wear flat, sigma) give a1
+  // and a2. The radius alone is a bit size (an observer's case: it estimates
+  // a1, a2; a simulator refuses it, CaseSpec::validate_for_simulator).
   static bool is_physical_bit(int id) { return id >= DRILLCPP_P_BIT_RADIUS && id <= DRILLCPP_P_BIT_SIGMA; }
   void finish_bit() {
     const BitParams& b = spec_.bit;
     const double phys[] = {b.radius, b.specific_energy, b.mu_gamma, b.wear_flat, b.contact_stress};
     int given = 0;
     for (double d : phys) given += !std::isnan(d);
-    if (!given) return;
-    if (bit_given_a_) fail_at(bit_line_, "[bit] give either a1_N and a2_Nm or the physical bit parameters, not both");
+    if (!given || (given == 1 && !std::isnan(b.radius))) return;
     if (given < 5)
       fail_at(bit_line_, "[bit] the physical parameters need radius_m, specific_energy_Pa, mu_gamma, wear_flat_m and "
-                         "contact_stress_Pa");
+                         "contact_stress_Pa (or radius_m alone, a bit size for an observer)");
     spec_.bit.a1 = bit_a1(b.radius, b.specific_energy);
     spec_.bit.a2 = bit_a2(b.radius, b.mu_gamma, 1.0, b.wear_flat, b.contact_stress);
   }
@@ -329,7 +333,8 @@ class Loader {
   std::string source_, base_dir_;
   CaseSpec& spec_;
   ObserverParams& obs_;
-  bool have_survey_ = false, bit_given_a_ = false;
+  bool have_survey_ = false;
+  std::string field_;
   long bit_line_ = 1;
 };
 
@@ -405,7 +410,7 @@ void load_case(const std::string& text, const std::string& source, const std::st
     obs.validate();
   } catch (const InputError& e) {
     if (std::string(e.what()).rfind(source + ":", 0) == 0) throw;
-    throw InputError(source + ": " + e.what());
+    throw InputError(source + ": " + e.what(), e.field());
   }
 }
 

@@ -28,33 +28,43 @@ void CaseSpec::validate() const {
   check_case_params(*this);
   if (mu_kinetic > mu_static)
     throw InputError("friction.mu_kinetic (" + fmt_num(mu_kinetic) + ") must not exceed mu_static (" +
-                     fmt_num(mu_static) + ")");
+                     fmt_num(mu_static) + ")", "friction.mu_kinetic");
   const double weight = string_weight(*this);
   if (!sections.empty() && wob.max_value() > 0 && wob.max_value() > weight)
     throw InputError("drilling.wob_kN = " + fmt_num(wob.max_value() / 1e3) + " kN is beyond the weight of the string (" +
-                     fmt_num(std::round(weight / 1e3)) + " kN in air): given in N, or in klbf (write wob_klbf)?");
+                     fmt_num(std::round(weight / 1e3)) + " kN in air): given in N, or in klbf (write wob_klbf)?",
+                     "drilling.wob_kN");
   if (bit.model == BitModel::DepthOfCut && !axial.enabled)
     throw InputError("bit.model = \"depth-of-cut\" needs axial.enabled = true (the depth of cut follows the bit's axial "
-                     "motion)");
+                     "motion)", "bit.model");
   if (bit.model == BitModel::DepthOfCut && !bit.physical())
     throw InputError("bit.model = \"depth-of-cut\" needs bit.radius_m, specific_energy_Pa, mu_gamma, wear_flat_m and "
-                     "contact_stress_Pa");
+                     "contact_stress_Pa", "bit.model");
   validate_formations();
   if (!std::isnan(bit_depth) && bit_depth + 1e-9 < string_length())
     throw InputError("drilling.bit_depth_m = " + fmt_num(bit_depth) + " is shallower than the string length " +
-                     fmt_num(string_length()));
+                     fmt_num(string_length()), "drilling.bit_depth_m");
   if (!std::isnan(hole_depth) && hole_depth + 1e-9 < initial_bit_depth())
     throw InputError("drilling.hole_depth_m = " + fmt_num(hole_depth) + " is above the bit depth " +
-                     fmt_num(initial_bit_depth()));
+                     fmt_num(initial_bit_depth()), "drilling.hole_depth_m");
   if (std::isfinite(grid.sample_s) && grid.sample_s > 0 && ssi_window_s / grid.sample_s > 1e7)
-    throw InputError("drilling.ssi_window_s spans more than 1e7 output samples; use a longer sample_s");
+    throw InputError("drilling.ssi_window_s spans more than 1e7 output samples; use a longer sample_s",
+                     "drilling.ssi_window_s");
+}
+
+void CaseSpec::validate_for_simulator() const {
+  if (!std::isnan(bit.radius) && !bit.physical())
+    throw InputError("[bit] radius_m alone serves an observer (it estimates a1 and a2); a simulator needs the bit law: "
+                     "the physical parameters need radius_m, specific_energy_Pa, mu_gamma, wear_flat_m and "
+                     "contact_stress_Pa (or give a1_N and a2_Nm instead of radius_m)",
+                     "bit.specific_energy_Pa");
 }
 
 void CaseSpec::validate_formations() const {
   validate_formations_values();
   if (!formations.empty() && !bit.physical())
     throw InputError("bit.formations needs the physical bit (radius_m, specific_energy_Pa, mu_gamma, wear_flat_m, "
-                     "contact_stress_Pa): a layer changes the rock, a1 and a2 follow from it");
+                     "contact_stress_Pa): a layer changes the rock, a1 and a2 follow from it", "bit.formations");
 }
 
 void CaseSpec::validate_formations_values() const {

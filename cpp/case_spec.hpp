@@ -23,11 +23,8 @@ struct AxialParams {
 };
 
 // Scalar defaults come from the parameter table (cpp/params.def) through the
-// constructor. Two structs keep in-struct values of their own for code that
-// builds them directly (tests, the observer's grid): BitParams (bit.hpp:
-// omega_c 0.1, blades 4, cutting_ratio 0.6) and SectionSpec (geometry.hpp:
-// 0 for "computed"); a CaseSpec overwrites each from the table (issue 20
-// removes them).
+// constructors of CaseSpec, BitParams and SectionSpec (params.cpp); nothing
+// else holds a default.
 struct CaseSpec {
   CaseSpec();
   std::vector<SectionSpec> sections;
@@ -54,6 +51,9 @@ struct CaseSpec {
   // between fields (names in messages). Geometry, survey and grid are
   // validated by their own constructors.
   void validate() const;
+  // What a simulator needs beyond validate(): a bit law. [bit] radius_m alone
+  // serves an observer (it estimates a1, a2); a simulator is refused, naming the keys.
+  void validate_for_simulator() const;
   double string_length() const;
   // Refuses bad layers (names in messages): tops finite and strictly increasing, eps > 0, sigma >= 0, the
   // physical bit given. Called by validate() and the C setter.

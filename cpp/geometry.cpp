@@ -105,7 +105,7 @@ std::vector<Section> axial_sections(const std::vector<Section>& torsional, Grid&
   std::vector<Section> out = torsional;
   axial = Grid{};
   for (Section& s : out) {
-    const double E = s.spec.youngs_modulus > 0 ? s.spec.youngs_modulus : kDefaultYoungsModulus;
+    const double E = s.spec.youngs_modulus > 0 ? s.spec.youngs_modulus : SectionSpec().youngs_modulus;
     s.spec.shear_modulus = E;  // (J, G) -> (A, E)
     s.J = s.A;
     s.c = std::sqrt(E / s.spec.density);
@@ -123,8 +123,6 @@ Grid make_grid(std::vector<Section>& sections, const GridRequest& req) {
   Grid g;
   require_positive("numerics.sample_s", req.sample_s);
   if (req.sample_s > 3600) throw InputError("numerics.sample_s = " + fmt_num(req.sample_s) + " s is too long (max 3600 s)");
-  if (req.cells != 0 && req.cell_size != 0)
-    throw InputError(req.field + ": give either cells or cell_size_m, not both");
   for (const Section& s : sections) {
     g.length += s.spec.length;
     g.travel_time += s.travel_time();
@@ -135,7 +133,8 @@ Grid make_grid(std::vector<Section>& sections, const GridRequest& req) {
     n_target = std::max(1.0, std::round(g.length / req.cell_size));
   } else {
     if (req.cells < 1)
-      throw InputError(req.field + ".cells must be >= 1 (or give cell_size_m), got " + std::to_string(req.cells));
+      throw InputError(req.field + ".cells must be >= 1 (or give cell_size_m), got " + std::to_string(req.cells),
+                       req.field + ".cells");
     n_target = req.cells;
   }
   if (n_target > kMaxCells)

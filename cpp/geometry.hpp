@@ -7,13 +7,19 @@
 
 namespace drillcpp {
 
+// The [[section]] rows of the parameter table (cpp/params.def): the
+// constructors (params.cpp) take every value not given from the table
+// (length, od and id: NaN, required); none is written here.
 struct SectionSpec {
+  SectionSpec();
+  SectionSpec(std::string name, double length, double od, double id, double shear_modulus, double density,
+              double contact_radius, double polar_moment, double area);
   std::string name;
-  double length = 0, od = 0, id = 0, shear_modulus = 0, density = 0;
-  double contact_radius = 0;  // 0: default od/2
-  double polar_moment = 0;    // 0: computed from od, id
-  double area = 0;            // 0: computed from od, id
-  double youngs_modulus = 0;  // E, Pa (axial waves); 0: kDefaultYoungsModulus
+  double length, od, id, shear_modulus, density;  // m, m, m, Pa, kg/m^3
+  double contact_radius;  // 0: od/2
+  double polar_moment;    // 0: computed from od, id
+  double area;            // 0: computed from od, id
+  double youngs_modulus;  // E, Pa (axial waves); 0: the table's default
 };
 
 // One section on the grid. Nodes first_node .. first_node + cells (inclusive);
@@ -42,6 +48,10 @@ void validate_section(std::size_t i, const SectionSpec& s);
 // Validates the section list and derives the torsional properties.
 std::vector<Section> make_sections(const std::vector<SectionSpec>& specs);
 
+// The resolution of a grid: cells or cell_size (the parameter table's group
+// "cells or cell_size_m" keeps a case's two exclusive; cell_size is used when set).
+// Not a table row: the simulator's comes from the case, the observer's from
+// its own settings.
 struct GridRequest {
   int cells = 0;          // total cells requested (0: use cell_size)
   double cell_size = 0;   // metres (0: use cells)
@@ -78,9 +88,6 @@ Grid make_grid(std::vector<Section>& sections, const GridRequest& req);
 // Cells of each section by cumulative rounding of the travel times on step dt
 // (at least one each); sets cells, dx, c_eff, first_node; returns the node count.
 int assign_cells(std::vector<Section>& sections, double dt);
-
-// Steel; the table's default of section.youngs_modulus_Pa (0 there means this).
-constexpr double kDefaultYoungsModulus = 200e9;
 
 // The axial copy of the sections (MODEL.md §12): the same Section layout
 // with (J, G, zeta, c) -> (A, E, Z_a = A sqrt(E rho), c_a = sqrt(E / rho)),

@@ -3,10 +3,12 @@
 #include <cmath>
 #include <cstring>
 #include <type_traits>
+#include <utility>
 
 #include "../include/drillcpp.h"
 #include "case_spec.hpp"
 #include "errors.hpp"
+#include "geometry.hpp"
 #include "observer_params.hpp"
 
 namespace drillcpp {
@@ -20,6 +22,64 @@ constexpr KeyRow kRows[] = {
 #undef KEY_ROW
 };
 constexpr std::size_t kRowCount = sizeof(kRows) / sizeof(kRows[0]);
+
+constexpr KeyGroup kGroups[] = {
+#define GROUP_ROW(TABLE, FIRST, SECOND, RULE) {TABLE, FIRST, SECOND, RULE},
+#include "params.def"
+#undef GROUP_ROW
+};
+
+struct TableRow {
+  const char* name;
+  const char* doc;
+};
+constexpr TableRow kTables[] = {
+#define TABLE_ROW(NAME, DOC) {NAME, DOC},
+#include "params.def"
+#undef TABLE_ROW
+};
+
+struct UnitRow {
+  const char* unit;
+  const char* si;
+  double factor;
+};
+constexpr UnitRow kUnits[] = {
+#define UNIT_ROW(UNIT, SI_UNIT, FACTOR) {UNIT, SI_UNIT, FACTOR},
+#include "params.def"
+#undef UNIT_ROW
+};
+
+constexpr ColumnRow kColumns[] = {
+#define COLUMN_ROW(KIND, MACRO, NAME, UNIT, DOC) {#KIND, #MACRO, NAME, UNIT, DOC},
+#include "params.def"
+#undef COLUMN_ROW
+};
+// Each column row is at its header macro's index within its kind, and every
+// kind has as many rows as its count macro says.
+constexpr bool same(const char* a, const char* b) { return *a == *b && (*a == 0 || same(a + 1, b + 1)); }
+constexpr int column_index(const char* kind, const char* macro) {
+  int n = 0;
+  for (const ColumnRow& c : kColumns) {
+    if (!same(c.kind, kind)) continue;
+    if (same(c.macro, macro)) return n;
+    ++n;
+  }
+  return -1;
+}
+constexpr int column_rows(const char* kind) {
+  int n = 0;
+  for (const ColumnRow& c : kColumns) n += same(c.kind, kind);
+  return n;
+}
+#define COLUMN_ROW(KIND, MACRO, NAME, UNIT, DOC) \
+  static_assert(column_index(#KIND, #MACRO) == DRILLCPP_##KIND##_##MACRO, "DRILLCPP_" #KIND "_" #MACRO " differs from params.def");
+#include "params.def"
+#undef COLUMN_ROW
+static_assert(column_rows("COL") == DRILLCPP_SIM_COLUMNS && column_rows("EST") == DRILLCPP_EST_COLUMNS &&
+                  column_rows("MEAS") == DRILLCPP_MEAS_COLUMNS && column_rows("IN") == DRILLCPP_SIM_INPUTS &&
+                  column_rows("PROF") == DRILLCPP_PROF_MD + 1,
+              "the COLUMN_ROWs of params.def differ from the header's column counts");
 
 // The header's ids are the table's: one assertion per primary row.
 #define KEY_ROW_kCase(NAME, ID) static_assert(DRILLCPP_P_##NAME == ID, "DRILLCPP_P_" #NAME " differs from params.def");
@@ -90,48 +150,69 @@ Ref ref(T& x) {
   return r;
 }
 
+// Where the value of a (domain, id) lives, from the MEMBER column of
+// params.def: one lookup per struct, the others' members expanding to nothing.
+#define KEY_ROW(DOM, NAME, ID, TABLE, KEY, UNIT, SCALE, DEF, LO, HI, FLAGS, TEXT, DOC, MEMBER) \
+  if (DOM == kDomain && !((FLAGS) & kAlt) && ID == id) return MEMBER;
 Ref case_ref(CaseSpec* s, ObserverParams* o, int id) {
+  constexpr KeyDomain kDomain = kCase;
 #define S(x) (s ? ref(s->x) : Ref{})
+#define B(x) (s ? ref(s->bit.x) : Ref{})
 #define O(x) (o ? ref(o->x) : Ref{})
 #define SEC(x) Ref{}
+#define SCHED(x) Ref{}
 #define NONE Ref{}
-#define KEY_ROW(DOM, NAME, ID, TABLE, KEY, UNIT, SCALE, DEF, LO, HI, FLAGS, TEXT, DOC, MEMBER) \
-  if (DOM == kCase && !((FLAGS) & kAlt) && ID == id) return MEMBER;
 #include "params.def"
-#undef KEY_ROW
-#undef S
-#undef O
-#undef SEC
-#undef NONE
   return Ref{};
 }
+#undef S
+#undef B
+#undef O
+
+// The rows of BitParams alone (its constructor's defaults).
+Ref bit_ref(BitParams& b, int id) {
+  constexpr KeyDomain kDomain = kCase;
+#define S(x) Ref{}
+#define B(x) ref(b.x)
+#define O(x) Ref{}
+#include "params.def"
+  return Ref{};
+}
+#undef B
+#undef SEC
 
 Ref sec_ref(SectionSpec& sec, int id) {
-#define S(x) Ref{}
-#define O(x) Ref{}
+  constexpr KeyDomain kDomain = kSection;
+#define B(x) Ref{}
 #define SEC(x) ref(sec.x)
-#define NONE Ref{}
-#define KEY_ROW(DOM, NAME, ID, TABLE, KEY, UNIT, SCALE, DEF, LO, HI, FLAGS, TEXT, DOC, MEMBER) \
-  if (DOM == kSection && !((FLAGS) & kAlt) && ID == id) return MEMBER;
 #include "params.def"
-#undef KEY_ROW
-#undef S
-#undef O
-#undef SEC
-#undef NONE
   return Ref{};
 }
+#undef S
+#undef B
+#undef O
+#undef SEC
+#undef SCHED
+#undef NONE
 
 Schedule* schedule_ref(CaseSpec& s, int id) {
-  switch (id) {
-    case DRILLCPP_S_SETPOINT: return &s.setpoint;
-    case DRILLCPP_S_TORQUE: return &s.torque;
-    case DRILLCPP_S_ROP: return &s.rop;
-    case DRILLCPP_S_WOB: return &s.wob;
-    case DRILLCPP_S_WOB_SETPOINT: return &s.axial.wob_setpoint;
-    default: return nullptr;
-  }
+  constexpr KeyDomain kDomain = kSchedule;
+#define S(x) nullptr
+#define B(x) nullptr
+#define O(x) nullptr
+#define SEC(x) nullptr
+#define SCHED(x) &s.x
+#define NONE nullptr
+#include "params.def"
+  return nullptr;
 }
+#undef S
+#undef B
+#undef O
+#undef SEC
+#undef SCHED
+#undef NONE
+#undef KEY_ROW
 
 std::string with_unit(double v, const char* unit) { return *unit ? fmt_num(v) + " " + unit : fmt_num(v); }
 
@@ -161,12 +242,66 @@ const KeyRow& primary_of(const KeyRow& r) {
 std::string field_name(const KeyRow& r) { return r.full; }
 
 const char* si_unit(const KeyRow& r) {
-  static const char* const kMap[][2] = {{"rpm", "rad/s"}, {"m/h", "m/s"}, {"ft/h", "m/s"}, {"kN", "N"},
-                                        {"klbf", "N"},    {"deg", "rad"}, {"ft", "m"},      {"in", "m"},
-                                        {"ppg", "kg/m^3"}, {"sg", "kg/m^3"}};
-  for (const auto& m : kMap)
-    if (std::strcmp(r.unit, m[0]) == 0) return m[1];
-  return r.unit;
+  const char* si = r.unit;
+  unit_info(r.unit, &si, nullptr);
+  return si;
+}
+
+bool unit_info(const char* unit, const char** si, double* factor) {
+  for (const UnitRow& u : kUnits)
+    if (std::strcmp(unit, u.unit) == 0) {
+      if (si) *si = u.si;
+      if (factor) *factor = u.factor;
+      return true;
+    }
+  return false;
+}
+
+std::size_t group_count() { return sizeof(kGroups) / sizeof(kGroups[0]); }
+const KeyGroup& group(std::size_t i) { return kGroups[i]; }
+
+namespace {
+// Calls f(row) for each key named in a space-separated list of `table`.
+template <class F>
+void for_each_named(const char* table, const char* keys, F&& f) {
+  for (const char* k = keys; *k;) {
+    const char* end = std::strchr(k, ' ');
+    const std::string key = end ? std::string(k, end) : std::string(k);
+    if (const KeyRow* r = find_key(table, key)) f(primary_of(*r));
+    k = end ? end + 1 : k + key.size();
+  }
+}
+bool in_side(const KeyGroup& g, int side, const KeyRow& r) {
+  if (std::strcmp(g.table, r.table) != 0) return false;
+  bool found = false;
+  for_each_named(g.table, side == 1 ? g.first : g.second,
+                 [&](const KeyRow& p) { found |= p.domain == r.domain && p.id == r.id; });
+  return found;
+}
+}  // namespace
+
+int group_side(const KeyGroup& g, const KeyRow& r) { return in_side(g, 1, r) ? 1 : in_side(g, 2, r) ? 2 : 0; }
+
+std::string group_keys(const KeyGroup& g, int side) {
+  std::string out;
+  for (const KeyRow& r : kRows)
+    if (in_side(g, side, r)) out += (out.empty() ? "" : " ") + std::string(r.key);
+  return out;
+}
+
+std::size_t table_count() { return sizeof(kTables) / sizeof(kTables[0]); }
+const char* table_name(std::size_t i) { return i < table_count() ? kTables[i].name : nullptr; }
+const char* table_doc(std::size_t i) { return i < table_count() ? kTables[i].doc : nullptr; }
+
+const ColumnRow* column_row(const char* kind, std::size_t i) {
+  for (const ColumnRow& c : kColumns)
+    if (std::strcmp(c.kind, kind) == 0 && i-- == 0) return &c;
+  return nullptr;
+}
+std::size_t column_count(const char* kind) {
+  std::size_t n = 0;
+  while (column_row(kind, n)) ++n;
+  return n;
 }
 
 std::string known_keys(const std::string& table) {
@@ -176,32 +311,51 @@ std::string known_keys(const std::string& table) {
   return out;
 }
 
-double check_key(const KeyRow& r, double v, const std::string& where) {
+double check_key(const KeyRow& r, double v, const std::string& where, const std::string& field_arg) {
   const KeyRow& p = primary_of(r);
+  const std::string& field = field_arg.empty() ? where : field_arg;
   const double si = v * r.scale;
   const double lo = p.lo * p.scale / r.scale, hi = p.hi * p.scale / r.scale;  // in r's unit
   const std::string shown = where + " = " + with_unit(v, r.unit);
-  if (!std::isfinite(v)) throw InputError(where + " must be a finite number, got " + fmt_num(v));
+  if (!std::isfinite(v)) throw InputError(where + " must be a finite number, got " + fmt_num(v), field);
   if ((p.flags & kOptional) && v == 0) return si;
-  if ((p.flags & kBool) && v != 0 && v != 1) throw InputError(where + " must be true or false (1 or 0), got " + fmt_num(v));
-  if ((p.flags & (kInt | kEnum)) && v != std::floor(v)) throw InputError(shown + " must be a whole number");
+  if ((p.flags & kBool) && v != 0 && v != 1) throw InputError(where + " must be true or false (1 or 0), got " + fmt_num(v), field);
+  if ((p.flags & (kInt | kEnum)) && v != std::floor(v)) throw InputError(shown + " must be a whole number", field);
   if (p.flags & kEnum) {
     if (v < p.lo || v > p.hi)
       throw InputError(where + " must be one of " + std::string(p.text) + " (0.." + fmt_num(p.hi) + "), got " +
-                       fmt_num(v));
+                       fmt_num(v), field);
     return si;
   }
   const bool open = p.flags & kOpenLo;
   if (open ? !(v > lo) : !(v >= lo))
     throw InputError(shown + " must be " + (open ? "> " : ">= ") + with_unit(lo, r.unit) +
-                     ((p.flags & kHintLo) && !r.is_alt() ? std::string(": ") + p.text : ""));
+                     ((p.flags & kHintLo) && !r.is_alt() ? std::string(": ") + p.text : ""), field);
   if (v > hi)
     throw InputError(shown + " is beyond " + with_unit(hi, r.unit) +
-                     (*p.text && !r.is_alt() ? std::string(": ") + p.text : ""));
+                     (*p.text && !r.is_alt() ? std::string(": ") + p.text : ""), field);
   return si;
 }
 
-void check_si(const KeyRow& r, double si, const std::string& where) { check_key(r, si / r.scale, where); }
+double check_given(const KeyRow& r, double v, const std::string& where, const std::string& field) {
+  // 0 stands for "not given" in an optional key's slot, so a 0 written in
+  // the file would read as if the key were absent (cell_size_m = 0 then
+  // blamed cells): refuse it for the keys that must be > 0 (cell size,
+  // bit radius and specific energy, bit and hole depth). Elsewhere an
+  // explicit 0 means what the key's doc says (mud_density 0: no mud).
+  const KeyRow& p = primary_of(r);
+  if ((p.flags & kOptional) && (p.flags & kOpenLo) && v == 0)
+    throw InputError(where + " = 0 must be > " + fmt_num(p.lo * p.scale / r.scale) + " (leave the key out instead)",
+                     field.empty() ? where : field);
+  return check_key(r, v, where, field);
+}
+
+const char* const kUnitInValue =
+    ": the unit is in the key's name; write the number alone (for example 5.0, not \"5in\")";
+
+void check_si(const KeyRow& r, double si, const std::string& where, const std::string& field) {
+  check_key(r, si / r.scale, where, field);
+}
 
 int enum_index(const KeyRow& r, const std::string& choice) {
   const char* s = r.text;
@@ -225,13 +379,29 @@ std::string enum_name(const KeyRow& r, int index) {
   return bar ? std::string(s, bar) : std::string(s);
 }
 
+namespace {
+// The value of a key that is not given: "not set" (NaN, or 0 for an optional
+// key whose default is a number: cells = 0 asks for cell_size_m), else its default.
+double unset_value(const KeyRow& r) {
+  return (r.flags & kOptional) ? (std::isnan(r.def) ? NAN : 0.0) : r.def * r.scale;
+}
+}  // namespace
+
 void set_param(CaseSpec& s, ObserverParams& o, int id, double si) {
+  const KeyRow* row = find_row(kCase, id);
+  if (!row) return;
+  // A key of a group clears the keys of the group's other side (GROUP_ROW).
+  for (const KeyGroup& g : kGroups)
+    if (const int side = group_side(g, *row))
+      for_each_named(g.table, side == 1 ? g.second : g.first, [&](const KeyRow& other) {
+        const Ref r = other.domain == kCase ? case_ref(&s, &o, other.id) : Ref{};
+        if (r.p) r.set(r.p, unset_value(other));
+      });
   const Ref r = case_ref(&s, &o, id);
   if (r.p) r.set(r.p, si);
-  // The grid is asked for by cells or by cell size: setting one clears the other.
-  if (id == DRILLCPP_P_CELLS) s.grid.cell_size = 0;
-  if (id == DRILLCPP_P_CELL_SIZE) s.grid.cells = 0;
 }
+
+Schedule* schedule_of(CaseSpec& s, int id) { return schedule_ref(s, id); }
 
 double get_param(const CaseSpec& s, const ObserverParams& o, int id) {
   const Ref r = case_ref(const_cast<CaseSpec*>(&s), const_cast<ObserverParams*>(&o), id);
@@ -257,6 +427,28 @@ void apply_defaults(CaseSpec* s, ObserverParams* o) {
 }
 
 ObserverParams::ObserverParams() { apply_defaults(nullptr, this); }
+
+BitParams::BitParams(double a1_, double a2_, double omega_c_) : BitParams() {
+  a1 = a1_;
+  a2 = a2_;
+  omega_c = omega_c_;
+}
+
+SectionSpec::SectionSpec() { apply_section_defaults(*this); }
+SectionSpec::SectionSpec(std::string name_, double length_, double od_, double id_, double g, double rho,
+                         double contact, double j, double a)
+    : SectionSpec() {
+  name = std::move(name_);
+  length = length_, od = od_, id = id_, shear_modulus = g, density = rho;
+  contact_radius = contact, polar_moment = j, area = a;
+}
+
+BitParams::BitParams() {
+  for (const KeyRow& r : kRows) {
+    const Ref ref = r.domain == kCase && !r.is_alt() ? bit_ref(*this, r.id) : Ref{};
+    if (ref.p) ref.set(ref.p, r.def * r.scale);
+  }
+}
 
 void apply_section_defaults(SectionSpec& s) {
   for (const KeyRow& r : kRows)
@@ -295,8 +487,9 @@ void check_section_params(std::size_t i, const SectionSpec& s) {
   for (const KeyRow& r : kRows) {
     if (r.domain != kSection || r.is_alt()) continue;
     const double v = section_value(s, r.id);
-    if (std::isnan(v) && std::isnan(r.def)) throw InputError(f + r.key + " is required (not set)");
-    check_si(r, v, f + r.key);
+    const std::string field = "section[" + std::to_string(i) + "]." + r.key;
+    if (std::isnan(v) && std::isnan(r.def)) throw InputError(f + r.key + " is required (not set)", field);
+    check_si(r, v, f + r.key, field);
   }
 }
 

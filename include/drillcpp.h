@@ -354,6 +354,13 @@ DRILLCPP_API int drillcpp_case_load_string(const char* text, drillcpp_case** out
 DRILLCPP_API void drillcpp_case_destroy(drillcpp_case* c);
 /* Message of the last failure on c (or of a failed drillcpp_sim_create). */
 DRILLCPP_API const char* drillcpp_case_errmsg(const drillcpp_case* c);
+/* The field the last failure on a handle names (ABI 1.8): "table.key" with
+ * the key as written ("friction.mu_static", "drilling.wob_klbf"),
+ * "section[i].key", "measurements[i].t_s", "inputs[i].rop_m_s"; "" when the
+ * failure names no one value. Owned by the handle, valid as long as its
+ * *_errmsg (until the next call on it); "" for a NULL handle. The other
+ * handles' are drillcpp_sim_errfield, _obs_, _opfit_, _rig_errfield. */
+DRILLCPP_API const char* drillcpp_case_errfield(const drillcpp_case* c);
 /* Appends a section below the last one, with no values set (name may be
  * NULL; copied). *index (may be NULL) receives its index. Set its values
  * with drillcpp_case_set_section; length, od, id, shear modulus and density
@@ -392,6 +399,20 @@ DRILLCPP_API int drillcpp_case_get(const drillcpp_case* c, int param, double* va
 /* n (time s, value) points, copied; times strictly increasing. */
 DRILLCPP_API int drillcpp_case_set_schedule(drillcpp_case* c, int which, size_t n, const double* t,
                                             const double* value);
+/* One value by its key (ABI 1.8): key is the row index of drillcpp_key_*
+ * (any spelling: od_in, rop_ft_h), value in that key's unit (an enum key: the
+ * choice's index; a boolean 0 or 1); section is the section's index for a
+ * [[section]] key, else ignored. Checked now as the case-file loader checks
+ * it (messages and the field name the key as given); a key of a group clears
+ * the group's other side. A schedule key takes n (time s, value) points; a
+ * scalar key n = 1 (t ignored). List and text keys: DRILLCPP_ERR_INVALID (see
+ * drillcpp_case_set_key_text, _set_survey, _set_formations). */
+DRILLCPP_API int drillcpp_case_set_key(drillcpp_case* c, size_t key, size_t section, size_t n, const double* t,
+                                       const double* value);
+/* A key given as text: an enum key's choice ("soft-string"), [survey] file
+ * (read now), [[section]] name. A text for a numeric key is refused, with the
+ * message a case file gets ("must be a number, got a string ..."). (ABI 1.8) */
+DRILLCPP_API int drillcpp_case_set_key_text(drillcpp_case* c, size_t key, size_t section, const char* text);
 /* The parameter table (ABI 1.2). drillcpp_param_info: the case-file key
  * ("table.key") of a DRILLCPP_P_* id and, in SI (the unit of the C value,
  * which for an rpm key is rad/s), its unit, default (NaN: not set) and valid
@@ -417,12 +438,39 @@ DRILLCPP_API int drillcpp_bit_params(double radius, double specific_energy, doub
 DRILLCPP_API int drillcpp_bit_params_msg(double radius, double specific_energy, double mu_gamma, double wear_flat,
                                          double contact_stress, double* a1, double* a2, char* msg, size_t msg_size);
 
+/* ---- The parameter table's relations, tables, units and columns (ABI 1.8) ----
+ * Static strings owned by the library; NULL for an unknown index or selector. */
+/* Keys of one table that exclude each other (group i of drillcpp_group_count()):
+ * giving a key of one side clears the other side's keys (drillcpp_case_set,
+ * drillcpp_case_set_key); a case file with both is refused with the rule. */
+#define DRILLCPP_GROUPTEXT_TABLE 0  /* the TOML table */
+#define DRILLCPP_GROUPTEXT_FIRST 1  /* one side: primary keys, space separated (each stands for its spellings) */
+#define DRILLCPP_GROUPTEXT_SECOND 2 /* the other side */
+#define DRILLCPP_GROUPTEXT_RULE 3   /* the loader's message after "[table] " */
+DRILLCPP_API size_t drillcpp_group_count(void);
+DRILLCPP_API const char* drillcpp_group_text(size_t i, int what);
+/* The tables of a case file, in order (i < drillcpp_table_count()). */
+#define DRILLCPP_TABLETEXT_NAME 0 /* "section" (for [[section]]), "survey", ... */
+#define DRILLCPP_TABLETEXT_DOC 1  /* one line */
+DRILLCPP_API size_t drillcpp_table_count(void);
+DRILLCPP_API const char* drillcpp_table_text(size_t i, int what);
+/* A unit of a key's name ("rpm", "m/h", "in", "klbf", ...): its SI unit and the
+ * SI value of one unit. DRILLCPP_ERR_INVALID for a unit that is SI already or unknown. */
+DRILLCPP_API int drillcpp_unit_info(const char* unit, const char** si_unit, double* factor);
+/* Column i of the rows of DRILLCPP_<kind>_* (kind "COL", "EST", "MEAS", "IN", "PROF"). */
+#define DRILLCPP_COLTEXT_NAME 0  /* with its unit last: "omega_bit_rad_s" */
+#define DRILLCPP_COLTEXT_UNIT 1  /* "rad/s" ("" if dimensionless) */
+#define DRILLCPP_COLTEXT_DOC 2
+#define DRILLCPP_COLTEXT_MACRO 3 /* the macro's suffix: "OMEGA_BIT" */
+DRILLCPP_API const char* drillcpp_column_text(const char* kind, size_t i, int what);
+
 /* ---- Simulator ---- */
 /* Validates the case and builds a simulator at rest (allocates). On failure
  * *out is NULL and drillcpp_case_errmsg(c) names the field and the problem. */
 DRILLCPP_API int drillcpp_sim_create(drillcpp_case* c, drillcpp_sim** out);
 DRILLCPP_API void drillcpp_sim_destroy(drillcpp_sim* s);
 DRILLCPP_API const char* drillcpp_sim_errmsg(const drillcpp_sim* s);
+DRILLCPP_API const char* drillcpp_sim_errfield(const drillcpp_sim* h); /* ABI 1.8 */
 /* Back to rest at t = 0, schedules restarted. */
 DRILLCPP_API int drillcpp_sim_reset(drillcpp_sim* s);
 /* Advances one output sample using the case's schedules; out holds out_cols
@@ -450,6 +498,7 @@ DRILLCPP_API const char* drillcpp_sim_warnings(const drillcpp_sim* s);
 DRILLCPP_API int drillcpp_obs_create(drillcpp_case* c, drillcpp_obs** out);
 DRILLCPP_API void drillcpp_obs_destroy(drillcpp_obs* o);
 DRILLCPP_API const char* drillcpp_obs_errmsg(const drillcpp_obs* o);
+DRILLCPP_API const char* drillcpp_obs_errfield(const drillcpp_obs* h); /* ABI 1.8 */
 /* Back to rest with the initial estimates; freezes are kept. */
 DRILLCPP_API int drillcpp_obs_reset(drillcpp_obs* o);
 /* One measurement row (meas_cols >= 3 doubles, DRILLCPP_MEAS_*; missing
@@ -572,6 +621,7 @@ typedef struct drillcpp_opfit drillcpp_opfit;
 DRILLCPP_API int drillcpp_opfit_create(drillcpp_opfit** out);
 DRILLCPP_API void drillcpp_opfit_destroy(drillcpp_opfit* f);
 DRILLCPP_API const char* drillcpp_opfit_errmsg(const drillcpp_opfit* f);
+DRILLCPP_API const char* drillcpp_opfit_errfield(const drillcpp_opfit* h); /* ABI 1.8 */
 DRILLCPP_API int drillcpp_opfit_set(drillcpp_opfit* f, int param, double value);
 DRILLCPP_API int drillcpp_opfit_get(const drillcpp_opfit* f, int param, double* value);
 /* n samples of cols values (DRILLCPP_OP_IN_*; missing columns are NaN).
@@ -644,6 +694,7 @@ typedef struct drillcpp_rig drillcpp_rig;
 DRILLCPP_API int drillcpp_rig_create(drillcpp_rig** out);
 DRILLCPP_API void drillcpp_rig_destroy(drillcpp_rig* r);
 DRILLCPP_API const char* drillcpp_rig_errmsg(const drillcpp_rig* r);
+DRILLCPP_API const char* drillcpp_rig_errfield(const drillcpp_rig* h); /* ABI 1.8 */
 /* One setting (DRILLCPP_RIG_P_*), checked now: the message names the setting,
  * the value and the likely mistake. NaN un-sets BLOCK_WEIGHT and
  * INITIAL_BIT_DEPTH. Takes effect from the next row. */
