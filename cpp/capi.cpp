@@ -572,7 +572,7 @@ NamedKey named_key(const drillcpp_case* c, size_t key, size_t section) {
                                            std::to_string(key_count()) + ")");
   NamedKey k;
   k.row = &key_row(key);
-  if (k.row->domain == kSection) {
+  if (std::strcmp(k.row->table, "section") == 0) {
     if (section >= c->spec.sections.size())
       throw InputError("section index " + std::to_string(section) + " does not exist (the case has " +
                        std::to_string(c->spec.sections.size()) + " sections)");
@@ -594,9 +594,15 @@ int drillcpp_case_set_key(drillcpp_case* c, size_t key, size_t section, size_t n
     const NamedKey k = named_key(c, key, section);
     const KeyRow& p = primary_of(*k.row);
     if (!v || (p.flags & kSched && n > 1 && !t)) return fail(c->err, DRILLCPP_ERR_NULL, "set_key: an array is NULL");
+    if (p.domain == kFile && std::strcmp(p.table, "survey") == 0 && p.flags & kList) {  // md, inclination, azimuth
+      std::vector<double>* dst[3] = {&c->spec.survey_md, &c->spec.survey_inc, &c->spec.survey_azi};
+      std::vector<double> x(n);
+      for (size_t i = 0; i < n; ++i) x[i] = check_given(*k.row, v[i], k.where + "[" + std::to_string(i) + "]", k.field);
+      *dst[p.id] = std::move(x);  // the stations are checked together at *_create
+      return DRILLCPP_OK;
+    }
     if (p.flags & (kList | kText) || p.domain == kFile)
-      throw InputError(k.where + ": a list or text key (drillcpp_case_set_key_text, _set_survey, _set_formations)",
-                       k.field);
+      throw InputError(k.where + ": a list or text key (drillcpp_case_set_key_text, _set_formations)", k.field);
     if (p.flags & kSched) {
       if (n == 0) throw InputError(k.where + " must be a number or a non-empty list of [time_s, value] pairs", k.field);
       std::vector<double> tt(n), x(n);
@@ -633,7 +639,7 @@ int drillcpp_case_set_key_text(drillcpp_case* c, size_t key, size_t section, con
         throw InputError(k.where + " must be one of " + choices + " (a string in quotes), got '" + text + "'", k.field);
       }
       set_param(c->spec, c->obs, p.id, idx);
-    } else if (p.domain == kSection && p.flags & kText) {
+    } else if (std::strcmp(p.table, "section") == 0 && p.flags & kText) {  // [[section]] name
       c->spec.sections[section].name = text;
     } else if (p.flags & kText) {  // [survey] file
       const int st = drillcpp_case_set_survey_file(c, text);

@@ -319,13 +319,13 @@ class Loader {
   static bool is_physical_bit(int id) { return id >= DRILLCPP_P_BIT_RADIUS && id <= DRILLCPP_P_BIT_SIGMA; }
   void finish_bit() {
     const BitParams& b = spec_.bit;
-    const double phys[] = {b.radius, b.specific_energy, b.mu_gamma, b.wear_flat, b.contact_stress};
-    int given = 0;
-    for (double d : phys) given += !std::isnan(d);
-    if (!given || (given == 1 && !std::isnan(b.radius))) return;
-    if (given < 5)
-      fail_at(bit_line_, "[bit] the physical parameters need radius_m, specific_energy_Pa, mu_gamma, wear_flat_m and "
-                         "contact_stress_Pa (or radius_m alone, a bit size for an observer)");
+    try {
+      spec_.validate_physical_bit();
+    } catch (const InputError& e) {
+      field_ = e.field();
+      fail_at(bit_line_, e.what());
+    }
+    if (!b.physical()) return;
     spec_.bit.a1 = bit_a1(b.radius, b.specific_energy);
     spec_.bit.a2 = bit_a2(b.radius, b.mu_gamma, 1.0, b.wear_flat, b.contact_stress);
   }

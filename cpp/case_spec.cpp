@@ -40,6 +40,7 @@ void CaseSpec::validate() const {
   if (bit.model == BitModel::DepthOfCut && !bit.physical())
     throw InputError("bit.model = \"depth-of-cut\" needs bit.radius_m, specific_energy_Pa, mu_gamma, wear_flat_m and "
                      "contact_stress_Pa", "bit.model");
+  validate_physical_bit();
   validate_formations();
   if (!std::isnan(bit_depth) && bit_depth + 1e-9 < string_length())
     throw InputError("drilling.bit_depth_m = " + fmt_num(bit_depth) + " is shallower than the string length " +
@@ -50,6 +51,21 @@ void CaseSpec::validate() const {
   if (std::isfinite(grid.sample_s) && grid.sample_s > 0 && ssi_window_s / grid.sample_s > 1e7)
     throw InputError("drilling.ssi_window_s spans more than 1e7 output samples; use a longer sample_s",
                      "drilling.ssi_window_s");
+}
+
+void CaseSpec::validate_physical_bit() const {
+  const double phys[] = {bit.radius, bit.specific_energy, bit.mu_gamma, bit.wear_flat, bit.contact_stress};
+  const int ids[] = {DRILLCPP_P_BIT_RADIUS, DRILLCPP_P_BIT_EPS, DRILLCPP_P_BIT_MU_GAMMA, DRILLCPP_P_BIT_WEAR_FLAT,
+                     DRILLCPP_P_BIT_SIGMA};
+  int given = 0, missing = -1;
+  for (int k = 0; k < 5; ++k) {
+    given += !std::isnan(phys[k]);
+    if (std::isnan(phys[k]) && missing < 0) missing = ids[k];
+  }
+  if (given == 0 || given == 5 || (given == 1 && !std::isnan(bit.radius))) return;
+  throw InputError("[bit] the physical parameters need radius_m, specific_energy_Pa, mu_gamma, wear_flat_m and "
+                   "contact_stress_Pa (or radius_m alone, a bit size for an observer)",
+                   field_name(*find_row(kCase, missing)));
 }
 
 void CaseSpec::validate_for_simulator() const {

@@ -54,6 +54,9 @@ struct CaseSpec {
   // What a simulator needs beyond validate(): a bit law. [bit] radius_m alone
   // serves an observer (it estimates a1, a2); a simulator is refused, naming the keys.
   void validate_for_simulator() const;
+  // The physical bit: all five of radius_m, specific_energy_Pa, mu_gamma,
+  // wear_flat_m and contact_stress_Pa, radius_m alone (a bit size), or none.
+  void validate_physical_bit() const;
   double string_length() const;
   // Refuses bad layers (names in messages): tops finite and strictly increasing, eps > 0, sigma >= 0, the
   // physical bit given. Called by validate() and the C setter.

@@ -405,8 +405,10 @@ DRILLCPP_API int drillcpp_case_set_schedule(drillcpp_case* c, int which, size_t 
  * [[section]] key, else ignored. Checked now as the case-file loader checks
  * it (messages and the field name the key as given); a key of a group clears
  * the group's other side. A schedule key takes n (time s, value) points; a
- * scalar key n = 1 (t ignored). List and text keys: DRILLCPP_ERR_INVALID (see
- * drillcpp_case_set_key_text, _set_survey, _set_formations). */
+ * scalar key n = 1 (t ignored); a [survey] list (md_m, md_ft, inclination_deg,
+ * azimuth_deg) n values, the stations checked together at *_create. Other
+ * list and text keys: DRILLCPP_ERR_INVALID (drillcpp_case_set_key_text,
+ * drillcpp_case_set_formations). */
 DRILLCPP_API int drillcpp_case_set_key(drillcpp_case* c, size_t key, size_t section, size_t n, const double* t,
                                        const double* value);
 /* A key given as text: an enum key's choice ("soft-string"), [survey] file

@@ -25,42 +25,23 @@ class DrillcppWarning(UserWarning):
     degraded estimates). The CLI prints each as one ``drillcpp: warning:`` line."""
 
 
-# Where a message names a case field or a row value: the C library's
-# "friction.mu_static", "section[0] (drill pipe).od_m", "measurements[3].t_s"
-# or the case files' "[friction] mu_static must ...".
-_TABLES = r"(section|survey|friction|top_drive|numerics|bit|drilling|observer|axial|measurements|inputs)"
-_DOTTED = re.compile(r"\b" + _TABLES + r"(\[\d+\])?(?: \([^)]*\))?\.([A-Za-z_][A-Za-z0-9_]*)")
-_TOML = re.compile(r"\[" + _TABLES + r"(?: (\d+))?\] ([A-Za-z_][A-Za-z0-9_]*)(?:\[\d+\])? (?:must\b|=|is not\b)")
-
-
-def field_of(message: str) -> str | None:
-    """The field a message names, as ``table.key`` or ``table[i].key``
-    (``"section[0].od_m"``, ``"measurements[3].t_s"``), or None."""
-    m = _DOTTED.search(message)
-    if m:
-        return f"{m.group(1)}{m.group(2) or ''}.{m.group(3)}"
-    m = _TOML.search(message)
-    if m:
-        return f"{m.group(1)}{f'[{m.group(2)}]' if m.group(2) else ''}.{m.group(3)}"
-    return None
-
-
 class DrillcppError(Exception):
     """An error from drillcpp: the C library's or the Python layer's message.
 
     ``status`` is the C status code (``DRILLCPP_ERR_*``) the library returned,
     or for an error raised in Python the code of its kind (1, invalid, unless
     the subclass says otherwise); ``field`` the case field or row value the
-    message names (``"friction.mu_static"``, ``"section[0].od_m"``,
-    ``"measurements[3].t_s"``), None when it names none. Catch this class for
-    any drillcpp failure, or a subclass for one kind."""
+    failure is about (``"friction.mu_static"``, ``"section[0].od_m"``,
+    ``"measurements[3].t_s"``): for the C library's errors the handle's
+    ``drillcpp_*_errfield``, for the Python layer's the raiser's; None when it
+    names none. Catch this class for any drillcpp failure, or a subclass for one kind."""
 
     status_code = 1  # DRILLCPP_ERR_INVALID: the status of an error raised in Python
 
     def __init__(self, message: str, status: int | None = None, field: str | None = None):
         super().__init__(message)
         self.status = self.status_code if status is None else int(status)
-        self.field = field_of(message) if field is None else field
+        self.field = field or None
 
 
 class InvalidInputError(DrillcppError, ValueError):
@@ -181,17 +162,27 @@ ERRORS: dict[int, type[DrillcppError]] = {
 }
 
 
-def error(message: str, status: int) -> DrillcppError:
+def error(message: str, status: int, field: str | None = None) -> DrillcppError:
     """The exception for a C status code (ERRORS; DrillcppError for a code this package does not know)."""
-    return ERRORS.get(status, DrillcppError)(message, status)
+    return ERRORS.get(status, DrillcppError)(message, status, field)
+
+
+# Each handle kind's *_errfield beside its *_errmsg (ABI 1.8).
+_ERRFIELD = [(getattr(lib, f"drillcpp_{k}_errmsg"), getattr(lib, f"drillcpp_{k}_errfield"))
+             for k in ("case", "sim", "obs", "opfit", "rig")]
 
 
 def check(status: int, errmsg: Any, handle: Any, cls: Optional[type] = None) -> None:
-    """Raises the exception of a non-zero status (ERRORS, or `cls`) with the handle's message."""
+    """Raises the exception of a non-zero status (ERRORS, or `cls`) with the
+    handle's message and field (the *_errfield that goes with `errmsg`)."""
     if status != lib.DRILLCPP_OK:
-        msg = ffi.string(errmsg(handle)).decode() if handle != ffi.NULL else ""
+        msg = field = ""
+        if handle != ffi.NULL:
+            msg = ffi.string(errmsg(handle)).decode()
+            errfield = next((f for m, f in _ERRFIELD if m == errmsg), None)
+            field = ffi.string(errfield(handle)).decode() if errfield is not None else ""
         kind = ffi.string(lib.drillcpp_status_string(status)).decode()
-        raise cls(msg or kind, status) if cls else error(msg or kind, status)
+        raise (cls or ERRORS.get(status, DrillcppError))(msg or kind, status, field or None)
 
 
 def as_double_ptr(arr: np.ndarray) -> Any:

@@ -4,41 +4,38 @@ carries them.
 
 The C header fixes the order (``DRILLCPP_COL_*``, ``DRILLCPP_EST_*``,
 ``DRILLCPP_MEAS_*``, ``DRILLCPP_IN_*``, ``DRILLCPP_PROF_*``: each macro's value
-is its column); this module only gives each macro a name with its unit (SI,
-the unit last: ``omega_bit_rad_s`` is rad/s, ``tau_bit_Nm`` N m, ``a1_N`` N;
-names without a unit are dimensionless, counts or codes). A column the header
-adds before this table names it is called by its macro (``DRILLCPP_EST_FOO``:
-"foo"), so names can lag the header but never shift.
+is its column) and the core's table names each column with its unit
+(``drillcpp_column_text``; SI, the unit last: ``omega_bit_rad_s`` is rad/s,
+``tau_bit_Nm`` N m, ``a1_N`` N; names without a unit are dimensionless, counts
+or codes). A column the library does not name is called by its macro
+(``DRILLCPP_EST_FOO``: "foo"), so names can lag the header but never shift.
 """
 from __future__ import annotations
 
+import itertools
 from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
 
-from ._lib import InvalidInputError, MissingDependencyError, constants, lib
+from ._lib import InvalidInputError, MissingDependencyError, constants, ffi, lib
 
-# Name (with unit) of each column macro, by the macro's suffix.
-NAMES: dict[str, dict[str, str]] = {
-    "COL": {"TIME": "t_s", "OMEGA_TD": "omega_td_rad_s", "TAU_MOTOR": "tau_motor_Nm", "TAU_TOP": "tau_top_Nm",
-            "OMEGA_BIT": "omega_bit_rad_s", "TAU_BIT": "tau_bit_Nm", "ROP": "rop_m_s", "BIT_DEPTH": "bit_depth_m",
-            "ON_BOTTOM": "on_bottom", "BIT_ANGLE": "bit_angle_rad", "SSI": "ssi", "HOLE_DEPTH": "hole_depth_m",
-            "WOB": "wob_N", "V_BIT": "v_bit_m_s", "DEPTH_OF_CUT": "depth_of_cut_m", "HOOK_LOAD": "hook_load_N",
-            "BIT_CONTACT": "bit_contact"},
-    "EST": {"TIME": "t_s", "OMEGA_TD": "omega_td_est_rad_s", "OMEGA_BIT": "omega_bit_rad_s",
-            "TAU_BIT": "tau_bit_Nm", "BIT_ANGLE": "bit_angle_rad", "MU_STATIC": "mu_static",
-            "MU_KINETIC": "mu_kinetic", "A1": "a1_N", "A2": "a2_Nm", "PHASE": "phase", "ERROR": "error_rad_s",
-            "VALID": "valid", "A1_EXCITED": "a1_excited", "ON_BOTTOM": "on_bottom", "TAU_TOP": "tau_top_est_Nm",
-            "HEALTH": "health", "FLAGS": "flags", "MU_EXCITED": "mu_excited"},
-    "MEAS": {"TIME": "t_s", "OMEGA_TD": "omega_td_rad_s", "TORQUE": "torque_Nm", "ROP": "rop_m_s",
-             "BIT_DEPTH": "bit_depth_m", "HOLE_DEPTH": "hole_depth_m", "WOB": "wob_N", "ON_BOTTOM": "on_bottom"},
-    "IN": {"COMMAND": "command", "ROP": "rop_m_s", "WOB": "wob_N"},
-    "PROF": {"X": "x_m", "OMEGA": "omega_rad_s", "TAU": "tau_Nm", "NORMAL_FORCE": "normal_force_N_m",
-             "TENSION": "tension_N", "INCLINATION": "inclination_rad", "MD": "md_m"},
-}
+def _column_names(prefix: str) -> dict[str, str]:
+    """{macro suffix: name} of the DRILLCPP_<prefix>_* columns, from the core's
+    table (drillcpp_column_text: params.def's COLUMN_ROWs)."""
+    out = {}
+    for i in itertools.count():
+        name = lib.drillcpp_column_text(prefix.encode(), i, lib.DRILLCPP_COLTEXT_NAME)
+        if name == ffi.NULL:
+            return out
+        out[ffi.string(lib.drillcpp_column_text(prefix.encode(), i, lib.DRILLCPP_COLTEXT_MACRO)).decode()] = \
+            ffi.string(name).decode()
+
+
 # The macro that counts each kind's columns (PROF has none: its ids are 0..n-1).
 COUNTS = {"COL": "SIM_COLUMNS", "EST": "EST_COLUMNS", "MEAS": "MEAS_COLUMNS", "IN": "SIM_INPUTS", "PROF": None}
+# Name (with unit) of each column macro, by the macro's suffix: the core's.
+NAMES: dict[str, dict[str, str]] = {prefix: _column_names(prefix) for prefix in COUNTS}
 
 
 def header_columns(prefix: str) -> list[str]:

@@ -8,15 +8,16 @@ table (``cpp/params.def``): its unit is in its name (``_m``, ``_in``, ``_rpm``,
 ``mud_density_ppg``, ``wob_klbf``, ``rop_ft_h``, ``md_ft``) stand beside the SI
 ones (never both for one value).
 
-The core validates the values. One rule is written here too: the
-cells/cell_size_m exclusion (``_EXCLUSIVE``, a copy of the core's that
-issue 20 removes); no defaults are held here. The classes below are
-generated from the core's table at import (``drillcpp_key_*``), a case
-built in Python becomes TOML text that the core loads
-(``drillcpp_case_load_string``), and the core's messages name the table, key,
-value, unit and the likely mistake. ``Case.load`` goes through
-``drillcpp_case_load_file``, so a file gives the same run from C, Python and
-the CLI.
+The core validates the values; nothing is written here twice. The classes
+below, their keys, the tables, the keys that exclude each other (``GROUPS``)
+and the unit factors (``RPM``, ``DEG``, ``M_H``) are read from the core's
+table at import (``drillcpp_key_*``, ``drillcpp_table_text``,
+``drillcpp_group_text``, ``drillcpp_unit_info``). A case becomes a C handle
+key by key (``drillcpp_case_set_key``, by the key's row, in the key's unit),
+and the core's messages name the table, key, value, unit and the likely
+mistake. ``Case.load`` and ``Case.loads`` go through the core's loader
+(``drillcpp_case_load_file``, ``_load_string``), so a file gives the same run
+from C, Python and the CLI.
 
 Build a case in code::
 
@@ -42,9 +43,17 @@ import numpy as np
 
 from ._lib import InvalidInputError, check, ffi, lib
 
-RPM = 2.0 * math.pi / 60.0   # rad/s per rpm
-DEG = math.pi / 180.0        # rad per degree
-M_H = 1.0 / 3600.0           # m/s per m/h
+
+def unit_factor(unit: str) -> float:
+    """The SI value of one `unit` of a key's name ("rpm", "m/h", "in", "klbf", ...), from the core's table."""
+    f = ffi.new("double *")
+    check(lib.drillcpp_unit_info(unit.encode(), ffi.NULL, f), lambda _h: b"", None)
+    return f[0]
+
+
+RPM = unit_factor("rpm")  # rad/s per rpm
+DEG = unit_factor("deg")  # rad per degree
+M_H = unit_factor("m/h")  # m/s per m/h
 
 
 class CaseError(InvalidInputError):
@@ -92,13 +101,42 @@ F_INT, F_ENUM, F_TEXT, F_SCHEDULE = (lib.DRILLCPP_KEYFLAG_INT, lib.DRILLCPP_KEYF
 F_ALT, F_LIST = lib.DRILLCPP_KEYFLAG_ALT, lib.DRILLCPP_KEYFLAG_LIST
 F_BOOL = getattr(lib, "DRILLCPP_KEYFLAG_BOOL", 512)
 
-# Values that exclude each other in one table besides the spellings of one
-# value (the core refuses both; setting one here drops the other).
-_EXCLUSIVE = {
-    "numerics": [{"cells"}, {"cell_size_m"}],
-    "bit": [{"a1_N", "a2_Nm"}, {"radius_m", "specific_energy_Pa", "mu_gamma", "wear_flat_m", "contact_stress_Pa"}],
-    "survey": [{"file"}, {"md_m", "md_ft", "inclination_deg", "azimuth_deg"}],
-}
+
+
+def _text(fn, i: int, what: int) -> str:
+    p = fn(i, what)
+    return ffi.string(p).decode() if p != ffi.NULL else ""
+
+
+class Group(NamedTuple):
+    """Keys of one table that exclude each other (the core's GROUP_ROW): giving
+    a key of one side drops the other side's keys; a file with both is refused."""
+    table: str
+    first: frozenset    # every spelling of one side's keys
+    second: frozenset
+    rule: str           # the core's message after "[table] "
+
+
+def _spelled(table: str, names: str) -> frozenset:
+    keys = names.split()
+    return frozenset(k.key for k in KEYS if k.table == table and (k.key in keys or k.primary in keys))
+
+
+GROUPS: list[Group] = [
+    Group(t, _spelled(t, _text(lib.drillcpp_group_text, i, lib.DRILLCPP_GROUPTEXT_FIRST)),
+          _spelled(t, _text(lib.drillcpp_group_text, i, lib.DRILLCPP_GROUPTEXT_SECOND)),
+          _text(lib.drillcpp_group_text, i, lib.DRILLCPP_GROUPTEXT_RULE))
+    for i in range(lib.drillcpp_group_count())
+    for t in [_text(lib.drillcpp_group_text, i, lib.DRILLCPP_GROUPTEXT_TABLE)]]
+"""The core's either/or groups, in its order."""
+
+TABLES: dict[str, str] = {_text(lib.drillcpp_table_text, i, lib.DRILLCPP_TABLETEXT_NAME):
+                          _text(lib.drillcpp_table_text, i, lib.DRILLCPP_TABLETEXT_DOC)
+                          for i in range(lib.drillcpp_table_count())}
+"""The tables of a case file and their doc lines, in the core's order ("section" is [[section]])."""
+
+# The row index of each key (drillcpp_case_set_key takes it).
+_ROW = {(k.table, k.key): i for i, k in enumerate(KEYS)}
 
 
 class _Table:
@@ -133,13 +171,10 @@ class _Table:
             raise CaseError(f"[{self._table}] has no key '{key}' (known: {', '.join(self._keys)})")
         for other in self._spellings(key):
             self._values.pop(other, None)
-        for group in _EXCLUSIVE.get(self._table, []):
-            if key not in group:
-                continue
-            for g in _EXCLUSIVE[self._table]:
-                if g is not group:
-                    for k in g:
-                        self._values.pop(k, None)
+        for g in GROUPS:
+            if g.table == self._table and key in g.first | g.second:
+                for k in g.second if key in g.first else g.first:
+                    self._values.pop(k, None)
         if value is not None:
             self._values[key] = value
 
@@ -225,21 +260,18 @@ def _make_table(cls_name: str, table: str, doc: str):
                                       "__module__": __name__})
 
 
-Section = _make_table("Section", "section", "One section of the string, top to bottom ([[section]]).")
-Survey = _make_table("Survey", "survey", "The well survey: stations (lists) or a CSV file ([survey]).")
-Friction = _make_table("Friction", "friction", "Side forces from borehole contact ([friction]).")
-TopDrive = _make_table("TopDrive", "top_drive", "The top drive and its controller ([top_drive]).")
-Numerics = _make_table("Numerics", "numerics", "Grid, output sample interval and run length ([numerics]).")
-Bit = _make_table("Bit", "bit", "The torsional bit-rock law: a1_N, a2_Nm or the physical bit data ([bit]).")
-Drilling = _make_table("Drilling", "drilling", "Axial schedules and depths ([drilling]).")
-ObserverSettings = _make_table("ObserverSettings", "observer",
-                               "Observer initial estimates, gains and thresholds ([observer], docs/OBSERVER.md).")
+def _class_name(table: str) -> str:
+    """top_drive -> TopDrive; the settings of a component: observer -> ObserverSettings."""
+    return "".join(w.title() for w in table.split("_")) + ("Settings" if table in ("observer", "axial") else "")
 
-AxialSettings = _make_table("AxialSettings", "axial",
-                            "The coupled axial-torsional model ([axial], docs/MODEL.md §12).")
 
-_TABLES = {"friction": Friction, "top_drive": TopDrive, "numerics": Numerics, "bit": Bit, "drilling": Drilling,
-           "observer": ObserverSettings, "axial": AxialSettings}
+# One class per table of the core's list that has keys ([log] has none: the I/O
+# layer reads it): Section, Survey, Friction, TopDrive, Numerics, Bit,
+# Drilling, ObserverSettings, AxialSettings.
+_CLASSES = {t: _make_table(_class_name(t), t, doc) for t, doc in TABLES.items() if any(k.table == t for k in KEYS)}
+globals().update({c.__name__: c for c in _CLASSES.values()})
+# The tables a Case holds as attributes besides its sections and survey.
+_TABLES = {t: c for t, c in _CLASSES.items() if t not in ("section", "survey")}
 
 
 def _stations(path: str) -> np.ndarray:
@@ -256,7 +288,7 @@ def _stations(path: str) -> np.ndarray:
     return arr
 
 
-class Survey(Survey):  # noqa: F811 (the generated class, plus the stations of a file)
+class Survey(Survey):  # noqa: F811,F821 (the generated class, plus the stations of a file)
     __doc__ = Survey.__doc__
 
     @classmethod
@@ -275,6 +307,9 @@ class Survey(Survey):  # noqa: F811 (the generated class, plus the stations of a
         if key in ("md_m", "inclination_deg", "azimuth_deg") and isinstance(f, str) and f.strip():
             return _stations(f)[("md_m", "inclination_deg", "azimuth_deg").index(key)].tolist()
         return super().__getattr__(key)
+
+
+_CLASSES["survey"] = Survey
 
 
 def bit_coefficients(radius_m, specific_energy_Pa, mu_gamma, wear_flat_m, contact_stress_Pa):
@@ -362,9 +397,11 @@ class Case:
 
     @classmethod
     def from_dict(cls, d: dict, base_dir: str = ".") -> "Case":
-        """A case from a TOML document as a dict; validated by the core now."""
+        """A case from a TOML document as a dict; validated by the core's loader
+        now (the document as TOML text: unknown tables and keys, two spellings of
+        a value and both sides of a group are the loader's to refuse)."""
         case = cls._from_doc(d, base_dir)
-        case.build_handle()
+        _load(lib.drillcpp_case_load_string, case.to_toml().encode())
         return case
 
     @classmethod
@@ -438,5 +475,83 @@ class Case:
 
     # ---- the C handle ----
     def build_handle(self):
-        """A drillcpp_case* built by the core from this case's TOML (freed by the garbage collector)."""
-        return _load(lib.drillcpp_case_load_string, self.to_toml().encode())
+        """A drillcpp_case* built from this case key by key (drillcpp_case_set_key:
+        each value as given, in its key's unit, checked by the core as its loader
+        checks it); freed by the garbage collector."""
+        h = _new_case()
+        for i, sec in enumerate(self.sections):
+            sec = Section._from_toml(sec) if isinstance(sec, dict) else sec
+            if not isinstance(sec, Section):
+                raise CaseError(f"section[{i}] must be a Section ([[section]] table), got {type(sec).__name__}")
+            check(lib.drillcpp_case_add_section(h, ffi.NULL, ffi.NULL), lib.drillcpp_case_errmsg, h, CaseError)
+            _put(h, sec, i)
+        if not self.sections:
+            raise CaseError("the case needs at least one section ([[section]] table)")
+        survey = Survey._from_toml(dict(self.survey)) if isinstance(self.survey, dict) else self.survey
+        if not isinstance(survey, Survey):
+            raise CaseError("the case needs a [survey] table (md_m, inclination_deg, azimuth_deg, or file)")
+        _put(h, survey, 0)
+        for name, cls in _TABLES.items():
+            t = getattr(self, name)
+            t = cls._from_toml(t) if isinstance(t, dict) else t
+            if not isinstance(t, cls):
+                raise CaseError(f"[{name}] must be a table ({cls.__name__}), got {type(t).__name__}")
+            _put(h, t, 0)
+        return h
+
+
+def _put(h, table: _Table, section: int) -> None:
+    """Every value given in `table` into the case handle h, by its key's row."""
+    where = f"section[{section}]" if table._table == "section" else f"[{table._table}]"
+    for key, value in table._values.items():
+        info, row = table._keys[key], _ROW[(table._table, key)]
+        value = _plain(value)
+        if isinstance(value, str) or (info.flags & F_ENUM and not isinstance(value, (list, dict))):
+            st = lib.drillcpp_case_set_key_text(h, row, section, str(value).encode())
+        elif key == "formations" and info.flags & F_LIST:
+            st = _set_formations(h, value, f"{where} {key}")
+        else:
+            t, x = _numbers(value, info, f"{where} {key}")
+            st = lib.drillcpp_case_set_key(h, row, section, len(x), t, x)
+        check(st, lib.drillcpp_case_errmsg, h, CaseError)
+
+
+def _numbers(value, info: KeyInfo, where: str):
+    """(times or NULL, values) of a key's value: a number, [[time_s, value], ...]
+    for a schedule, a list for a list key; CaseError for anything else."""
+    if isinstance(value, bool) != bool(info.flags & F_BOOL):
+        want = "true or false" if info.flags & F_BOOL else "a number"
+        raise CaseError(f"{where} must be {want}, got {_kind(value)}", field=f"{info.table}.{info.key}")
+    if isinstance(value, (int, float)):
+        return ffi.NULL, ffi.new("double[]", [float(value)])
+    try:
+        if info.flags & F_SCHEDULE:
+            pts = [(float(a), float(b)) for a, b in value] if isinstance(value, list) else None
+            if pts:
+                return ffi.new("double[]", [a for a, _ in pts]), ffi.new("double[]", [b for _, b in pts])
+        elif info.flags & F_LIST and isinstance(value, list):
+            return ffi.NULL, ffi.new("double[]", [float(v) for v in value])
+    except (TypeError, ValueError):
+        pass
+    shape = "a list of numbers" if info.flags & F_LIST else \
+        "a number or a non-empty list of [time_s, value] pairs" if info.flags & F_SCHEDULE else "a number"
+    raise CaseError(f"{where} must be {shape}, got {_kind(value)}", field=f"{info.table}.{info.key}")
+
+
+def _kind(v) -> str:
+    return ("a boolean" if isinstance(v, bool) else "a number" if isinstance(v, (int, float)) else
+            "a string" if isinstance(v, str) else "a list" if isinstance(v, list) else
+            "a table" if isinstance(v, dict) else type(v).__name__)
+
+
+def _set_formations(h, value, where: str) -> int:
+    try:
+        layers = np.array(value, dtype=float).reshape(-1, 3) if len(value) else np.empty((0, 3))
+        if layers.shape[0] != len(value):
+            raise ValueError
+    except (TypeError, ValueError):
+        raise CaseError(f"{where} must be a list of [top_md_m, specific_energy_Pa, contact_stress_Pa] triples",
+                        field="bit.formations") from None
+    cols = [np.ascontiguousarray(layers[:, k]) for k in range(3)]
+    p = [ffi.cast("double *", ffi.from_buffer(c)) for c in cols]
+    return lib.drillcpp_case_set_formations(h, len(layers), p[0], p[1], p[2])

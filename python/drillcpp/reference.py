@@ -5,9 +5,9 @@
 
 Every key, unit, default, range, enum choice, field-unit spelling and doc line
 comes from ``drillcpp.case.KEYS`` (the rows of ``cpp/params.def`` read through
-``drillcpp_key_*``); the either/or groups come from the Python layer's mirror
-of the loader's rules (``drillcpp.case._EXCLUSIVE``). Only the prose around the
-tables is written here. The worked example is loaded by the core while the
+``drillcpp_key_*``), the either/or groups from ``drillcpp.case.GROUPS`` (its
+GROUP_ROWs, ``drillcpp_group_text``) and the tables from ``drillcpp.case.TABLES``.
+Only the prose around the tables is written here. The worked example is loaded by the core while the
 reference is generated, so a reference with an example the core refuses is
 never written.
 """
@@ -37,7 +37,7 @@ F_LIST = _lib.DRILLCPP_KEYFLAG_LIST
 DOMAIN_SECTION = _lib.DRILLCPP_DOMAIN_SECTION
 
 # Python class of each table (drillcpp.Section, ...), for the "in Python" line.
-_CLASSES = {"section": _case.Section, "survey": _case.Survey, **_case._TABLES}
+_CLASSES = _case._CLASSES
 
 # Header names the survey CSV reader accepts besides the keys' own names
 # (cpp/survey_csv.cpp); the keys themselves come from the table.
@@ -216,12 +216,8 @@ def _factor(k: KeyInfo) -> str:
 
 
 def _tables() -> list[str]:
-    """The tables in the table's order ("section" is [[section]])."""
-    out: list[str] = []
-    for k in KEYS:
-        if k.table not in out:
-            out.append(k.table)
-    return out
+    """The tables with keys, in the core's order ("section" is [[section]])."""
+    return [t for t in _case.TABLES if any(k.table == t for k in KEYS)]
 
 
 def _heading(table: str) -> str:
@@ -278,12 +274,9 @@ def _names_plain(items: list[str]) -> str:
 
 
 def _either_or() -> list[str]:
-    """The either/or rules, from the groups the Python layer mirrors from the loader."""
-    lines = []
-    for table, groups in _case._EXCLUSIVE.items():
-        text = " **or** ".join(_group(table, g) for g in groups)
-        lines.append(f"* {_heading(table)}: {text}, not both.")
-    return lines
+    """The either/or rules: the core's groups (drillcpp.case.GROUPS)."""
+    return [f"* {_heading(g.table)}: {_group(g.table, g.first)} **or** {_group(g.table, g.second)}, not both."
+            for g in _case.GROUPS]
 
 
 def _alt_rules() -> list[str]:
@@ -447,7 +440,8 @@ def render() -> str:
         if rules:
             out += [r.replace(f"* {_heading(t)}: ", "Give ", 1) for r in rules] + [""]
         if t == "bit":
-            phys = [k.key for k in keys if k.key in _case._EXCLUSIVE["bit"][1]]
+            phys = [k.key for k in keys if not k.flags & F_ALT and any(
+                k.key in g.second for g in _case.GROUPS if g.table == "bit")]
             out += [f"The physical bit and rock data go together (all of {_names(phys)}); the core computes "
                     "a1 = π a² ε and a2 = μγ a² l σ from them (docs/MODEL.md §8). With neither given, "
                     "a1_N = a2_Nm = 0: no torque at the bit.", ""]

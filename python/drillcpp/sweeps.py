@@ -38,7 +38,7 @@ import numpy as np
 from ._lib import DrillcppError, DrillcppWarning, InvalidInputError, MissingDependencyError
 from ._stream import CsvWriter, PartFile
 from ._table import Table
-from .case import RPM, M_H, Case, CaseError, _Table
+from .case import RPM, M_H, Bit, Case, CaseError, _Table
 from .simulator import Progress, Simulator
 
 #: The columns of stick_slip_metrics (names carry their unit; no unit: dimensionless).
@@ -46,8 +46,9 @@ METRICS = ["ssi", "bit_mean_rpm", "bit_peak_rpm", "stick_fraction", "tau_bit_mea
            "td_mean_rpm", "tau_top_mean_Nm", "tau_top_range_Nm"]
 #: Below this bit speed [rad/s] (about 1 RPM) the bit counts as stuck (stick_fraction).
 STICK_RAD_S = 0.1
-#: Default cutter-face orientation number of the WOB -> ROP response (MODEL.md §12; Detournay & Defourny 1992).
-ZETA_CUT = 0.6
+#: Default cutter-face orientation number of the WOB -> ROP response (MODEL.md §12; Detournay & Defourny 1992):
+#: the core's default of [bit] cutting_ratio_zeta.
+ZETA_CUT = float(Bit().cutting_ratio_zeta)
 #: The threshold of the map's stability boundary: SSI >= 1 means the bit stops (stick-slip).
 SSI_BOUNDARY = 1.0
 #: The controllers a map compares (the [top_drive] mode choices).
