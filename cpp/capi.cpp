@@ -625,6 +625,14 @@ int drillcpp_case_set_key(drillcpp_case* c, size_t key, size_t section, size_t n
   });
 }
 
+int drillcpp_case_validate(drillcpp_case* c) {
+  if (!c) return kNullHandle;
+  return guarded(&c->err, [&] {
+    validate_case(c->spec, c->obs);
+    return DRILLCPP_OK;
+  });
+}
+
 int drillcpp_case_set_key_text(drillcpp_case* c, size_t key, size_t section, const char* text) {
   if (!c) return kNullHandle;
   return guarded(&c->err, [&] {

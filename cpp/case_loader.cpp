@@ -405,9 +405,7 @@ void load_case(const std::string& text, const std::string& source, const std::st
   }
   Loader(source, base_dir, spec, obs).load(root);
   try {  // the relations between values: no one line holds them, the source is named
-    for (std::size_t i = 0; i < spec.sections.size(); ++i) validate_section(i, spec.sections[i]);
-    spec.validate();
-    obs.validate();
+    validate_case(spec, obs);
   } catch (const InputError& e) {
     if (std::string(e.what()).rfind(source + ":", 0) == 0) throw;
     throw InputError(source + ": " + e.what(), e.field());

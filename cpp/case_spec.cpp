@@ -2,6 +2,7 @@
 
 #include "../include/drillcpp.h"
 #include "errors.hpp"
+#include "observer_params.hpp"
 #include "params.hpp"
 
 namespace drillcpp {
@@ -106,6 +107,12 @@ void CaseSpec::validate_formations_values() const {
     given(eps, f.specific_energy, w + " specific_energy_Pa");
     given(sigma, f.contact_stress, w + " contact_stress_Pa");
   }
+}
+
+void validate_case(const CaseSpec& spec, const ObserverParams& obs) {
+  for (std::size_t i = 0; i < spec.sections.size(); ++i) validate_section(i, spec.sections[i]);
+  spec.validate();
+  obs.validate();
 }
 
 }  // namespace drillcpp

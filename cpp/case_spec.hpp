@@ -65,4 +65,9 @@ struct CaseSpec {
   double initial_bit_depth() const { return std::isnan(bit_depth) ? string_length() : bit_depth; }
 };
 
+struct ObserverParams;
+// The whole case as the loader checks it once every key is read: each section,
+// CaseSpec::validate, the observer's settings (drillcpp_case_validate, load_case).
+void validate_case(const CaseSpec& spec, const ObserverParams& obs);
+
 }  // namespace drillcpp

@@ -411,6 +411,11 @@ DRILLCPP_API int drillcpp_case_set_schedule(drillcpp_case* c, int which, size_t 
  * drillcpp_case_set_formations). */
 DRILLCPP_API int drillcpp_case_set_key(drillcpp_case* c, size_t key, size_t section, size_t n, const double* t,
                                        const double* value);
+/* Checks the whole case as drillcpp_case_load_file does once every key is
+ * read: each section, the relations between values (mu_kinetic <= mu_static,
+ * the bit law, depths) and the observer's settings; *_create checks them
+ * too. (ABI 1.8) */
+DRILLCPP_API int drillcpp_case_validate(drillcpp_case* c);
 /* A key given as text: an enum key's choice ("soft-string"), [survey] file
  * (read now), [[section]] name. A text for a numeric key is refused, with the
  * message a case file gets ("must be a number, got a string ..."). (ABI 1.8) */

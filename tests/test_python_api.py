@@ -292,8 +292,10 @@ def test_error_hierarchy():
     assert all(issubclass(k, dc.DrillcppError) for k in kinds)
     assert issubclass(dc.InvalidInputError, ValueError) and issubclass(dc.NumericError, ArithmeticError)
     assert issubclass(dc.MissingDependencyError, ImportError)
-    e = pickle.loads(pickle.dumps(dc.InvalidInputError("friction.mu_static must be >= 0", 1)))
+    # The field is the raiser's (the library's drillcpp_*_errfield), never parsed from the message.
+    e = pickle.loads(pickle.dumps(dc.InvalidInputError("friction.mu_static must be >= 0", 1, "friction.mu_static")))
     assert (type(e), e.status, e.field) == (dc.InvalidInputError, 1, "friction.mu_static")
+    assert dc.InvalidInputError("friction.mu_static must be >= 0", 1).field is None
 
 
 STATUSES = [("INVALID", dc.InvalidInputError), ("NULL", dc.InternalError), ("STATE", dc.StateError),

@@ -497,6 +497,7 @@ class Case:
             if not isinstance(t, cls):
                 raise CaseError(f"[{name}] must be a table ({cls.__name__}), got {type(t).__name__}")
             _put(h, t, 0)
+        check(lib.drillcpp_case_validate(h), lib.drillcpp_case_errmsg, h, CaseError)
         return h
 
 
