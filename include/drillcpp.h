@@ -6,6 +6,8 @@
  * - Every function that can fail returns a status (DRILLCPP_OK = 0). The
  *   message of the last failure on a handle is returned by *_errmsg(handle);
  *   the pointer is owned by the handle and valid until the next call on it.
+ *   *_errfield(handle) (ABI 1.8) names the value that failure is about
+ *   ("friction.mu_static", "section[0].od_m"; "" if none), with the same lifetime.
  *   A failing *_create writes its message into the case handle it was given.
  * - No exception, abort or longjmp crosses this interface.
  * - Allocation happens only in drillcpp_case_* calls and in *_create. The

@@ -38,7 +38,8 @@ def test_readme_python_block_runs_as_written(monkeypatch):
     assert lines[4] == "(2000, 17)"
     assert lines[5] == "2 0.195"
     assert lines[6].startswith("[section] has no key 'od_mm' (known: length_m, length_ft, od_m, od_in")
-    assert re.fullmatch(r"<string>:\d+: section\[0\] \(drill pipe\)\.od_m = 5 m is beyond 1 m: .*write od_in",
+    # a case built in Python goes to the core key by key: the message names the key, no TOML line
+    assert re.fullmatch(r"section\[0\] \(drill pipe\)\.od_m = 5 m is beyond 1 m: .*write od_in",
                         lines[7]), lines[7]
     assert len(lines) == 8
     # the printed values are the ones the comments promise
