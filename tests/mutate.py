@@ -139,6 +139,15 @@ MUTANTS = [
            "a value and its field-unit spelling both accepted (the last one wins)"),
     Mutant("cpp/survey_csv.cpp", 'scale[0] = names[k] == "md_ft" ? 0.3048 : 1.0;', "scale[0] = 1.0;",
            "survey md_ft read as metres"),
+    # -- one owner per rule (issue 20): groups, fields, the bit size alone
+    Mutant("cpp/params.cpp", "        if (r.p) r.set(r.p, unset_value(other));", "        (void)r;",
+           "a C setter of a group's key leaves the other side set (a1 after the physical bit)"),
+    Mutant("cpp/case_loader.cpp", '          fail(n, "[" + table + "] " + g.rule);', "          (void)n;",
+           "both sides of a group (cells and cell_size_m) accepted from a file"),
+    Mutant("cpp/case_spec.cpp", "  if (!std::isnan(bit.radius) && !bit.physical())", "  if (false)",
+           "a simulator built from a bit radius alone (no bit law)"),
+    Mutant("cpp/capi.cpp", "    if (err) keep_field(*err, e);", "    (void)0;",
+           "the field of a failure not kept (drillcpp_*_errfield empty)"),
     # -- checkpoints (issue 12)
     Mutant("cpp/observer.hpp", "a.io(level_pending_), ", "", "a member of the observer's state left out of its checkpoint"),
     Mutant("cpp/capi.cpp", "    if (h.fingerprint != o->obs.fingerprint())\n", "    if (false)\n",
