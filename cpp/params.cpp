@@ -151,68 +151,38 @@ Ref ref(T& x) {
 }
 
 // Where the value of a (domain, id) lives, from the MEMBER column of
-// params.def: one lookup per struct, the others' members expanding to nothing.
-#define KEY_ROW(DOM, NAME, ID, TABLE, KEY, UNIT, SCALE, DEF, LO, HI, FLAGS, TEXT, DOC, MEMBER) \
-  if (DOM == kDomain && !((FLAGS) & kAlt) && ID == id) return MEMBER;
-Ref case_ref(CaseSpec* s, ObserverParams* o, int id) {
-  constexpr KeyDomain kDomain = kCase;
+// params.def, in one lookup: the structs given (non-null) are searched, the
+// others' members expand to an empty Ref. A Schedule's Ref has no set/get.
+Ref ref(Schedule& x) {
+  Ref r;
+  r.p = &x;
+  return r;
+}
+Ref member_ref(KeyDomain domain, int id, CaseSpec* s, ObserverParams* o, BitParams* b, SectionSpec* sec) {
 #define S(x) (s ? ref(s->x) : Ref{})
-#define B(x) (s ? ref(s->bit.x) : Ref{})
+#define B(x) (b ? ref(b->x) : s ? ref(s->bit.x) : Ref{})
 #define O(x) (o ? ref(o->x) : Ref{})
-#define SEC(x) Ref{}
-#define SCHED(x) Ref{}
+#define SEC(x) (sec ? ref(sec->x) : Ref{})
+#define SCHED(x) (s ? ref(s->x) : Ref{})
 #define NONE Ref{}
+#define KEY_ROW(DOM, NAME, ID, TABLE, KEY, UNIT, SCALE, DEF, LO, HI, FLAGS, TEXT, DOC, MEMBER) \
+  if (DOM == domain && !((FLAGS) & kAlt) && ID == id) return MEMBER;
 #include "params.def"
-  return Ref{};
-}
-#undef S
-#undef B
-#undef O
-
-// The rows of BitParams alone (its constructor's defaults).
-Ref bit_ref(BitParams& b, int id) {
-  constexpr KeyDomain kDomain = kCase;
-#define S(x) Ref{}
-#define B(x) ref(b.x)
-#define O(x) Ref{}
-#include "params.def"
-  return Ref{};
-}
-#undef B
-#undef SEC
-
-Ref sec_ref(SectionSpec& sec, int id) {
-  constexpr KeyDomain kDomain = kSection;
-#define B(x) Ref{}
-#define SEC(x) ref(sec.x)
-#include "params.def"
-  return Ref{};
-}
-#undef S
-#undef B
-#undef O
-#undef SEC
-#undef SCHED
-#undef NONE
-
-Schedule* schedule_ref(CaseSpec& s, int id) {
-  constexpr KeyDomain kDomain = kSchedule;
-#define S(x) nullptr
-#define B(x) nullptr
-#define O(x) nullptr
-#define SEC(x) nullptr
-#define SCHED(x) &s.x
-#define NONE nullptr
-#include "params.def"
-  return nullptr;
-}
-#undef S
-#undef B
-#undef O
-#undef SEC
-#undef SCHED
-#undef NONE
 #undef KEY_ROW
+#undef S
+#undef B
+#undef O
+#undef SEC
+#undef SCHED
+#undef NONE
+  return Ref{};
+}
+Ref case_ref(CaseSpec* s, ObserverParams* o, int id) { return member_ref(kCase, id, s, o, nullptr, nullptr); }
+Ref bit_ref(BitParams& b, int id) { return member_ref(kCase, id, nullptr, nullptr, &b, nullptr); }
+Ref sec_ref(SectionSpec& sec, int id) { return member_ref(kSection, id, nullptr, nullptr, nullptr, &sec); }
+Schedule* schedule_ref(CaseSpec& s, int id) {
+  return static_cast<Schedule*>(member_ref(kSchedule, id, &s, nullptr, nullptr, nullptr).p);
+}
 
 std::string with_unit(double v, const char* unit) { return *unit ? fmt_num(v) + " " + unit : fmt_num(v); }
 

@@ -12,20 +12,12 @@ import pytest
 
 import drillcpp as dc
 from drillcpp import case as case_mod
+from drillcpp import reference
 from drillcpp._lib import ffi, lib
 
 from conftest import well_b_case
 
-MINIMAL = """\
-[[section]]
-length_m = 1000
-od_m = 0.127
-id_m = 0.1
-[survey]
-md_m = [0, 1200]
-inclination_deg = [0, 0]
-azimuth_deg = [0, 0]
-"""
+MINIMAL = reference._MINIMAL  # one section given in inches, a two-station survey
 
 
 def new_case():
@@ -72,7 +64,7 @@ def test_case_errfield_names_the_key_as_given():
 
 def test_loader_errors_carry_the_field():
     p = ffi.new("drillcpp_case **")
-    st = lib.drillcpp_case_load_string(MINIMAL.replace("od_m = 0.127", "od_m = 5.0").encode(), p)
+    st = lib.drillcpp_case_load_string(MINIMAL.replace("od_in = 5.0", "od_m = 5.0").encode(), p)
     h = ffi.gc(p[0], lib.drillcpp_case_destroy)
     assert st == lib.DRILLCPP_ERR_INVALID
     assert text(lib.drillcpp_case_errfield(h)) == "section[0].od_m"
