@@ -15,9 +15,10 @@ table at import (``drillcpp_key_*``, ``drillcpp_table_text``,
 ``drillcpp_group_text``, ``drillcpp_unit_info``). A case becomes a C handle
 key by key (``drillcpp_case_set_key``, by the key's row, in the key's unit),
 and the core's messages name the table, key, value, unit and the likely
-mistake. ``Case.load`` and ``Case.loads`` go through the core's loader
-(``drillcpp_case_load_file``, ``_load_string``), so a file gives the same run
-from C, Python and the CLI.
+mistake. ``Case.load`` goes through the core's loader
+(``drillcpp_case_load_file``), so a file gives the same run from C, Python
+and the CLI; a document given as text or a dict (``Case.loads``,
+``Case.from_dict``) is checked by the same loader (``_load_string``).
 
 Build a case in code::
 
@@ -122,12 +123,17 @@ def _spelled(table: str, names: str) -> frozenset:
     return frozenset(k.key for k in KEYS if k.table == table and (k.key in keys or k.primary in keys))
 
 
-GROUPS: list[Group] = [
-    Group(t, _spelled(t, _text(lib.drillcpp_group_text, i, lib.DRILLCPP_GROUPTEXT_FIRST)),
-          _spelled(t, _text(lib.drillcpp_group_text, i, lib.DRILLCPP_GROUPTEXT_SECOND)),
-          _text(lib.drillcpp_group_text, i, lib.DRILLCPP_GROUPTEXT_RULE))
-    for i in range(lib.drillcpp_group_count())
-    for t in [_text(lib.drillcpp_group_text, i, lib.DRILLCPP_GROUPTEXT_TABLE)]]
+def _groups() -> list[Group]:
+    out = []
+    for i in range(lib.drillcpp_group_count()):
+        table, first, second, rule = (_text(lib.drillcpp_group_text, i, w) for w in (
+            lib.DRILLCPP_GROUPTEXT_TABLE, lib.DRILLCPP_GROUPTEXT_FIRST, lib.DRILLCPP_GROUPTEXT_SECOND,
+            lib.DRILLCPP_GROUPTEXT_RULE))
+        out.append(Group(table, _spelled(table, first), _spelled(table, second), rule))
+    return out
+
+
+GROUPS: list[Group] = _groups()
 """The core's either/or groups, in its order."""
 
 TABLES: dict[str, str] = {_text(lib.drillcpp_table_text, i, lib.DRILLCPP_TABLETEXT_NAME):
@@ -437,7 +443,7 @@ class Case:
         return d
 
     def to_toml(self) -> str:
-        """The case as TOML text (what the core reads)."""
+        """The case as a case file's TOML text (what Case.save writes and Case.loads reads)."""
         import tomli_w
         try:
             return tomli_w.dumps(self.to_dict())

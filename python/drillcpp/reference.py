@@ -444,7 +444,9 @@ def render() -> str:
                 k.key in g.second for g in _case.GROUPS if g.table == "bit")]
             out += [f"The physical bit and rock data go together (all of {_names(phys)}); the core computes "
                     "a1 = π a² ε and a2 = μγ a² l σ from them (docs/MODEL.md §8). With neither given, "
-                    "a1_N = a2_Nm = 0: no torque at the bit.", ""]
+                    f"a1_N = a2_Nm = 0: no torque at the bit. {_code(phys[0])} alone is a bit size: an observer's "
+                    "case takes it (the observer estimates a1 and a2 itself), a simulator refuses it, naming the "
+                    "keys it needs.", ""]
         if t == "observer":
             out += ["These are the observer's settings, not the truth: the side friction and bit of the model "
                     "being simulated are in [friction] and [bit] (docs/OBSERVER.md).", ""]
