@@ -235,7 +235,7 @@ class Loader {
       const KeyRow& p = primary_of(r);
       claim(seen, r, name, v);
       const std::string where = "[" + name + "] " + key;
-      if (p.domain == kFile && p.id == kFormationsId) {
+      if (&p == find_key("bit", "formations")) {
         formations(v, where);
       } else if (p.flags & kEnum) {
         const int idx = v.is_string() ? enum_index(p, v.as_string()->get()) : -1;
@@ -265,7 +265,6 @@ class Loader {
   }
 
   // [bit] formations = [[top_md_m, specific_energy_Pa, contact_stress_Pa], ...] (MODEL.md §8).
-  static constexpr int kFormationsId = 10;  // the kFile row of params.def
   void formations(const toml::node& v, const std::string& where) {
     if (!v.is_array())
       fail(v, where + " must be a list of [top_md_m, specific_energy_Pa, contact_stress_Pa] triples, got " +
