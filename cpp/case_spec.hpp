@@ -23,11 +23,8 @@ struct AxialParams {
 };
 
 // Scalar defaults come from the parameter table (cpp/params.def) through the
-// constructor. Two structs keep in-struct values of their own for code that
-// builds them directly (tests, the observer's grid): BitParams (bit.hpp:
-// omega_c 0.1, blades 4, cutting_ratio 0.6) and SectionSpec (geometry.hpp:
-// 0 for "computed"); a CaseSpec overwrites each from the table (issue 20
-// removes them).
+// constructors of CaseSpec, BitParams and SectionSpec (params.cpp); nothing
+// else holds a default.
 struct CaseSpec {
   CaseSpec();
   std::vector<SectionSpec> sections;
@@ -54,6 +51,12 @@ struct CaseSpec {
   // between fields (names in messages). Geometry, survey and grid are
   // validated by their own constructors.
   void validate() const;
+  // What a simulator needs beyond validate(): a bit law. [bit] radius_m alone
+  // serves an observer (it estimates a1, a2); a simulator is refused, naming the keys.
+  void validate_for_simulator() const;
+  // The physical bit: all five of radius_m, specific_energy_Pa, mu_gamma,
+  // wear_flat_m and contact_stress_Pa, radius_m alone (a bit size), or none.
+  void validate_physical_bit() const;
   double string_length() const;
   // Refuses bad layers (names in messages): tops finite and strictly increasing, eps > 0, sigma >= 0, the
   // physical bit given. Called by validate() and the C setter.
@@ -61,5 +64,10 @@ struct CaseSpec {
   void validate_formations_values() const;  // the same without the physical bit (the loader, per line)
   double initial_bit_depth() const { return std::isnan(bit_depth) ? string_length() : bit_depth; }
 };
+
+struct ObserverParams;
+// The whole case as the loader checks it once every key is read: each section,
+// CaseSpec::validate, the observer's settings (drillcpp_case_validate, load_case).
+void validate_case(const CaseSpec& spec, const ObserverParams& obs);
 
 }  // namespace drillcpp

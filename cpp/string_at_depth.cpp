@@ -35,13 +35,13 @@ StringLoads StringAtDepth::at(double bit_depth, double wob, double mu_axial) con
   if (!std::isfinite(bit_depth) || bit_depth <= min_bit_depth())
     throw InputError("string at depth: bit_depth = " + fmt_num(bit_depth) + " m leaves no room for the top section " +
                      "(the sections below it reach " + fmt_num(below_top_) + " m below the top at MD " +
-                     fmt_num(md_top_) + " m)");
+                     fmt_num(md_top_) + " m)", "bit_depth");
   if (bit_depth > survey_.md_last() + 1e-6 * std::max(1.0, bit_depth))
     throw InputError("string at depth: bit_depth = " + fmt_num(bit_depth) + " m is beyond the survey's last station (" +
-                     fmt_num(survey_.md_last()) + " m MD)");
-  if (!std::isfinite(wob) || wob < 0) throw InputError("string at depth: wob = " + fmt_num(wob) + " N must be >= 0");
+                     fmt_num(survey_.md_last()) + " m MD)", "bit_depth");
+  if (!std::isfinite(wob) || wob < 0) throw InputError("string at depth: wob = " + fmt_num(wob) + " N must be >= 0", "wob");
   if (!std::isfinite(mu_axial) || mu_axial < 0 || mu_axial > 1)
-    throw InputError("string at depth: mu_axial = " + fmt_num(mu_axial) + " must be in [0, 1]");
+    throw InputError("string at depth: mu_axial = " + fmt_num(mu_axial) + " must be in [0, 1]", "mu_axial");
   std::vector<SectionSpec> specs = specs_;
   specs.front().length = bit_depth - md_top_ - below_top_;
   std::vector<Section> sections = make_sections(specs);
@@ -58,7 +58,7 @@ StringLoads StringAtDepth::at(double bit_depth, double wob, double mu_axial) con
   out.hanging = nf.top_tension(0.0, 0.0) - wob;
   if (out.hanging < 0)
     throw InputError("string at depth: wob = " + fmt_num(wob) + " N exceeds the string's hanging weight " +
-                     fmt_num(out.hanging + wob) + " N at that depth (kN or tonnes given as N?)");
+                     fmt_num(out.hanging + wob) + " N at that depth (kN or tonnes given as N?)", "wob");
   nf.update(wob);
   out.torque_per_mu = contact_torque(sections, nf.force()).torque;
   for (const Section& s : sections) out.drag_per_rad_s += viscous_damping_ * s.spec.density * s.J * s.spec.length;

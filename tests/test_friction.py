@@ -123,8 +123,9 @@ def test_at_the_cases_own_depth_it_is_the_observers_string_torque():
 def test_bad_loads_are_refused_by_name(args, words):
     case = dc.Case.load(str(ROOT / "cases" / "paper_1750m.toml"))
     with StringAtDepth(case) as s:
-        with pytest.raises(dc.InvalidInputError, match=words.replace("[", r"\[").replace("]", r"\]")):
+        with pytest.raises(dc.InvalidInputError, match=words.replace("[", r"\[").replace("]", r"\]")) as e:
             s.loads(*args)
+        assert e.value.field == ("bit_depth" if len(args) == 1 else "wob" if len(args) == 2 else "mu_axial")
 
 
 def test_the_tare_is_the_median_of_still_in_slips_rows():

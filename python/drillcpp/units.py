@@ -7,11 +7,21 @@ import math
 import re
 from functools import lru_cache
 
-from ._ffi import InvalidInputError, MissingDependencyError
+from ._ffi import InvalidInputError, MissingDependencyError, check, ffi, lib
 
-RPM = 2.0 * math.pi / 60.0   # rad/s per rpm
-DEG = math.pi / 180.0        # rad per degree
-M_H = 1.0 / 3600.0           # m/s per m/h
+
+def core_unit(unit: str) -> float:
+    """The SI value of one `unit` of a case key's name ("rpm", "m/h", "in",
+    "klbf", ...), from the core's parameter table (drillcpp_unit_info): the
+    one owner of the case's unit factors."""
+    f = ffi.new("double *")
+    check(lib.drillcpp_unit_info(unit.encode(), ffi.NULL, f), lambda _h: b"", None)
+    return f[0]
+
+
+RPM = core_unit("rpm")  # rad/s per rpm
+DEG = core_unit("deg")  # rad per degree
+M_H = core_unit("m/h")  # m/s per m/h
 
 #: SI unit (pint) and a description of each kind of quantity a channel holds.
 QUANTITIES = {

@@ -132,7 +132,7 @@ int main() {
   starved("rig_create", [&] { return drillcpp_rig_create(&rig2); });
   drillcpp_rig_destroy(rig2);
   drillcpp_rig_destroy(rig);
-  // The string at depth (ABI 1.8): its loads allocate the nodes of that depth.
+  // The string at depth (ABI 1.9): its loads allocate the nodes of that depth.
   drillcpp_string* str = nullptr;
   REQUIRE(drillcpp_string_create(c, &str) == DRILLCPP_OK);
   double loads[DRILLCPP_STR_COLUMNS];
