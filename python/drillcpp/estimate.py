@@ -6,6 +6,7 @@ SI units (t_s [s], omega_td_rad_s [rad/s], tau_top_Nm or tau_motor_Nm [N m],
 ...); files are read by drillcpp.io (CSV, LAS, WITSML; rig names and units)."""
 from __future__ import annotations
 
+import dataclasses
 import datetime as _dt
 import math
 import os
@@ -310,8 +311,10 @@ def estimate_file(case_path: str, data_path: str, out_path: str, plot_path: str 
         raise InvalidInputError(f"--state-every must be a number of rows >= 1, got {state_every!r}")
     cmap = io.case_log_map(case, f"case {case_path}") or io.ChannelMap()
     cmap = cmap.merged(io.load_map(channel_map, io.RIG_CHANNELS) if isinstance(channel_map, str) else channel_map)
+    # one map serves both paths: the rig-state channels it names are the operating-point path's, not read here
+    cmap = dataclasses.replace(cmap, entries={k: v for k, v in cmap.entries.items() if k in io.LOG_CHANNELS})
     io.output_column("t_s", units)  # a bad unit system fails before the run
-    with io.open_log(data_path, cmap, io.ESTIMATE_NEEDS, warn, follow=follow, channels=io.RIG_CHANNELS) as log:
+    with io.open_log(data_path, cmap, io.ESTIMATE_NEEDS, warn, follow=follow) as log:
         case, cols = plan(case, log.names)
         flog = _formation_log(case, log.names, formation_bin, units) if formation_path or formation_plot else None
         src = [log.names.index(k) for k in cols.values()]
