@@ -238,7 +238,8 @@ def log_friction(windows: Mapping[str, Any]) -> dict[str, float]:
     order = np.argsort(mu)
     cum = np.cumsum(rows[order])
     med = float(mu[order][np.searchsorted(cum, 0.5 * cum[-1])])
-    return {"mu_kinetic": med, "mu_kinetic_lo": float(mu.min()), "mu_kinetic_hi": float(mu.max()), "windows": int(ok.sum())}
+    return {"mu_kinetic": med, "mu_kinetic_lo": float(mu.min()), "mu_kinetic_hi": float(mu.max()),
+            "windows": int(ok.sum())}
 
 
 def _z(confidence: float) -> float:

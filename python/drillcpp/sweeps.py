@@ -509,7 +509,8 @@ def log_files(where: str | Sequence[str], what: str = "replay") -> list[str]:
         if os.path.isdir(where):
             found = [os.path.join(where, f) for f in os.listdir(where) if f.lower().endswith(LOG_SUFFIXES)]
             if not found:
-                raise InvalidInputError(f"{what}: {where} is a directory with no logs ({', '.join('*' + x for x in LOG_SUFFIXES)})")
+                kinds = ", ".join("*" + x for x in LOG_SUFFIXES)
+                raise InvalidInputError(f"{what}: {where} is a directory with no logs ({kinds})")
             return sorted(found)
         if glob.has_magic(where):
             found = [p for p in glob.glob(where, recursive=True) if os.path.isfile(p)]
