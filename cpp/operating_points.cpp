@@ -44,7 +44,7 @@ const char* op_status_text(OpStatus s) {
       return "not identifiable: the levels of V/omega span too little (below min_span of their mean); "
              "hold levels further apart";
     case OpStatus::Unphysical:
-      return "not trusted: a1 or a2 comes out negative beyond its interval, so the torque on bit does not "
+      return "not trusted: a1 or a2 comes out negative, so the torque on bit does not "
              "follow a2 + a1 V/omega here (side friction, tare, WOB or the string assumed wrong, or a bit "
              "that is not cutting as the law says)";
   }
@@ -193,10 +193,10 @@ OperatingFit OperatingPoints::fit() const {
   f.eps = area > 0 ? f.a1 / area : NAN;
   f.eps_lo = area > 0 ? f.a1_lo / area : NAN;
   f.eps_hi = area > 0 ? f.a1_hi / area : NAN;
-  // Negative beyond the interval (or, without one, at all): the numbers stay
-  // for diagnosis, the status says they are not the law.
-  const bool neg1 = std::isnan(f.a1_hi) ? f.a1 < 0 : f.a1_hi < 0, neg2 = std::isnan(f.a2_hi) ? f.a2 < 0 : f.a2_hi < 0;
-  f.status = neg1 || neg2 ? OpStatus::Unphysical : OpStatus::Ok;
+  // A negative coefficient is not the law (a1 = pi a^2 eps and a2 = mu_gamma
+  // a^2 l sigma are positive), even when its interval reaches above 0: the
+  // numbers stay for diagnosis, the status says they are not trusted.
+  f.status = f.a1 < 0 || f.a2 < 0 ? OpStatus::Unphysical : OpStatus::Ok;
   return f;
 }
 

@@ -54,7 +54,7 @@ enum class OpStatus {
   NoPoints = 1,       // no steady on-bottom window yet
   OneLevel = 2,       // all points at one level of V/omega: the split is not identifiable
   NarrowSpan = 3,     // the levels span too little V/omega
-  Unphysical = 4,     // a1 or a2 negative beyond its interval: the torque on bit does not follow the law
+  Unphysical = 4,     // a1 or a2 negative: the torque on bit does not follow the law
 };
 const char* op_status_text(OpStatus s);
 

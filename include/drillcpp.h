@@ -619,7 +619,7 @@ typedef struct drillcpp_opfit drillcpp_opfit;
 #define DRILLCPP_OP_NO_POINTS 1
 #define DRILLCPP_OP_ONE_LEVEL 2
 #define DRILLCPP_OP_NARROW_SPAN 3
-#define DRILLCPP_OP_UNPHYSICAL 4  /* a1 or a2 negative beyond its interval (ABI 1.9): the values are given, not trusted */
+#define DRILLCPP_OP_UNPHYSICAL 4  /* a1 or a2 negative (ABI 1.9): the values are given, not trusted */
 /* Point columns of drillcpp_opfit_point */
 #define DRILLCPP_OP_PT_X 0         /* V / omega (m/rad) */
 #define DRILLCPP_OP_PT_TAU 1       /* N m, mean torque on bit */

@@ -26,9 +26,19 @@ def rows(case_path: Path) -> tuple[np.ndarray, np.ndarray]:
     return out[::EVERY].copy(), est[::EVERY].copy()
 
 
+#: Shipped cases a simulator refuses by design (a log's case: the bit size
+#: alone, no bit law), so they have no simulator output to keep.
+LOG_CASES = {"volve_f9a"}
+
+
+def simulated_cases() -> list[Path]:
+    """The shipped cases with a simulator output (all but LOG_CASES)."""
+    return [f for f in sorted((ROOT / "cases").glob("*.toml")) if f.stem not in LOG_CASES]
+
+
 def main() -> None:
     arrays = {}
-    for f in sorted((ROOT / "cases").glob("*.toml")):
+    for f in simulated_cases():
         sim, est = rows(f)
         arrays[f"{f.stem}__sim"], arrays[f"{f.stem}__est"] = sim, est
     np.savez_compressed(ROOT / "tests" / "data" / "shipped_outputs.npz", **arrays)

@@ -278,7 +278,7 @@ MUTANTS = [
            "string at depth: viscous drag on the area instead of the polar moment"),
     Mutant("cpp/string_at_depth.cpp", "out.hanging = nf.top_tension(0.0, 0.0) - wob;", "out.hanging = nf.top_tension(0.0, 0.0);",
            "string at depth: the hook load not lightened by the WOB"),
-    Mutant("cpp/operating_points.cpp", "f.status = neg1 || neg2 ? OpStatus::Unphysical : OpStatus::Ok;",
+    Mutant("cpp/operating_points.cpp", "f.status = f.a1 < 0 || f.a2 < 0 ? OpStatus::Unphysical : OpStatus::Ok;",
            "f.status = OpStatus::Ok;", "operating points: a negative a1 or a2 trusted"),
 ]
 

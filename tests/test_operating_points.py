@@ -231,3 +231,17 @@ def test_a_negative_coefficient_is_not_trusted():
         assert r["status"] == STATUS["unphysical"] and not r["identifiable"], r
         assert "not trusted" in r["reason"] and np.isfinite(r["a1_N"]) and np.isfinite(r["a2_Nm"])
         assert (r["a2_Nm_hi"] < 0) if sign_a1 > 0 else (r["a1_N_hi"] < 0)
+
+
+def test_a_negative_coefficient_inside_a_wide_interval_is_not_trusted_either():
+    """An intercept a little below zero with an interval reaching above it
+    (a2 = -150 N m against 400 N m of noise): the law's coefficients are
+    positive, so a negative estimate is not the law whatever its interval."""
+    rng = np.random.default_rng(0)
+    levels = [(20, 65), (30, 65), (40, 65)]
+    rows = law_log(levels, rng, noise=400.0, hold=60.0)
+    w_mean = np.repeat([rpm * dc.RPM for _, rpm in levels], len(rows) // len(levels))
+    rows[:, 3] = -150.0 + A1 * rows[:, 1] / w_mean + rng.normal(0, 400.0, len(rows))
+    r = fit_of(rows).result()
+    assert r["a2_Nm"] < 0 < r["a2_Nm_hi"], r
+    assert r["status"] == STATUS["unphysical"] and not r["identifiable"]

@@ -9,14 +9,20 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from make_output_reference import ROOT, rows
+import drillcpp as dc
+
+from make_output_reference import LOG_CASES, ROOT, rows, simulated_cases
 
 REF = np.load(ROOT / "tests" / "data" / "shipped_outputs.npz")
-CASES = sorted((ROOT / "cases").glob("*.toml"))
+CASES = simulated_cases()
 
 
 def test_every_shipped_case_has_a_reference():
+    """Every shipped case has one, but the log cases a simulator refuses (and they do refuse)."""
     assert {k.split("__")[0] for k in REF.files} == {f.stem for f in CASES}
+    for stem in LOG_CASES:
+        with pytest.raises(dc.InvalidInputError, match="bit"):
+            dc.Simulator(dc.Case.load(str(ROOT / "cases" / f"{stem}.toml")))
 
 
 @pytest.mark.parametrize("case", CASES, ids=[f.stem for f in CASES])
