@@ -3,6 +3,7 @@ by block, a decimated copy of a series for plotting, early size and
 disk-space checks (bounded memory for the CLI)."""
 from __future__ import annotations
 
+import csv
 import os
 import secrets
 import shutil
@@ -93,6 +94,37 @@ class PartFile(Committed):
             pass
 
 
+class _OpenPart(PartFile):
+    """A PartFile written through an open text file `self.f`: close() finishes
+    it (PATH.part becomes PATH), abort() removes PATH.part."""
+
+    def close(self) -> None:
+        """Finishes the file: PATH.part becomes PATH."""
+        self.f.close()
+        self._commit()
+
+    def abort(self) -> None:
+        """Removes PATH.part (PATH is left as it was)."""
+        self.f.close()
+        self._discard()
+
+
+class TextCsvWriter(_OpenPart):
+    """A CSV of text cells (a header, then rows as lists of strings: names
+    beside numbers, as the rig-state outputs), quoted where needed (csv),
+    written to PATH.part and renamed to PATH by close(); abort() removes it."""
+
+    def __init__(self, path: str, header: list[str]):
+        super().__init__(path)
+        self.f = open(self.tmp, "w", encoding="utf-8", newline="")
+        self.w = csv.writer(self.f)
+        self.w.writerow(header)
+
+    def write(self, cells: list[str]) -> None:
+        """Appends one row."""
+        self.w.writerow(cells)
+
+
 class LiveCsvWriter(Committed):
     """The CSV rows of a live feed (estimate --follow): written straight to the
     file (or standard output for "-") and flushed after every block, so a
@@ -119,7 +151,7 @@ class LiveCsvWriter(Committed):
     abort = close  # what was written stays: it was live
 
 
-class CsvWriter(PartFile):
+class CsvWriter(_OpenPart):
     """Writes a header of column names, then blocks of rows as "%.9g" (the
     format of np.savetxt(fmt="%.9g")). The rows go to PATH.part, renamed to
     PATH by close(); abort() removes it, so a failed run leaves no
@@ -141,16 +173,6 @@ class CsvWriter(PartFile):
             part = block[i:i + self.CHUNK]
             self.f.write((self._fmt * len(part)) % tuple(part.ravel().tolist()))
         self.rows += len(block)
-
-    def close(self) -> None:
-        """Finishes the file: PATH.part becomes PATH."""
-        self.f.close()
-        self._commit()
-
-    def abort(self) -> None:
-        """Removes PATH.part (PATH is left as it was)."""
-        self.f.close()
-        self._discard()
 
 
 class Decimator:

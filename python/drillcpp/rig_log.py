@@ -32,6 +32,7 @@ import numpy as np
 
 from . import io
 from ._ffi import InvalidInputError
+from ._stream import TextCsvWriter
 from ._table import Table
 from .case import Case
 from .friction import (WINDOW_COLUMNS, StringAtDepth, _runs, log_friction, off_bottom_friction, tare_per_row,
@@ -261,25 +262,14 @@ def sample_interval(case_path: str, data_path: str, channel_map: Any = None, war
 
 def write_rows_csv(path: str, rows: Table) -> None:
     """sense()'s rows as CSV with the rig state by name (STATES) and its WITS
-    code beside it; written to path.part, then renamed."""
-    import csv
-    import os
-    tmp = path + ".part"
+    code beside it (a PATH.part renamed when complete)."""
     state = np.asarray(rows["rig_state"]).astype(int)
     j = ROW_COLUMNS.index("rig_state")
-    try:
-        with open(tmp, "w", newline="", encoding="utf-8") as f:
-            w = csv.writer(f)
-            w.writerow(ROW_COLUMNS)
-            for i, row in enumerate(np.asarray(rows)):
-                cells = ["" if not np.isfinite(v) else f"{v:.10g}" for v in row]
-                cells[j] = STATES[state[i]]
-                w.writerow(cells)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
+    with TextCsvWriter(path, ROW_COLUMNS) as w:
+        for i, row in enumerate(np.asarray(rows)):
+            cells = ["" if not np.isfinite(v) else f"{v:.10g}" for v in row]
+            cells[j] = STATES[state[i]]
+            w.write(cells)
 
 
 def sense_file(case_path: str, data_path: str, out_path: str, channel_map: Any = None, units: str = "si",

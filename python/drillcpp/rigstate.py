@@ -15,10 +15,8 @@ use.
 """
 from __future__ import annotations
 
-import csv
 import datetime as dt
 import math
-import os
 import time as _time
 import warnings
 from collections.abc import Mapping
@@ -28,7 +26,7 @@ import numpy as np
 
 from ._ffi import DrillcppWarning, InvalidInputError, as_double_ptr, check, constants, ffi, lib
 from ._handle import StandaloneHandle, out_array
-from ._stream import check_array_size
+from ._stream import TextCsvWriter, check_array_size
 from ._table import Table
 from .io import RIG_CHANNELS, load_map, open_log, read_log
 
@@ -278,27 +276,18 @@ def rigstate_file(path: str, out_path: str, channel_map: Any = None, settings: M
         t0 = _time.perf_counter()
         res = det.run(rows)
         elapsed = _time.perf_counter() - t0
-    tmp = out_path + ".part"
     state = res["rig_state"].astype(int)
-    try:
-        with open(tmp, "w", newline="", encoding="utf-8") as f:
-            w = csv.writer(f)
-            head = ["t_s"] + (["time"] if origin else []) + ["rig_state", "rig_state_code", "bit_depth_m",
-                                                             "hole_depth_m", "in_slips", "on_bottom"]
-            w.writerow(head)
-            for i in range(len(res)):
-                t = res[i, 0]
-                line = [f"{t:.10g}"]
-                if origin:
-                    line.append((origin + dt.timedelta(seconds=float(t))).isoformat() if np.isfinite(t) else "")
-                line += [STATES[state[i]], str(int(res[i, 2]))] + \
-                        ["" if not np.isfinite(v) else f"{v:.10g}" for v in res[i, 3:7]]
-                w.writerow(line)
-        os.replace(tmp, out_path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
+    head = ["t_s"] + (["time"] if origin else []) + ["rig_state", "rig_state_code", "bit_depth_m", "hole_depth_m",
+                                                     "in_slips", "on_bottom"]
+    with TextCsvWriter(out_path, head) as w:
+        for i in range(len(res)):
+            t = res[i, 0]
+            line = [f"{t:.10g}"]
+            if origin:
+                line.append((origin + dt.timedelta(seconds=float(t))).isoformat() if np.isfinite(t) else "")
+            line += [STATES[state[i]], str(int(res[i, 2]))] + \
+                ["" if not np.isfinite(v) else f"{v:.10g}" for v in res[i, 3:7]]
+            w.write(line)
     share = {s: float(np.mean(state == i)) for i, s in enumerate(STATES)}
     return {"rows": len(res), "out_path": out_path, "share": share, "seconds_per_row": elapsed / max(len(res), 1),
             "time_origin": origin.isoformat() if origin else None}
