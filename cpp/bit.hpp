@@ -25,6 +25,16 @@ struct BitParams {
   }
 };
 
+// The torsional rate law with these coefficients and threshold, the rest as
+// BitParams' defaults (named, not positional: the observer's model bit).
+inline BitParams rate_law(double a1, double a2, double omega_c) {
+  BitParams p;
+  p.a1 = a1;
+  p.a2 = a2;
+  p.omega_c = omega_c;
+  return p;
+}
+
 // A rock layer (MODEL.md §8 "Formations"): from measured depth top_md (m)
 // down to the next layer's top, the rock has this intrinsic specific energy
 // eps (Pa) and contact stress sigma (Pa) in place of the bit's own.

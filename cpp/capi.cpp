@@ -821,10 +821,7 @@ int drillcpp_obs_set_state(drillcpp_obs* o, const double* omega, const double* t
       if (!std::isfinite(omega[k]) || !std::isfinite(tau[k]))
         return fail(o->err, DRILLCPP_ERR_INVALID, "set_state: omega and tau must be finite");
     Eigen::Map<const Eigen::ArrayXd> om(omega, n), ta(tau, n);
-    WaveSolver& ws = o->obs.solver_mut();
-    // alpha = omega + tau/zeta, beta = omega - tau/zeta (no temporaries)
-    ws.alpha_mut() = om + ta / ws.zeta_profile();
-    ws.beta_mut() = om - ta / ws.zeta_profile();
+    o->obs.set_state(om, ta);
     return DRILLCPP_OK;
   });
 }

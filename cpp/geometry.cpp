@@ -63,8 +63,8 @@ std::string fmt_sig(double v, int digits = 3, int dir = 0) {
 }
 
 std::string requested(const GridRequest& req, double n_target) {
-  return req.cell_size != 0 ? req.field + ".cell_size_m = " + fmt_num(req.cell_size) + " (" + fmt_num(n_target) + " cells)"
-                            : req.field + ".cells = " + fmt_num(n_target);
+  return req.cell_size != 0 ? req.table + ".cell_size_m = " + fmt_num(req.cell_size) + " (" + fmt_num(n_target) + " cells)"
+                            : req.table + ".cells = " + fmt_num(n_target);
 }
 
 // The resolution at which a section of travel time t gets at least `steps`
@@ -76,9 +76,9 @@ std::string resolution_fix(const GridRequest& req, const Grid& g, double t, doub
   if (n > kMaxCells)
     return " (a finer grid cannot fix it: it would need " + fmt_sig(n, 3, 1) + " cells, max " +
            std::to_string(kMaxCells) + ")";
-  const std::string cells = req.field + ".cells >= " + fmt_num(n);
-  if (req.field != "numerics") return ", or request " + cells;  // the observer takes only cells
-  const std::string size = req.field + ".cell_size_m <= " + fmt_sig(g.length / n, 3, -1);
+  const std::string cells = req.table + ".cells >= " + fmt_num(n);
+  if (!req.takes_cell_size) return ", or request " + cells;
+  const std::string size = req.table + ".cell_size_m <= " + fmt_sig(g.length / n, 3, -1);
   return ", or request " + (req.cell_size != 0 ? size + " (or " + cells + ")" : cells + " (or " + size + ")");
 }
 
@@ -124,22 +124,22 @@ Grid make_grid(std::vector<Section>& sections, const GridRequest& req) {
   require_positive("numerics.sample_s", req.sample_s);
   if (req.sample_s > 3600) throw InputError("numerics.sample_s = " + fmt_num(req.sample_s) + " s is too long (max 3600 s)");
   if (req.cells != 0 && req.cell_size != 0)
-    throw InputError(req.field + ": give either cells or cell_size_m, not both");
+    throw InputError(req.table + ": give either cells or cell_size_m, not both");
   for (const Section& s : sections) {
     g.length += s.spec.length;
     g.travel_time += s.travel_time();
   }
   double n_target;
   if (req.cell_size != 0) {
-    require_positive(req.field + ".cell_size_m", req.cell_size);
+    require_positive(req.table + ".cell_size_m", req.cell_size);
     n_target = std::max(1.0, std::round(g.length / req.cell_size));
   } else {
     if (req.cells < 1)
-      throw InputError(req.field + ".cells must be >= 1 (or give cell_size_m), got " + std::to_string(req.cells));
+      throw InputError(req.table + ".cells must be >= 1 (or give cell_size_m), got " + std::to_string(req.cells));
     n_target = req.cells;
   }
   if (n_target > kMaxCells)
-    throw InputError(req.field + ": " + fmt_num(n_target) + " cells is absurd (max " + std::to_string(kMaxCells) + ")");
+    throw InputError(req.table + ": " + fmt_num(n_target) + " cells is absurd (max " + std::to_string(kMaxCells) + ")");
   // A string too short to be a drill string makes a step so small that the
   // checks below would blame sample_s: say what is wrong (length_ft = 1e-300).
   if (g.length < kMinStringLength) {
@@ -214,11 +214,11 @@ Grid make_grid(std::vector<Section>& sections, const GridRequest& req) {
 
   const double cells = static_cast<double>(g.nodes) - static_cast<double>(sections.size());
   if (g.dt < 0.5 * g.dt_requested)
-    g.warnings += req.field + ": the grid has " + fmt_num(cells) + " cells, " + fmt_sig(g.dt_requested / g.dt, 3) +
+    g.warnings += req.table + ": the grid has " + fmt_num(cells) + " cells, " + fmt_sig(g.dt_requested / g.dt, 3) +
                   " times finer than requested (" + requested(req, n_target) + ") and as many times slower, because "
                   "sample_s = " + fmt_num(req.sample_s) + " s must be a whole number of steps and is shorter than the "
                   "requested step " + fmt_sig(g.dt_requested, 3) + " s; use sample_s >= " + fmt_sig(g.dt_requested, 3, 1) +
-                  " s, or request " + req.field + ".cells = " +
+                  " s, or request " + req.table + ".cells = " +
                   fmt_num(std::floor(g.travel_time / req.sample_s * (1 + 1e-12))) +
                   " (one step per sample) to make the resolution deliberate\n";
   for (std::size_t i = 0; i < sections.size(); ++i) {

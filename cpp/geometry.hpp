@@ -46,9 +46,13 @@ struct GridRequest {
   int cells = 0;          // total cells requested (0: use cell_size)
   double cell_size = 0;   // metres (0: use cells)
   double sample_s = 0.01; // output interval; the internal step divides it
-  // Names the resolution in messages ("numerics" for the simulator, "observer"
-  // when the observer's own cells are used): "<prefix>.cells", "<prefix>.cell_size_m".
-  std::string field = "numerics";
+  // The table messages blame for the resolution ("numerics" for the case's
+  // grid, "observer" for the observer's own cells): "<table>.cells",
+  // "<table>.cell_size_m".
+  std::string table = "numerics";
+  // That table takes a cell size too (observer.cells has no cell_size_m):
+  // a fix suggests one only then.
+  bool takes_cell_size = true;
 };
 
 struct Grid {

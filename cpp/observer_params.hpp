@@ -1,8 +1,14 @@
 // Observer settings: initial estimates, gains and thresholds (docs/OBSERVER.md).
 // Their defaults and bounds are rows of cpp/params.def.
 #pragma once
+#include "geometry.hpp"
 
 namespace drillcpp {
+
+// The physical bounds of every estimate: the adaptive laws clamp to them,
+// and they are the upper bounds of the initial estimates in cpp/params.def
+// (observer.mu_static, mu_kinetic, a1_N, a2_Nm), which use these names.
+constexpr double kMuMax = 1.0, kA1Max = 5e7, kA2Max = 1e5;  // -, N, N m
 
 enum class ObsInput { MotorTorque = 0, SurfaceTorque = 1 };
 // Initial state: auto = quasi-steady from the first valid sample if it shows
@@ -30,6 +36,9 @@ struct ObserverParams {
   ObsStart start;
   double lockup_time_s;   // model bit stuck this long under steady measured rotation: lock-up
   void validate() const;
+  // The grid the observer runs on: the case's, or `cells` cells when set
+  // (messages then blame observer.cells, which has no cell size).
+  GridRequest grid(const GridRequest& case_grid) const;
 };
 
 }  // namespace drillcpp

@@ -4,18 +4,17 @@
 
 namespace drillcpp {
 
-Simulator::Simulator(const CaseSpec& spec)
-    : spec_(spec), model_(std::make_shared<const Model>(build_model(spec_))), data_(model_) {
-  spec_.bit = with_coefficients(spec_.bit);
-  td_ = TopDrive(spec_.top_drive, model_->grid.dt, model_->sections.front().zeta, first_mode_omega(model_->sections));
-  doc_ = DepthOfCutLaw::from(spec_.bit);
-  layers_ = FormationLaws(spec_.bit, spec_.formations);
-  ad_.kp = spec_.axial.ad_kp;
-  ad_.ki = spec_.axial.ad_ki;
-  ad_.v_max = spec_.axial.ad_max_rop;
-  ad_.dt = model_->grid.dt;
-  const double sample = model_->grid.dt * static_cast<double>(model_->grid.steps_per_sample);
-  ssi_ = SlidingWindow(static_cast<int>(std::lround(spec_.ssi_window_s / sample)));
+Simulator::Simulator(const CaseSpec& spec) : model_(std::make_shared<const Model>(build_model(spec))), data_(model_) {
+  const Model& m = *model_;
+  td_ = TopDrive(m.top_drive, m.grid.dt, model_->sections.front().zeta, first_mode_omega(m.sections));
+  doc_ = DepthOfCutLaw::from(m.bit);
+  layers_ = FormationLaws(m.bit, m.formations);
+  ad_.kp = m.axial_params.ad_kp;
+  ad_.ki = m.axial_params.ad_ki;
+  ad_.v_max = m.axial_params.ad_max_rop;
+  ad_.dt = m.grid.dt;
+  const double sample = m.grid.dt * static_cast<double>(m.grid.steps_per_sample);
+  ssi_ = SlidingWindow(static_cast<int>(std::lround(m.ssi_window_s / sample)));
   reset();
 }
 
@@ -27,12 +26,12 @@ void Simulator::reset() {
   cur_cmd_ = cur_rop_ = cur_wob_ = 0;
   bit_ = BitEnd{};
   layers_.reset();
-  axial_ = Axial::at(spec_.initial_bit_depth(), spec_.hole_depth);
+  axial_ = Axial::at(model_->initial_bit_depth, model_->hole_depth);
   ab_ = AxialBit{};
   ab_.x = axial_.bit_depth;
   ab_.hole = axial_.hole_depth;
   ab_.contact = axial_.on_bottom;
-  surface_.reset(spec_.bit.blades, ab_.hole);
+  surface_.reset(model_->bit.blades, ab_.hole);
   ad_.integral = 0;
   cur_wsp_ = 0;
 }
@@ -40,23 +39,19 @@ void Simulator::reset() {
 void Simulator::step(const double* in, double* out) {
   if (model_->axial) return step_axial(in, out);
   const double dt = model_->grid.dt;
-  const Schedule& cmd_sched = spec_.top_drive.mode == TopDriveMode::Torque ? spec_.torque : spec_.setpoint;
-  const double t_start = time();
-  // An input the caller did not provide (NaN here) takes the schedule's value.
-  const auto given = [&](int k) { return in && !std::isnan(in[k]); };
-  double wob = given(kInWob) ? in[kInWob] : spec_.wob.at(t_start, cur_wob_);
+  const double wob = wob_at(in, time());
   data_.apply_wob(axial_.on_bottom ? wob : 0.0);
   double rop = 0;
   for (std::int64_t s = 0; s < model_->grid.steps_per_sample; ++s) {
     ++step_count_;
     const double t = time();
-    const double cmd = given(kInCommand) ? in[kInCommand] : cmd_sched.at(t, cur_cmd_);
-    rop = given(kInRop) ? in[kInRop] : spec_.rop.at(t, cur_rop_);
+    const double cmd = command_at(in, t);
+    rop = rop_at(in, t);
     axial_.advance(rop, dt);
-    data_.solver.source_and_transport(spec_.mu_static, spec_.mu_kinetic);
+    data_.solver.source_and_transport(model_->mu_static, model_->mu_kinetic);
     couple_top_drive(td_, data_.solver, cmd);
     // The bit cuts the hole bottom: the law of the layer the hole depth is in.
-    const BitParams& bp = layers_.empty() ? spec_.bit : layers_.bit(layers_.at(axial_.hole_depth));
+    const BitParams& bp = layers_.empty() ? model_->bit : layers_.bit(layers_.at(axial_.hole_depth));
     bit_.step(data_.solver, bp, rop, axial_.on_bottom, dt);
   }
   write_sample(out, rop, axial_.bit_depth, axial_.on_bottom, axial_.hole_depth, axial_.on_bottom ? wob : 0.0);
@@ -91,29 +86,27 @@ void Simulator::write_sample(double* out, double rop, double bit_depth, bool on_
 // bottom (coupled_bit).
 void Simulator::step_axial(const double* in, double* out) {
   const double dt = model_->grid.dt;
-  const Schedule& cmd_sched = spec_.top_drive.mode == TopDriveMode::Torque ? spec_.torque : spec_.setpoint;
-  const auto given = [&](int k) { return in && !std::isnan(in[k]); };
   // The rate law's WOB on contact (the depth-of-cut law computes its own).
-  const double wob = given(kInWob) ? in[kInWob] : spec_.wob.at(time(), cur_wob_);
+  const double wob = wob_at(in, time());
   data_.apply_wob(ab_.contact ? ab_.W : 0.0);  // soft string: the last sample's dynamic WOB
   WaveSolver& ax = data_.axial;
-  const bool autodriller = spec_.axial.top == AxialTop::Autodriller;
+  const bool autodriller = model_->axial_params.top == AxialTop::Autodriller;
   double rop = 0;
   for (std::int64_t s = 0; s < model_->grid.steps_per_sample; ++s) {
     ++step_count_;
     const double t = time();
-    const double cmd = given(kInCommand) ? in[kInCommand] : cmd_sched.at(t, cur_cmd_);
-    data_.solver.source_and_transport(spec_.mu_static, spec_.mu_kinetic);
+    const double cmd = command_at(in, t);
+    data_.solver.source_and_transport(model_->mu_static, model_->mu_kinetic);
     ax.source_and_transport(0.0, 0.0);
     couple_top_drive(td_, data_.solver, cmd);
-    rop = autodriller ? ad_.step(spec_.axial.wob_setpoint.at(t, cur_wsp_), ax.zeta_top(), ax.beta_top())
-                      : given(kInRop) ? in[kInRop] : spec_.rop.at(t, cur_rop_);
+    rop = autodriller ? ad_.step(model_->axial_params.wob_setpoint.at(t, cur_wsp_), ax.zeta_top(), ax.beta_top())
+                      : rop_at(in, t);
     ab_.F0 = hold_top_speed(ax, rop).torque(ax.zeta_top());  // F(0) = Z_a (V - beta_a(0))
     coupled_bit(wob, dt);
   }
   write_sample(out, rop, ab_.x, ab_.contact, ab_.hole, ab_.W);
   out[kColVBit] = ab_.v;
-  out[kColDepthOfCut] = spec_.bit.model == BitModel::DepthOfCut ? ab_.d : NAN;
+  out[kColDepthOfCut] = model_->bit.model == BitModel::DepthOfCut ? ab_.d : NAN;
   out[kColHookLoad] = model_->static_hook_load - ab_.F0;
   out[kColBitContact] = out[kColOnBottom];
 }
@@ -127,7 +120,7 @@ void Simulator::coupled_bit(double wob, double dt) {
   WaveSolver& ws = data_.solver;
   WaveSolver& ax = data_.axial;
   const double aa = ax.alpha_bit(), Za = ax.zeta_bit(), a = ws.alpha_bit(), z = ws.zeta_bit();
-  const bool doc = spec_.bit.model == BitModel::DepthOfCut;
+  const bool doc = model_->bit.model == BitModel::DepthOfCut;
   const double theta = bit_.angle;
   const double s = doc ? surface_.met(theta, theta + std::fmax(bit_.omega, 0.0) * dt) : ab_.hole;
   // The rock at the hole bottom (MODEL.md §8 "Formations").
@@ -139,7 +132,7 @@ void Simulator::coupled_bit(double wob, double dt) {
     ab_.d = law.blades * c.penetration;
     bs = torsional_depth_of_cut(a, z, law.tc_per_d * ab_.d + law.mu_gamma_a * law.Wf * c.g);
   } else {
-    bs = solve_bit(layers_.empty() ? spec_.bit : layers_.bit(k), a, z, c.v, c.contact, bit_.omega);
+    bs = solve_bit(layers_.empty() ? model_->bit : layers_.bit(k), a, z, c.v, c.contact, bit_.omega);
   }
   ws.set_beta_bit(a - 2.0 * bs.tau / z);
   ax.set_beta_bit(aa - 2.0 * c.W / Za);
@@ -155,7 +148,7 @@ void Simulator::coupled_bit(double wob, double dt) {
 
 StaticAnalysis Simulator::static_analysis() const {
   const ContactTorque c = contact_torque(model_->sections, data_.nf.force());
-  return {spec_.mu_static * c.torque, spec_.mu_kinetic * c.torque, spec_.mu_static * c.twist};
+  return {model_->mu_static * c.torque, model_->mu_kinetic * c.torque, model_->mu_static * c.twist};
 }
 
 }  // namespace drillcpp

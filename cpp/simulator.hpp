@@ -3,6 +3,7 @@
 // with its own run Data (cpp/model.hpp, cpp/run_data.hpp). Everything is
 // allocated in the constructor; reset() and the step functions allocate nothing.
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -44,7 +45,6 @@ class Simulator {
   // this sample when not null. Writes kSimColumns values to `out`.
   void step(const double* inputs, double* out);
 
-  const CaseSpec& spec() const { return spec_; }
   const Model& model() const { return *model_; }
   const Data& data() const { return data_; }
   const std::vector<Section>& sections() const { return model_->sections; }
@@ -62,6 +62,13 @@ class Simulator {
   void step_axial(const double* inputs, double* out);
   void coupled_bit(double wob, double dt);
   void write_sample(double* out, double rop, double bit_depth, bool on_bottom, double hole, double wob);
+  // The inputs at time t: the caller's (`in`, where not NaN), else the schedules' (their cursors kept).
+  double input(const double* in, int k, const Schedule& s, double t, std::size_t& cursor) const {
+    return in && !std::isnan(in[k]) ? in[k] : s.at(t, cursor);
+  }
+  double command_at(const double* in, double t) { return input(in, kInCommand, model_->command(), t, cur_cmd_); }
+  double rop_at(const double* in, double t) { return input(in, kInRop, model_->rop, t, cur_rop_); }
+  double wob_at(const double* in, double t) { return input(in, kInWob, model_->wob, t, cur_wob_); }
   struct AxialBit {
     double x = 0, v = 0, W = 0, d = NAN, hole = INFINITY, F0 = 0;  // m, m/s, N, m, m MD, N
     bool contact = false;
@@ -70,10 +77,9 @@ class Simulator {
   CutSurface surface_;
   Autodriller ad_;
   DepthOfCutLaw doc_;
-  FormationLaws layers_;  // [bit] formations (empty: spec_.bit everywhere)
+  FormationLaws layers_;  // [bit] formations (empty: the model's bit everywhere)
   std::size_t cur_wsp_ = 0;
 
-  CaseSpec spec_;
   std::shared_ptr<const Model> model_;
   Data data_;
   TopDrive td_;

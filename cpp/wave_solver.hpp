@@ -100,9 +100,17 @@ class WaveSolver {
   // Writes omega or tau at every node into caller memory of nodes() doubles.
   void omega_profile(double* out) const;
   void tau_profile(double* out) const;
-  // Direct state access (observer initialisation, tests).
+  // Direct state access (tests).
   View alpha_mut() { return View(A(), n_); }
   View beta_mut() { return View(B(), n_); }
+  // Every node's speed omega and torque tau (each a scalar or nodes() values,
+  // an Eigen array or expression): alpha = omega + tau/zeta, beta = omega -
+  // tau/zeta. No temporaries, no allocation.
+  template <class W, class T>
+  void set_state(const W& omega, const T& tau) {
+    alpha_mut() = omega + tau / zeta_profile();
+    beta_mut() = omega - tau / zeta_profile();
+  }
   // The run state for a checkpoint (cpp/checkpoint.hpp): alpha, beta and the
   // coupling's phase; the friction capacity follows from the normal force.
   // Each invariant is written as n + 1 values, its nodes and the slot the

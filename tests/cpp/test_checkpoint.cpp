@@ -163,7 +163,7 @@ int main() {
       f.name == "flag" ? ++flags : ++named;
     }
   }
-  REQUIRE(named >= 12 && flags >= 15);  // 15 bools, 9 scalars, 1 + 256 phases, two bounds each
+  REQUIRE(named >= 12 && flags >= 14);  // 14 bools, 9 scalars, 1 + 256 phases, two bounds each
   std::printf("%d counts and indices and %d flags out of range, resealed: each refused, naming it\n", named, flags);
 
   // 3. flips with the checksum recomputed: refused or accepted, never a crash.

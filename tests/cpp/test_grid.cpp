@@ -223,7 +223,8 @@ static void one_cm_sub() {
   REQUIRE(contains(refusal(top_sub, cells(100)), "merge it into section[1] (pipe) with length_m = 1000.2"));
   // The observer's own resolution is named as such.
   GridRequest obs = cells(700);
-  obs.field = "observer";
+  obs.table = "observer";
+  obs.takes_cell_size = false;
   const std::string m3 = refusal(specs, obs);
   REQUIRE(contains(m3, "observer.cells = 700") && contains(m3, "request observer.cells >= ") &&
           !contains(m3, "cell_size_m <="));
