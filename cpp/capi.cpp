@@ -901,9 +901,13 @@ int drillcpp_obs_load(drillcpp_obs* o, const void* buf, size_t size) {
     if (size < sizeof h) throw InputError("load: " + std::to_string(size) + " bytes is not a drillcpp checkpoint");
     std::memcpy(&h, buf, sizeof h);
     if (std::memcmp(h.magic, mine.magic, sizeof h.magic) != 0) throw InputError("load: not a drillcpp checkpoint");
-    if (h.format == 1)
-      throw InputError("load: checkpoint format 1 (drillcpp 1.5 or older, no checksum); this library reads format " +
-                       std::to_string(mine.format) + ": start the observer afresh and save a new checkpoint");
+    if (h.format == 1 || h.format == 2)
+      throw InputError("load: checkpoint format " + std::to_string(h.format) +
+                       (h.format == 1 ? " (drillcpp 1.5 or older, no checksum)"
+                                      : " (drillcpp 1.6.0 to 1.7.0, the observer's state in one list)") +
+                       "; this library reads format " + std::to_string(mine.format) +
+                       " (the state piece by piece): start the observer afresh (replay the log, or let it "
+                       "re-converge) and save a new checkpoint");
     if (h.format != mine.format || h.double_size != mine.double_size || h.endian != mine.endian)
       throw InputError("load: checkpoint format " + std::to_string(h.format) +
                        " from another build or machine (this library reads format " + std::to_string(mine.format) + ")");

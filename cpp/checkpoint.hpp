@@ -9,7 +9,9 @@
 // Reading also range-checks every bool, count and index, so a checkpoint
 // whose checksum was recomputed over bad values is refused too.
 // One `serialize(Archive&)` per class lists its state once: the same code
-// measures, writes and reads, so the three cannot disagree.
+// measures, writes and reads, so the three cannot disagree. The observer's
+// pieces (cpp/obs_*.hpp) each list their own, in the order of
+// Observer::serialize; a piece's layout changing is a new format.
 #pragma once
 #include <Eigen/Core>
 #include <array>
@@ -101,7 +103,10 @@ class Archive {
 // The header every checkpoint starts with.
 struct CheckpointHeader {  // 56 bytes, no padding
   char magic[8] = {'D', 'R', 'I', 'L', 'L', 'C', 'K', 'P'};
-  std::uint32_t format = 2;                  // this layout (2: the checksum; 1 had none, drillcpp <= 1.5)
+  // This layout. 3: the observer's state piece by piece (docs/ABI.md
+  // "Checkpoints"); 2 (drillcpp 1.6, 1.7.0): the same header, the state in
+  // one list; 1 (drillcpp <= 1.5): no checksum.
+  std::uint32_t format = 3;
   std::uint32_t abi_major = 0, abi_minor = 0;  // the library that wrote it
   std::uint32_t double_size = sizeof(double), endian = 0x01020304, reserved = 0;  // no padding bytes
   std::uint64_t fingerprint = 0;             // of the case and observer settings

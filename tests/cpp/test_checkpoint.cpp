@@ -1,6 +1,14 @@
-// Checkpoints under corruption (drillcpp_obs_load, format 2): a checkpoint
-// resumes exactly or is refused with a message, never crashes and never
-// resumes a changed state silently.
+// Checkpoints (drillcpp_obs_load, format 3): a checkpoint resumes exactly or
+// is refused with a message, never crashes and never resumes a changed state
+// silently.
+// 0. Each piece of the observer (cpp/obs_*.hpp) restored alone: an observer
+//    copied mid-run, with one piece replaced by that piece of a fresh
+//    observer loaded from the checkpoint, continues bit for bit like the
+//    original (rows, then the checkpoint bytes); a member a piece's
+//    serialize() leaves out shows here, naming the piece. Three runs on the
+//    paper case through off-bottom tuning, dropouts, spikes, a gap, on-bottom
+//    tuning, a join on bottom (the warm start's pending bit level) and a
+//    lock-up, every update deferred (windows pending at each save).
 // 1. One bit flipped at every 7th byte (header and payload): every flip is
 //    refused, and the refusals leave the observer as it was (its rows after
 //    them are those of an observer that never saw them, bit for bit).
@@ -17,6 +25,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <algorithm>
 #include <limits>
 #include <string>
 #include <type_traits>
@@ -28,6 +37,7 @@
 #include "observer.hpp"
 #include "observer_params.hpp"
 #include "require.hpp"
+#include "simulator.hpp"
 
 using drillcpp::CheckpointHeader;
 
@@ -89,7 +99,150 @@ static long double type_max(std::size_t size, bool is_signed) {
                    : static_cast<long double>(std::numeric_limits<std::uint64_t>::max());
 }
 
+// A checkpoint of o's state (o syncs its deferred work: pass a copy).
+static std::vector<unsigned char> state_of(drillcpp::Observer& o) {
+  drillcpp::Archive measure(drillcpp::Archive::kMeasure, nullptr, 0);
+  o.serialize(measure);
+  std::vector<unsigned char> b(measure.used());
+  drillcpp::Archive out(drillcpp::Archive::kWrite, b.data(), b.size());
+  o.serialize(out);
+  return b;
+}
+
+// The rows of `n` more samples from row `from` (deferred updates), then the state.
+static std::vector<double> rows_and_state(drillcpp::Observer& o, const std::vector<double>& meas, std::size_t from,
+                                          std::size_t n) {
+  std::vector<double> est((n + 1) * drillcpp::kEstColumns, 0.0), m(drillcpp::kMeasColumns);
+  const std::size_t rows = meas.size() / drillcpp::kMeasColumns;
+  for (std::size_t i = from; i < std::min(rows, from + n); ++i) {
+    std::copy_n(&meas[i * drillcpp::kMeasColumns], drillcpp::kMeasColumns, m.data());
+    o.update(m.data(), &est[(i - from) * drillcpp::kEstColumns], true);
+  }
+  const std::vector<unsigned char> st = state_of(o);
+  for (unsigned char b : st) est.push_back(b);
+  return est;
+}
+
+static bool same(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+// One run (section 0): saves every `every` rows; at each, every piece restored alone.
+static int pieces_restore(const char* what, const drillcpp::CaseSpec& spec, const drillcpp::ObserverParams& params,
+                          const std::vector<double>& meas, std::size_t every, unsigned want_events) {
+  using drillcpp::Observer;
+  Observer run(spec, params);
+  const std::size_t rows = meas.size() / drillcpp::kMeasColumns, ahead = 300;
+  std::vector<double> m(drillcpp::kMeasColumns), est(drillcpp::kEstColumns);
+  const char* names[] = {"input conditioning", "health", "supervisor", "adaptive laws", "windowed stepper"};
+  int saves = 0, pending = 0;
+  for (std::size_t i = 0; i < rows; ++i) {
+    if (i > 0 && i % every == 0) {
+      ++saves;
+      pending += run.deferred_pending();
+      Observer saved = run;  // the checkpoint syncs its copy's deferred work, not run's
+      const std::vector<unsigned char> st = state_of(saved);
+      Observer fresh(spec, params);
+      drillcpp::Archive in(drillcpp::Archive::kRead, const_cast<unsigned char*>(st.data()), st.size());
+      fresh.serialize(in);
+      REQUIRE(in.used() == st.size());
+      Observer a = run;
+      const std::vector<double> want = rows_and_state(a, meas, i, ahead);
+      Observer whole = fresh;
+      if (!same(rows_and_state(whole, meas, i, ahead), want)) {
+        std::fprintf(stderr, "%s: the observer restored at row %zu differs from the uninterrupted run\n", what, i);
+        return 1;
+      }
+      for (int k = 0; k < 5; ++k) {
+        Observer c = run;
+        Observer::Pieces to = c.pieces(), from = fresh.pieces();
+        switch (k) {
+          case 0: to.input = from.input; break;
+          case 1: to.health = from.health; break;
+          case 2: to.supervisor = from.supervisor; break;
+          case 3: to.laws = from.laws; break;
+          default: to.stepper = from.stepper; break;
+        }
+        if (!same(rows_and_state(c, meas, i, ahead), want)) {
+          std::fprintf(stderr, "%s: the %s restored alone at row %zu differs: a member missing from its serialize()\n",
+                       what, names[k], i);
+          return 1;
+        }
+      }
+    }
+    std::copy_n(&meas[i * drillcpp::kMeasColumns], drillcpp::kMeasColumns, m.data());
+    run.update(m.data(), est.data(), true);
+  }
+  unsigned seen = 0;
+  for (std::int64_t e = 0; e < run.event_count(); ++e) seen |= static_cast<unsigned>(run.event(e).code);
+  if ((seen & want_events) != want_events) {
+    std::fprintf(stderr, "%s: events 0x%x, the scenario needs 0x%x\n", what, seen, want_events);
+    return 1;
+  }
+  REQUIRE(pending > 0);
+  std::printf("%s: %d saves (%d with deferred windows), each piece restored alone continues bit for bit\n", what,
+              saves, pending);
+  return 0;
+}
+
+// The paper case on a coarse grid: truth rows to measurement rows from t0 on
+// (speed, top torque, ROP, depths, WOB), with dropouts, spikes and a gap.
+// The disturbances start at row `at` (the dropout; the gap of `gap` rows 500 rows later).
+static std::vector<double> paper_log(const drillcpp::CaseSpec& spec, double t0, double duration, std::size_t at = 300,
+                                     std::size_t gap = 50) {
+  drillcpp::Simulator sim(spec);
+  const auto n = static_cast<std::size_t>(std::lround(duration / spec.grid.sample_s));
+  std::vector<double> out(drillcpp::kSimColumns), meas;
+  std::size_t skipped = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    sim.step(nullptr, out.data());
+    if (out[drillcpp::kColTime] < t0) continue;
+    const std::size_t r = meas.size() / drillcpp::kMeasColumns + skipped;
+    if (r >= at + 500 && r < at + 500 + gap) {  // a gap (beyond dropout_gap_s)
+      ++skipped;
+      continue;
+    }
+    double m[drillcpp::kMeasColumns] = {out[drillcpp::kColTime], out[drillcpp::kColOmegaTD], out[drillcpp::kColTauTop],
+                                        out[drillcpp::kColRop],  out[drillcpp::kColBitDepth], out[drillcpp::kColHoleDepth],
+                                        out[drillcpp::kColWob],  NAN};
+    if (r >= at && r < at + 20) m[drillcpp::kMeasOmega] = m[drillcpp::kMeasTorque] = NAN;  // a dropout
+    if (r >= at && r % 211 == 100) m[drillcpp::kMeasTorque] *= 40;                      // spikes, two in a row
+    if (r >= at && r % 211 == 101) m[drillcpp::kMeasTorque] *= 40;
+    if (r == at + 903) m[drillcpp::kMeasOmega] *= 30;
+    meas.insert(meas.end(), m, m + drillcpp::kMeasColumns);
+  }
+  return meas;
+}
+
+static int pieces() {
+  drillcpp::CaseSpec spec;
+  drillcpp::ObserverParams params;
+  drillcpp::load_case_file("cases/paper_1750m.toml", spec, params);
+  spec.grid.cells = 0;
+  spec.grid.cell_size = 10.0;
+  spec.grid.sample_s = 0.02;
+  using namespace drillcpp;
+  int bad = 0;
+  // From rest: off-bottom tuning, the dropout, spikes, the gap, tagging, on-bottom tuning.
+  // (The gap of 3 s is longer than the open loop's two round trips: lost, re-initialised.)
+  bad |= pieces_restore("from rest", spec, params, paper_log(spec, 0.0, 70.0, 300, 150), 53,
+                        kFlagGap | kFlagSpike | kFlagWarmStart);
+  // Joined while drilling: the warm start's bit level pending for its first seconds.
+  bad |= pieces_restore("joined on bottom", spec, params, paper_log(spec, 40.0, 75.0), 29, kFlagWarmStart | kFlagSpike);
+  // Joined at rest with a2 far too high: the model bit sticks, a lock-up.
+  // (The disturbances after it: a dropout or gap would restart its timer.)
+  ObserverParams stuck = params;
+  stuck.start = ObsStart::Rest;
+  stuck.mu_static = 0.42;
+  stuck.mu_kinetic = 0.29;
+  stuck.a1 = 1e6;
+  stuck.a2 = 9e4;
+  bad |= pieces_restore("lock-up", spec, stuck, paper_log(spec, 40.0, 110.0, 1800), 61, kFlagLockup | kFlagSpike);
+  return bad;
+}
+
 int main() {
+  if (pieces() != 0) return 1;
   const char* path = "cases/well_b.toml";
   drillcpp_case* c = nullptr;
   REQUIRE(drillcpp_case_load_file(path, &c) == DRILLCPP_OK);
@@ -188,12 +341,17 @@ int main() {
   std::printf("resealed flips: %ld accepted (a state of other values, which then ran), %ld refused\n", accepted,
               refused);
 
-  // A format-1 checkpoint (drillcpp 1.5 and older) is refused, saying so.
-  std::vector<unsigned char> old = good;
-  const std::uint32_t one = 1;
-  std::memcpy(old.data() + offsetof(CheckpointHeader, format), &one, 4);
-  REQUIRE(drillcpp_obs_load(o, old.data(), old.size()) == DRILLCPP_ERR_INVALID);
-  REQUIRE(std::string(drillcpp_obs_errmsg(o)).find("format 1") != std::string::npos);
+  // Format 1 (drillcpp 1.5 and older) and 2 (1.6.0 to 1.7.0) are refused,
+  // naming theirs and this library's, and what to do.
+  REQUIRE(good[offsetof(CheckpointHeader, format)] == 3);
+  for (const std::uint32_t format : {1u, 2u}) {
+    std::vector<unsigned char> old = good;
+    std::memcpy(old.data() + offsetof(CheckpointHeader, format), &format, 4);
+    REQUIRE(drillcpp_obs_load(o, old.data(), old.size()) == DRILLCPP_ERR_INVALID);
+    const std::string msg = drillcpp_obs_errmsg(o);
+    REQUIRE(msg.find("checkpoint format " + std::to_string(format)) != std::string::npos);
+    REQUIRE(msg.find("reads format 3") != std::string::npos && msg.find("start the observer afresh") != std::string::npos);
+  }
 
   drillcpp_obs_destroy(o);
   drillcpp_obs_destroy(ref);
