@@ -28,12 +28,15 @@
 // (with the reason) with fewer than `min_levels` levels of V/omega or when
 // they span less than `min_span` of their mean.
 //
-// Model (the settings, immutable) apart from data (the windows and points):
-// no allocation after construction; update() and fit() allocate nothing.
+// Owns: its settings (immutable) apart from its run state (the current
+// window's sums, the ring of points and their count), which serialize()
+// lists (the observer's pieces' convention, docs/OBSERVER.md "Pieces"): no
+// allocation after construction; update() and fit() allocate nothing.
 #pragma once
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 namespace drillcpp {
 
@@ -86,6 +89,15 @@ class OperatingPoints {
   const OperatingPoint& point(int i) const;  // i in [0, point_count()), oldest first
   void reset();
   const OperatingPointParams& params() const { return p_; }
+  // The run state (cpp/checkpoint.hpp's archive convention).
+  template <class A>
+  void serialize(A& a) {
+    a.io(t0_), a.io(tlast_);
+    for (Half& h : half_) a.io(h.n), a.io(h.nwob), a.io(h.v), a.io(h.w), a.io(h.wob);
+    a.io(st_), a.io(sd_), a.io(nd_), a.io(open_);
+    for (OperatingPoint& q : pts_) a.io(q.x), a.io(q.tau), a.io(q.depth), a.io(q.wob), a.io(q.t);
+    a.io_in(count_, 0, std::numeric_limits<int>::max(), "count_");
+  }
 
  private:
   void close_window();

@@ -4,8 +4,11 @@
 // standpipe pressure, pump strokes, bit and hole depth; NaN = not logged) in,
 // one row out: the rig state, its WITS activity code, the bit and hole depth
 // (as logged, or tracked from the block position while the string hangs from
-// the block) and the facts the state was decided from. Fixed-size state only:
-// update() allocates nothing.
+// the block) and the facts the state was decided from. Owns: its settings
+// (set(), by id) apart from its run state (the clock, the debounce, the
+// learned block weight, the depth tracking and the bit-depth ring), which
+// serialize() lists (the observer's pieces' convention, docs/OBSERVER.md
+// "Pieces"). Fixed-size state only: update() allocates nothing.
 #pragma once
 #include <array>
 #include <cmath>
@@ -99,6 +102,17 @@ class RigState {
   void check_time(double t, bool has_prev, double prev, std::size_t row) const;
   bool started() const { return has_time_; }
   double last_time() const { return last_t_; }
+  // The run state (cpp/checkpoint.hpp's archive convention).
+  template <class A>
+  void serialize(A& a) {
+    a.io(has_time_), a.io(last_t_);
+    a.io_in(current_, 0, kRigStates - 1, "current_"), a.io_in(candidate_, 0, kRigStates - 1, "candidate_");
+    a.io(candidate_rows_), a.io(prev_rot_), a.io(prev_hl_), a.io(hl_min_), a.io(hl_max_), a.io(slips_), a.io(on_bottom_);
+    a.io(prev_block_), a.io(bit_), a.io(hole_), a.io(hole_given_), a.io(adv_t_), a.io(adv_depth_);
+    for (double& x : ring_t_) a.io(x);
+    for (double& x : ring_x_) a.io(x);
+    a.io_in(ring_n_, 0, kRing, "ring_n_"), a.io_in(ring_head_, 0, kRing - 1, "ring_head_");
+  }
 
  private:
   static constexpr int kRing = 64;

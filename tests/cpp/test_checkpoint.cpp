@@ -36,7 +36,10 @@
 #include "checkpoint.hpp"
 #include "observer.hpp"
 #include "observer_params.hpp"
+#include "operating_points.hpp"
 #include "require.hpp"
+#include "rig_rows.hpp"
+#include "rig_state.hpp"
 #include "simulator.hpp"
 
 using drillcpp::CheckpointHeader;
@@ -148,11 +151,6 @@ static int pieces_restore(const char* what, const drillcpp::CaseSpec& spec, cons
       REQUIRE(in.used() == st.size());
       Observer a = run;
       const std::vector<double> want = rows_and_state(a, meas, i, ahead);
-      Observer whole = fresh;
-      if (!same(rows_and_state(whole, meas, i, ahead), want)) {
-        std::fprintf(stderr, "%s: the observer restored at row %zu differs from the uninterrupted run\n", what, i);
-        return 1;
-      }
       for (int k = 0; k < 5; ++k) {
         Observer c = run;
         Observer::Pieces to = c.pieces(), from = fresh.pieces();
@@ -168,6 +166,11 @@ static int pieces_restore(const char* what, const drillcpp::CaseSpec& spec, cons
                        what, names[k], i);
           return 1;
         }
+      }
+      Observer whole = fresh;
+      if (!same(rows_and_state(whole, meas, i, ahead), want)) {
+        std::fprintf(stderr, "%s: the observer restored at row %zu differs from the uninterrupted run\n", what, i);
+        return 1;
       }
     }
     std::copy_n(&meas[i * drillcpp::kMeasColumns], drillcpp::kMeasColumns, m.data());
@@ -194,6 +197,7 @@ static std::vector<double> paper_log(const drillcpp::CaseSpec& spec, double t0, 
   const auto n = static_cast<std::size_t>(std::lround(duration / spec.grid.sample_s));
   std::vector<double> out(drillcpp::kSimColumns), meas;
   std::size_t skipped = 0;
+  double held = NAN;
   for (std::size_t i = 0; i < n; ++i) {
     sim.step(nullptr, out.data());
     if (out[drillcpp::kColTime] < t0) continue;
@@ -209,6 +213,8 @@ static std::vector<double> paper_log(const drillcpp::CaseSpec& spec, double t0, 
     if (r >= at && r % 211 == 100) m[drillcpp::kMeasTorque] *= 40;                      // spikes, two in a row
     if (r >= at && r % 211 == 101) m[drillcpp::kMeasTorque] *= 40;
     if (r == at + 903) m[drillcpp::kMeasOmega] *= 30;
+    if (r >= at + 1500 && r < at + 2200) m[drillcpp::kMeasOmega] = held;  // a dead speed sensor for 14 s
+    held = m[drillcpp::kMeasOmega];
     meas.insert(meas.end(), m, m + drillcpp::kMeasColumns);
   }
   return meas;
@@ -226,7 +232,7 @@ static int pieces() {
   // From rest: off-bottom tuning, the dropout, spikes, the gap, tagging, on-bottom tuning.
   // (The gap of 3 s is longer than the open loop's two round trips: lost, re-initialised.)
   bad |= pieces_restore("from rest", spec, params, paper_log(spec, 0.0, 70.0, 300, 150), 53,
-                        kFlagGap | kFlagSpike | kFlagWarmStart);
+                        kFlagGap | kFlagSpike | kFlagWarmStart | kFlagDeadSpeed);
   // Joined while drilling: the warm start's bit level pending for its first seconds.
   bad |= pieces_restore("joined on bottom", spec, params, paper_log(spec, 40.0, 75.0), 29, kFlagWarmStart | kFlagSpike);
   // Joined at rest with a2 far too high: the model bit sticks, a lock-up.
@@ -241,8 +247,66 @@ static int pieces() {
   return bad;
 }
 
+// The same convention outside the observer: a RigState or OperatingPoints
+// restored from its serialize() at every `every`-th row continues like the
+// original for `ahead` rows (step(obj, row, out) writes `cols` values).
+template <class T, class Step>
+static int restore_midway(const char* what, const T& proto, std::size_t rows, std::size_t every, std::size_t cols,
+                          Step step) {
+  T run = proto;
+  std::vector<double> a(cols), b(cols);
+  const std::size_t ahead = 200;
+  int saves = 0;
+  for (std::size_t i = 0; i < rows; ++i) {
+    if (i > 0 && i % every == 0) {
+      ++saves;
+      drillcpp::Archive measure(drillcpp::Archive::kMeasure, nullptr, 0);
+      run.serialize(measure);
+      std::vector<unsigned char> st(measure.used());
+      drillcpp::Archive out(drillcpp::Archive::kWrite, st.data(), st.size());
+      run.serialize(out);
+      T fresh = proto, copy = run;
+      drillcpp::Archive in(drillcpp::Archive::kRead, st.data(), st.size());
+      fresh.serialize(in);
+      for (std::size_t j = i; j < std::min(rows, i + ahead); ++j) {
+        step(copy, j, a.data());
+        step(fresh, j, b.data());
+        if (std::memcmp(a.data(), b.data(), cols * sizeof(double)) != 0) {
+          std::fprintf(stderr, "%s restored at row %zu differs at row %zu: a member missing from its serialize()\n",
+                       what, i, j);
+          return 1;
+        }
+      }
+    }
+    step(run, i, a.data());
+  }
+  std::printf("%s: %d saves, each restored copy continues bit for bit\n", what, saves);
+  return 0;
+}
+
+static int other_states() {
+  const RigLog g = scripted_rig_log();
+  int bad = restore_midway("rig state", drillcpp::RigState(), g.n(), 37, drillcpp::kRigOutputs,
+                           [&](drillcpp::RigState& r, std::size_t i, double* out) {
+                             r.update(&g.rows[i * drillcpp::kRigInputs], out);
+                           });
+  // Operating points: three levels of V and omega, 40 s each, twice, torque on the rate law.
+  const double lv[3] = {0.004, 0.008, 0.006}, lw[3] = {6.0, 7.5, 5.0};
+  bad |= restore_midway("operating points", drillcpp::OperatingPoints(), 2400, 113, 6,
+                        [&](drillcpp::OperatingPoints& op, std::size_t i, double* out) {
+                          const double t = 0.1 * static_cast<double>(i);
+                          const int k = static_cast<int>(i / 400) % 3;
+                          const double v = lv[k], w = lw[k] * (1 + 0.2 * std::sin(3.0 * t));
+                          out[0] = op.update(t, v, w, 3000 + 1e6 * v / w, true, 1000 + t * v, 1e5) ? 1.0 : 0.0;
+                          const drillcpp::OperatingFit f = op.fit();
+                          out[1] = f.points, out[2] = static_cast<double>(f.status), out[3] = f.a1, out[4] = f.a2;
+                          out[5] = op.point_count() ? op.point(op.point_count() - 1).tau : 0.0;
+                        });
+  return bad;
+}
+
 int main() {
-  if (pieces() != 0) return 1;
+  if (pieces() != 0 || other_states() != 0) return 1;
   const char* path = "cases/well_b.toml";
   drillcpp_case* c = nullptr;
   REQUIRE(drillcpp_case_load_file(path, &c) == DRILLCPP_OK);
