@@ -99,13 +99,4 @@ unsigned HealthMonitor::check(const Sample& x) {
   return f;
 }
 
-void HealthMonitor::set_flags(unsigned flags, double t) {
-  for (unsigned bit = 1; bit <= kFlagLast; bit <<= 1)
-    if ((flags & bit) && !(flags_ & bit)) {
-      events_[static_cast<std::size_t>(event_count_ % kLogSize)] = {t, static_cast<int>(bit)};
-      ++event_count_;
-    }
-  flags_ = flags;
-}
-
 }  // namespace drillcpp

@@ -61,7 +61,7 @@ class HealthMonitor {
   // A warm start: the averages and timers of the model checks restart.
   void restart();
   // The flags of this row: logs the first appearance of each as an event.
-  void set_flags(unsigned flags, double t);
+  inline void set_flags(unsigned flags, double t);
   std::int64_t event_count() const { return event_count_; }
   const Event& event(std::int64_t i) const { return events_[static_cast<std::size_t>(i % kLogSize)]; }
 
@@ -81,5 +81,14 @@ class HealthMonitor {
   std::int64_t event_count_ = 0;
   double stuck_s_ = 0, e_avg_ = 0, err_s_ = 0, e_lp_ = 0, e_ms_ = 0, resid_s_ = 0, mu_tuned_s_ = 0;
 };
+
+inline void HealthMonitor::set_flags(unsigned flags, double t) {
+  for (unsigned bit = 1; bit <= kFlagLast; bit <<= 1)
+    if ((flags & bit) && !(flags_ & bit)) {
+      events_[static_cast<std::size_t>(event_count_ % kLogSize)] = {t, static_cast<int>(bit)};
+      ++event_count_;
+    }
+  flags_ = flags;
+}
 
 }  // namespace drillcpp

@@ -10,13 +10,6 @@ constexpr double kRopMax = 2.0;            // m/s: beyond is not a block velocit
 constexpr double kRopOnBottomMax = 0.05;   // m/s (180 m/h) while cutting
 constexpr double kDeadSpeedTime = 10.0;    // s of an unchanged speed channel under varying torque
 constexpr double kSteadyTime = 5.0;        // s, averaging time of the measured speed's steadiness
-// Spikes: a change from the filtered value beyond kSpikeDevs typical changes
-// plus kSpikeShare of the value's scale is not physical in one interval; the
-// sample is replaced by the held (filtered) values, at most kSpikeRun in a
-// row (a longer run is a real step).
-constexpr double kSpikeDevs = 20.0, kSpikeShare = 0.5, kDevTime = 1.0;
-constexpr int kSpikeRun = 3;
-constexpr double kTorqueAbsurd = 1e7, kSpeedAbsurd = 1e3;  // N m, rad/s: never real
 }  // namespace
 
 void InputConditioner::reset() {
@@ -27,49 +20,6 @@ void InputConditioner::reset() {
   w_avg_ = w_dev_ = tau_avg_ = 0;
   torque_low_s_ = torque_neg_s_ = dead_s_ = dead_tmin_ = dead_tmax_ = 0;
   last_raw_omega_ = NAN;
-}
-
-bool InputConditioner::is_spike(const double* m, double mu_k) {
-  const double w = m[kMeasOmega], tq = m[kMeasTorque];
-  if (!std::isfinite(w) || !std::isfinite(tq)) return false;  // a dropout, not a spike
-  const double sliding = std::max(mu_k, 0.1) * s_.contact;
-  const double dw = std::abs(w - omega_f_), dt = std::abs(tq - torque_f_);
-  const bool absurd = std::abs(w) > kSpeedAbsurd || std::abs(tq) > kTorqueAbsurd;
-  const bool jump = dw > kSpikeDevs * dev_w_ + kSpikeShare * std::max(std::abs(omega_f_), 2.0) ||
-                    dt > kSpikeDevs * dev_tau_ + kSpikeShare * std::max(std::abs(torque_f_), sliding);
-  if (absurd || (jump && spikes_ < kSpikeRun)) {
-    ++spikes_;
-    return true;
-  }
-  spikes_ = 0;
-  const double a = std::exp(-0.01 / kDevTime);  // per sample; the typical change is a scale, not a rate
-  dev_w_ = a * dev_w_ + (1 - a) * dw;
-  dev_tau_ = a * dev_tau_ + (1 - a) * dt;
-  return false;
-}
-
-double InputConditioner::filter(const double* m, double dtm, bool fresh) {
-  // First-order filter on speed and torque; in motor-torque mode the string
-  // torque at the top follows from the top-drive equation (11):
-  // tau(0) = tau_m - J_TD d(omega)/dt.
-  // The reconstruction differentiates the speed, so it has its own, slower
-  // filter (applied to both terms, which keeps them in phase).
-  auto gain = [&](double tf) { return (fresh || tf <= 0) ? 0.0 : std::exp(-dtm / tf); };
-  const double a = gain(s_.input_filter_s);
-  double tau0;
-  omega_f_ = a * omega_f_ + (1 - a) * m[kMeasOmega];
-  if (s_.input == ObsInput::MotorTorque) {
-    const double ad = gain(s_.inertia_filter_s);
-    const double prev = fresh ? m[kMeasOmega] : omega_d_;
-    omega_d_ = ad * omega_d_ + (1 - ad) * m[kMeasOmega];
-    torque_f_ = ad * torque_f_ + (1 - ad) * m[kMeasTorque];
-    tau0 = torque_f_ - (dtm > 0 && !fresh ? s_.inertia * (omega_d_ - prev) / dtm : 0.0);
-  } else {
-    torque_f_ = a * torque_f_ + (1 - a) * m[kMeasTorque];
-    tau0 = torque_f_;
-  }
-  tau0_hold_ = tau0;
-  return tau0;
 }
 
 unsigned InputConditioner::check(const double* m, double tau0, double rop, bool rotating, bool on_bottom, double dtm,

@@ -27,6 +27,14 @@ enum MeasColumn { kMeasTime = 0, kMeasOmega, kMeasTorque, kMeasRop, kMeasBitDept
 // cannot stay stuck for want of a torque the string never carries.
 constexpr double kRestartShare = 0.5;
 
+// Spikes: a change from the filtered value beyond kSpikeDevs typical changes
+// plus kSpikeShare of the value's scale is not physical in one interval; the
+// sample is replaced by the held (filtered) values, at most kSpikeRun in a
+// row (a longer run is a real step).
+constexpr double kSpikeDevs = 20.0, kSpikeShare = 0.5, kDevTime = 1.0;
+constexpr int kSpikeRun = 3;
+constexpr double kTorqueAbsurd = 1e7, kSpeedAbsurd = 1e3;  // N m, rad/s: never real
+
 class InputConditioner {
  public:
   struct Settings {
@@ -44,8 +52,8 @@ class InputConditioner {
 
   // A sample whose speed or torque jumps beyond any physical change in one
   // interval (or is absurd); mu_k is the current estimate (its sliding torque
-  // scales the torque's jump).
-  bool is_spike(const double* m, double mu_k);
+  // scales the torque's jump). Once per sample, like filter(): inline.
+  inline bool is_spike(const double* m, double mu_k);
   // Sample and hold: the filtered values stand in for a refused sample.
   void replace(double* m) const {
     m[kMeasOmega] = omega_f_;
@@ -53,7 +61,7 @@ class InputConditioner {
   }
   // Filters a valid sample (`fresh`: the filters restart from it); returns
   // the torque at the top tau(0), which is also held for open-loop steps.
-  double filter(const double* m, double dtm, bool fresh);
+  inline double filter(const double* m, double dtm, bool fresh);
   // After a valid sample's steps: the speed held through the next dropout.
   void hold() {
     omega_hold_ = omega_f_;
@@ -92,5 +100,48 @@ class InputConditioner {
   double w_avg_ = 0, w_dev_ = 0, tau_avg_ = 0;
   double torque_low_s_ = 0, torque_neg_s_ = 0, dead_s_ = 0, dead_tmin_ = 0, dead_tmax_ = 0, last_raw_omega_ = NAN;
 };
+
+inline bool InputConditioner::is_spike(const double* m, double mu_k) {
+  const double w = m[kMeasOmega], tq = m[kMeasTorque];
+  if (!std::isfinite(w) || !std::isfinite(tq)) return false;  // a dropout, not a spike
+  const double sliding = std::max(mu_k, 0.1) * s_.contact;
+  const double dw = std::abs(w - omega_f_), dt = std::abs(tq - torque_f_);
+  const bool absurd = std::abs(w) > kSpeedAbsurd || std::abs(tq) > kTorqueAbsurd;
+  const bool jump = dw > kSpikeDevs * dev_w_ + kSpikeShare * std::max(std::abs(omega_f_), 2.0) ||
+                    dt > kSpikeDevs * dev_tau_ + kSpikeShare * std::max(std::abs(torque_f_), sliding);
+  if (absurd || (jump && spikes_ < kSpikeRun)) {
+    ++spikes_;
+    return true;
+  }
+  spikes_ = 0;
+  const double a = std::exp(-0.01 / kDevTime);  // per sample; the typical change is a scale, not a rate
+  dev_w_ = a * dev_w_ + (1 - a) * dw;
+  dev_tau_ = a * dev_tau_ + (1 - a) * dt;
+  return false;
+}
+
+inline double InputConditioner::filter(const double* m, double dtm, bool fresh) {
+  // First-order filter on speed and torque; in motor-torque mode the string
+  // torque at the top follows from the top-drive equation (11):
+  // tau(0) = tau_m - J_TD d(omega)/dt.
+  // The reconstruction differentiates the speed, so it has its own, slower
+  // filter (applied to both terms, which keeps them in phase).
+  auto gain = [&](double tf) { return (fresh || tf <= 0) ? 0.0 : std::exp(-dtm / tf); };
+  const double a = gain(s_.input_filter_s);
+  double tau0;
+  omega_f_ = a * omega_f_ + (1 - a) * m[kMeasOmega];
+  if (s_.input == ObsInput::MotorTorque) {
+    const double ad = gain(s_.inertia_filter_s);
+    const double prev = fresh ? m[kMeasOmega] : omega_d_;
+    omega_d_ = ad * omega_d_ + (1 - ad) * m[kMeasOmega];
+    torque_f_ = ad * torque_f_ + (1 - ad) * m[kMeasTorque];
+    tau0 = torque_f_ - (dtm > 0 && !fresh ? s_.inertia * (omega_d_ - prev) / dtm : 0.0);
+  } else {
+    torque_f_ = a * torque_f_ + (1 - a) * m[kMeasTorque];
+    tau0 = torque_f_;
+  }
+  tau0_hold_ = tau0;
+  return tau0;
+}
 
 }  // namespace drillcpp

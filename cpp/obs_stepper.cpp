@@ -47,43 +47,6 @@ void WindowedStepper::reset() {
   e_ = tau_top_ = 0;
 }
 
-void WindowedStepper::set_wob(double wob, bool defer) {
-  // A new WOB's normal force: on a live update it waits for prepare (the
-  // windows take theirs in begin_sample); the contact at rest is the new force's.
-  if (defer && window_steps_ > 0 && data_.wob_changes(wob)) {
-    nf_pending_ = true;
-    wob_pending_ = wob;
-    held_fresh_ = false;
-  } else if (data_.apply_wob(wob)) {
-    held_fresh_ = false;
-  }
-}
-
-void WindowedStepper::begin_sample(std::int64_t steps, bool windowed) {
-  sample_steps_ = steps;
-  if (!windowed) return;
-  const Eigen::Index lo = model_->grid.nodes - win_len_;
-  top_win_.load_window(data_.solver, 0);
-  bit_win_.load_window(data_.solver, lo);
-  if (nf_pending_) {  // the windows' friction at the new WOB, from their own nodes
-    data_.nf.force_range(wob_pending_, 0, win_len_, fn_win_.data());
-    top_win_.set_normal_force(fn_win_);
-    data_.nf.force_range(wob_pending_, lo, win_len_, fn_win_.data());
-    bit_win_.set_normal_force(fn_win_);
-  }
-}
-
-// The nodes next to a window's real end (the top, the bit) that its values
-// depend on over `left` more steps: one a step, three per sub-lattice
-// coupling (its stencil), one per junction (a junction's outgoing value
-// takes the incoming one of the node beyond) and two (the step's own
-// shift, and the boundary reading one node in). In whole 8-double vectors,
-// so the source loop has no scalar tail.
-Eigen::Index WindowedStepper::window_reach(std::int64_t left, int joints) {
-  const Eigen::Index k = left + 3 * (left / kSublatticeStride + 1) + 2 + joints;
-  return (k + 7) / 8 * 8;
-}
-
 void WindowedStepper::refresh_held() {
   if (held_fresh_) return;
   sync();

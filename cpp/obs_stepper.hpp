@@ -55,11 +55,11 @@ class WindowedStepper {
 
   // The normal force at this sample's WOB: deferred (`defer`, with windows)
   // to sync(), else now.
-  void set_wob(double wob, bool defer);
+  inline void set_wob(double wob, bool defer);
   // Whether a sample of `steps` steps runs on the windows.
   bool windowed(std::int64_t steps, bool defer) const { return defer && steps > 0 && steps <= window_steps_; }
   // Before a sample's steps: on the windows, load them from the string.
-  void begin_sample(std::int64_t steps, bool windowed);
+  inline void begin_sample(std::int64_t steps, bool windowed);
   // One internal step of the whole string or (windowed) of the two windows,
   // recording what sync() needs: the source with mu_s, mu_k and the junction
   // injection, the top boundary (the measured speed and torque; open loop:
@@ -99,9 +99,16 @@ class WindowedStepper {
     const WaveSolver& top = pending_ > 0 ? top_win_ : data_.solver;
     return 0.5 * (top.alpha()[0] + top.beta_top());
   }
-  // The nodes next to a window's real end that its values depend on over
-  // `left` more steps (docs/OBSERVER.md "Latency: two windows").
-  static Eigen::Index window_reach(std::int64_t left, int joints);
+  // The nodes next to a window's real end (the top, the bit) that its values
+  // depend on over `left` more steps: one a step, three per sub-lattice
+  // coupling (its stencil), one per junction (a junction's outgoing value
+  // takes the incoming one of the node beyond) and two (the step's own
+  // shift, and the boundary reading one node in). In whole 8-double vectors,
+  // so the source loop has no scalar tail. Once per windowed step: inline.
+  static Eigen::Index window_reach(std::int64_t left, int joints) {
+    const Eigen::Index k = left + 3 * (left / kSublatticeStride + 1) + 2 + joints;
+    return (k + 7) / 8 * 8;
+  }
 
   template <class A>
   void serialize(A& a) {
@@ -178,6 +185,32 @@ inline void WindowedStepper::step(bool valid, bool have_speed, double omega_m, d
     const auto s = static_cast<std::size_t>(pending_++);
     rec_a0_[s] = top.alpha;
     rec_bn_[s] = bs.beta()[bs.nodes() - 1];
+  }
+}
+
+inline void WindowedStepper::set_wob(double wob, bool defer) {
+  // A new WOB's normal force: on a live update it waits for prepare (the
+  // windows take theirs in begin_sample); the contact at rest is the new force's.
+  if (defer && window_steps_ > 0 && data_.wob_changes(wob)) {
+    nf_pending_ = true;
+    wob_pending_ = wob;
+    held_fresh_ = false;
+  } else if (data_.apply_wob(wob)) {
+    held_fresh_ = false;
+  }
+}
+
+inline void WindowedStepper::begin_sample(std::int64_t steps, bool windowed) {
+  sample_steps_ = steps;
+  if (!windowed) return;
+  const Eigen::Index lo = model_->grid.nodes - win_len_;
+  top_win_.load_window(data_.solver, 0);
+  bit_win_.load_window(data_.solver, lo);
+  if (nf_pending_) {  // the windows' friction at the new WOB, from their own nodes
+    data_.nf.force_range(wob_pending_, 0, win_len_, fn_win_.data());
+    top_win_.set_normal_force(fn_win_);
+    data_.nf.force_range(wob_pending_, lo, win_len_, fn_win_.data());
+    bit_win_.set_normal_force(fn_win_);
   }
 }
 

@@ -6,9 +6,11 @@
 // Its settings are fixed at construction; serialize() lists its run state.
 #pragma once
 #include <array>
+#include <cmath>
 #include <cstdint>
 
 #include "axial.hpp"
+#include "obs_input.hpp"
 
 namespace drillcpp {
 
@@ -45,7 +47,7 @@ class Supervisor {
   void reset();
   // One sample's axial channels (m: the measurement row, rop its block
   // velocity or 0): whether the bit is on bottom.
-  bool observe(const double* m, double rop, double dtm, double t);
+  inline bool observe(const double* m, double rop, double dtm, double t);
   // True when the bit just left bottom (the regressor's statistics restart).
   bool left_bottom(bool on_bottom) {
     const bool left = was_on_bottom_ && !on_bottom;
@@ -53,7 +55,7 @@ class Supervisor {
     return left;
   }
   // The phase of a valid sample, logged when it changes.
-  void decide(bool rotating, bool moving, bool on_bottom, double t);
+  inline void decide(bool rotating, bool moving, bool on_bottom, double t);
   Phase phase() const { return phase_; }
   bool on_bottom_phase() const { return phase_ == Phase::OnBottomSettling || phase_ == Phase::OnBottomTuning; }
   bool axial_info() const { return axial_info_; }
@@ -78,5 +80,29 @@ class Supervisor {
   std::array<PhaseChange, kLogSize> log_{};
   std::int64_t log_count_ = 0;
 };
+
+inline bool Supervisor::observe(const double* m, double rop, double dtm, double t) {
+  if (std::isfinite(m[kMeasRop]) || std::isfinite(m[kMeasOnBottom]) || std::isfinite(m[kMeasBitDepth])) axial_info_ = true;
+  // Axial state: explicit flag, else measured depths, else our own tracking.
+  axial_.advance(rop, dtm);
+  bool on_bottom = axial_.on_bottom;
+  if (std::isfinite(m[kMeasOnBottom])) on_bottom = m[kMeasOnBottom] > 0.5;
+  else if (std::isfinite(m[kMeasBitDepth]) && std::isfinite(m[kMeasHoleDepth]))
+    on_bottom = m[kMeasBitDepth] >= m[kMeasHoleDepth] - 1e-3;
+  if (on_bottom && !on_bottom_phase()) on_bottom_since_ = t;
+  return on_bottom;
+}
+
+inline void Supervisor::decide(bool rotating, bool moving, bool on_bottom, double t) {
+  const Phase p = !rotating ? Phase::Idle
+                  : on_bottom ? (t - on_bottom_since_ >= s_.settle_s && moving ? Phase::OnBottomTuning
+                                                                               : Phase::OnBottomSettling)
+                  : moving ? Phase::AxialMotion
+                           : Phase::OffBottomTuning;
+  if (p == phase_ && log_count_ > 0) return;
+  phase_ = p;
+  log_[static_cast<std::size_t>(log_count_ % kLogSize)] = {t, p};
+  ++log_count_;
+}
 
 }  // namespace drillcpp

@@ -193,4 +193,10 @@ OperatingFit OperatingPoints::fit() const {
   return f;
 }
 
+// A member added to OperatingPoints must be listed in serialize() (or be a
+// setting in OperatingPointParams); then update this size
+// (tests/cpp/test_checkpoint.cpp checks that a restored copy continues bit for bit).
+static_assert(sizeof(OperatingPoints) == sizeof(OperatingPointParams) + 10376,
+              "OperatingPoints changed: list the new member in serialize(), then update this size");
+
 }  // namespace drillcpp

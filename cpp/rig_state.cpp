@@ -266,4 +266,10 @@ void RigState::update(const double* in, double* out) {
   out[kRigOutWits] = kWits[state];
 }
 
+// A member added to RigState must be listed in serialize() (or be a setting
+// in p_); then update this size (tests/cpp/test_checkpoint.cpp checks that a
+// restored copy continues bit for bit).
+static_assert(sizeof(RigState) == sizeof(double) * kRigParams + 1144,
+              "RigState changed: list the new member in serialize(), then update this size");
+
 }  // namespace drillcpp

@@ -192,10 +192,10 @@ MUTANTS = [
     Mutant("cpp/kernels.cpp", "const double held = std::abs(A[k + j] + B[k + j]) <= w2", "const double held = std::abs(A[k + j] - B[k + j]) <= w2",
            "at-rest contact tested on the torque, not the speed"),
     # -- the deferred update: two windows, the rest replayed by prepare (issue 12, latency)
-    Mutant("cpp/obs_stepper.cpp", "left + 3 * (left / kSublatticeStride + 1) + 2 + joints;",
+    Mutant("cpp/obs_stepper.hpp", "left + 3 * (left / kSublatticeStride + 1) + 2 + joints;",
            "left + 3 * (left / kSublatticeStride + 1) + 2;",
            "windows and the source's triangle forget that a junction reaches a node further"),
-    Mutant("cpp/obs_stepper.cpp", "left + 3 * (left / kSublatticeStride + 1) + 2 + joints;",
+    Mutant("cpp/obs_stepper.hpp", "left + 3 * (left / kSublatticeStride + 1) + 2 + joints;",
            "left + 2 * (left / kSublatticeStride + 1) + 2 + joints;",
            "windows and the source's triangle count two nodes per coupling, not three"),
     Mutant("cpp/obs_stepper.cpp", "    data_.apply_wob(wob_pending_);", "    (void)wob_pending_;",

@@ -456,7 +456,7 @@ def test_every_isolated_spike_of_a_log_is_refused():
 
 
 def test_static_friction_gain_grows_at_most_2_5_times_as_the_string_breaks_free():
-    """The mu_s law (MODEL.md §9, cpp/observer.cpp) runs while the model's BHA
+    """The mu_s law (MODEL.md §9, cpp/obs_laws.hpp) runs while the model's BHA
     sticks and for two round trips after it breaks free; its gain is
     normalised by the contact still at rest (the part whose friction mu_s
     sets), mu_s -= g C / max(C_rest, 0.4 C) dt e, g = 1 / (T_mu C e_per_Nm),
