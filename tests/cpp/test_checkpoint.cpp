@@ -190,14 +190,15 @@ static int pieces_restore(const char* what, const drillcpp::CaseSpec& spec, cons
 
 // The paper case on a coarse grid: truth rows to measurement rows from t0 on
 // (speed, top torque, ROP, depths, WOB), with dropouts, spikes and a gap.
-// The disturbances start at row `at` (the dropout; the gap of `gap` rows 500 rows later).
+// The disturbances start at row `at` (the dropout; the gap of `gap` rows 500 rows later;
+// `dead_off`: a dead speed sensor off bottom too).
 static std::vector<double> paper_log(const drillcpp::CaseSpec& spec, double t0, double duration, std::size_t at = 300,
-                                     std::size_t gap = 50) {
+                                     std::size_t gap = 50, bool dead_off = false) {
   drillcpp::Simulator sim(spec);
   const auto n = static_cast<std::size_t>(std::lround(duration / spec.grid.sample_s));
   std::vector<double> out(drillcpp::kSimColumns), meas;
   std::size_t skipped = 0;
-  double held = NAN;
+  double held = NAN, held_tq = NAN;
   for (std::size_t i = 0; i < n; ++i) {
     sim.step(nullptr, out.data());
     if (out[drillcpp::kColTime] < t0) continue;
@@ -209,12 +210,19 @@ static std::vector<double> paper_log(const drillcpp::CaseSpec& spec, double t0, 
     double m[drillcpp::kMeasColumns] = {out[drillcpp::kColTime], out[drillcpp::kColOmegaTD], out[drillcpp::kColTauTop],
                                         out[drillcpp::kColRop],  out[drillcpp::kColBitDepth], out[drillcpp::kColHoleDepth],
                                         out[drillcpp::kColWob],  NAN};
+    // A dead speed sensor for 14 s on bottom; and off bottom a frozen feed
+    // (speed and torque repeat for 10.5 s: not a dead sensor, which only the
+    // torque range kept since the speed froze tells).
+    const bool frozen = dead_off && r >= 955 && r < 1480;
+    const bool dead = (r >= at + 1500 && r < at + 2200) || frozen;
+    if (frozen) m[drillcpp::kMeasTorque] = held_tq;
     if (r >= at && r < at + 20) m[drillcpp::kMeasOmega] = m[drillcpp::kMeasTorque] = NAN;  // a dropout
-    if (r >= at && r % 211 == 100) m[drillcpp::kMeasTorque] *= 40;                      // spikes, two in a row
-    if (r >= at && r % 211 == 101) m[drillcpp::kMeasTorque] *= 40;
-    if (r == at + 903) m[drillcpp::kMeasOmega] *= 30;
-    if (r >= at + 1500 && r < at + 2200) m[drillcpp::kMeasOmega] = held;  // a dead speed sensor for 14 s
+    if (r >= at && r % 211 == 100 && !dead) m[drillcpp::kMeasTorque] *= 40;             // spikes, two in a row
+    if (r >= at && r % 211 == 101 && !dead) m[drillcpp::kMeasTorque] *= 40;
+    if (r == at + 903 && !dead) m[drillcpp::kMeasOmega] *= 30;
+    if (dead) m[drillcpp::kMeasOmega] = held;
     held = m[drillcpp::kMeasOmega];
+    held_tq = m[drillcpp::kMeasTorque];
     meas.insert(meas.end(), m, m + drillcpp::kMeasColumns);
   }
   return meas;
@@ -231,7 +239,7 @@ static int pieces() {
   int bad = 0;
   // From rest: off-bottom tuning, the dropout, spikes, the gap, tagging, on-bottom tuning.
   // (The gap of 3 s is longer than the open loop's two round trips: lost, re-initialised.)
-  bad |= pieces_restore("from rest", spec, params, paper_log(spec, 0.0, 70.0, 300, 150), 53,
+  bad |= pieces_restore("from rest", spec, params, paper_log(spec, 0.0, 70.0, 300, 150, true), 53,
                         kFlagGap | kFlagSpike | kFlagWarmStart | kFlagDeadSpeed);
   // Joined while drilling: the warm start's bit level pending for its first seconds.
   bad |= pieces_restore("joined on bottom", spec, params, paper_log(spec, 40.0, 75.0), 29, kFlagWarmStart | kFlagSpike);
