@@ -5,7 +5,9 @@
 //    copied mid-run, with one piece replaced by that piece of a fresh
 //    observer loaded from the checkpoint, continues bit for bit like the
 //    original (rows, then the checkpoint bytes); a member a piece's
-//    serialize() leaves out shows here, naming the piece. Three runs on the
+//    serialize() leaves out shows here, naming the piece; and what each
+//    piece's getters show equals, value for value, what the saved observer
+//    shows (a member that matters only now and then). Three runs on the
 //    paper case through off-bottom tuning, dropouts, spikes, a gap, on-bottom
 //    tuning, a join on bottom (the warm start's pending bit level) and a
 //    lock-up, every update deferred (windows pending at each save).
@@ -149,6 +151,30 @@ static int pieces_restore(const char* what, const drillcpp::CaseSpec& spec, cons
       drillcpp::Archive in(drillcpp::Archive::kRead, const_cast<unsigned char*>(st.data()), st.size());
       fresh.serialize(in);
       REQUIRE(in.used() == st.size());
+      // What each piece shows of its state, restored against saved (which
+      // the checkpoint brought up to date): equal, value for value.
+      {
+        const Observer::Pieces p = saved.pieces(), q = fresh.pieces();
+        const double shown[][2] = {
+            {p.stepper.bit().omega, q.stepper.bit().omega}, {p.stepper.bit().tau, q.stepper.bit().tau},
+            {p.stepper.bit().angle, q.stepper.bit().angle}, {p.stepper.e(), q.stepper.e()},
+            {p.stepper.tau_top(), q.stepper.tau_top()}, {p.stepper.omega_top(), q.stepper.omega_top()},
+            {p.input.omega_f(), q.input.omega_f()}, {p.input.omega_hold(), q.input.omega_hold()},
+            {p.input.tau0_hold(), q.input.tau0_hold()}, {p.input.have_speed() * 1.0, q.input.have_speed() * 1.0},
+            {p.input.w_avg(), q.input.w_avg()}, {p.input.w_dev(), q.input.w_dev()}, {p.input.tau_avg(), q.input.tau_avg()},
+            {p.laws.mu_s(), q.laws.mu_s()}, {p.laws.mu_k(), q.laws.mu_k()}, {p.laws.a1(), q.laws.a1()},
+            {p.laws.a2(), q.laws.a2()}, {p.laws.a1_excited() * 1.0, q.laws.a1_excited() * 1.0},
+            {p.laws.recovering() * 1.0, q.laws.recovering() * 1.0}, {p.laws.mu_s_seen() * 1.0, q.laws.mu_s_seen() * 1.0},
+            {static_cast<double>(p.supervisor.phase()), static_cast<double>(q.supervisor.phase())},
+            {p.supervisor.axial_info() * 1.0, q.supervisor.axial_info() * 1.0},
+            {static_cast<double>(p.supervisor.changes()), static_cast<double>(q.supervisor.changes())},
+            {static_cast<double>(p.health.event_count()), static_cast<double>(q.health.event_count())}};
+        for (std::size_t k = 0; k < sizeof shown / sizeof shown[0]; ++k)
+          if (std::memcmp(&shown[k][0], &shown[k][1], sizeof(double)) != 0) {
+            std::fprintf(stderr, "%s: value %zu of the pieces' getters differs after a restore at row %zu\n", what, k, i);
+            return 1;
+          }
+      }
       Observer a = run;
       const std::vector<double> want = rows_and_state(a, meas, i, ahead);
       for (int k = 0; k < 5; ++k) {
