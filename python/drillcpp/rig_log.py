@@ -23,6 +23,7 @@ formation log with intervals and Teale's MSE beside them.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -252,7 +253,9 @@ def sample_interval(case_path: str, data_path: str, channel_map: Any = None, war
     case = Case.load(case_path)
     cmap = io.case_log_map(case, f"case {case_path}") or io.ChannelMap()
     cmap = cmap.merged(io.load_map(channel_map, io.RIG_CHANNELS) if isinstance(channel_map, str) else channel_map)
-    with io.open_log(data_path, cmap, ("time",), lambda m: None, channels=io.RIG_CHANNELS) as log:
+    # the time alone: other columns (and their units) are the chosen path's to resolve
+    cmap = dataclasses.replace(cmap, entries={k: v for k, v in cmap.entries.items() if k == "time"})
+    with io.open_log(data_path, cmap, ("time",), lambda m: None, channels={"time": io.LOG_CHANNELS["time"]}) as log:
         for _, block in log.blocks():
             t = block[:, log.names.index("t_s")]
             d = np.diff(t[np.isfinite(t)])
