@@ -12,7 +12,14 @@ enum class BitModel { Rate = 0, DepthOfCut = 1 };
 // The [bit] rows of the parameter table (cpp/params.def): the constructor
 // (params.cpp) gives every member the table's default; none is written here.
 struct BitParams {
+  // The table's defaults, worked out once (params.cpp: a copy of a constant
+  // static, so a BitParams made per internal step costs a copy, not a walk
+  // through the table).
   BitParams();
+  struct Blank {};  // every member 0 or NaN: what the table's defaults are written over
+  explicit BitParams(Blank)
+      : a1(0), a2(0), omega_c(0), model(BitModel::Rate), radius(NAN), specific_energy(NAN), mu_gamma(NAN),
+        wear_flat(NAN), contact_stress(NAN), blades(0), cutting_ratio(0) {}
   // The rate law alone (the observer's model, tests); the rest from the table.
   BitParams(double a1, double a2, double omega_c);
   double a1;        // N       (cutting: a1 = pi a^2 eps)

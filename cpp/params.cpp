@@ -413,11 +413,20 @@ SectionSpec::SectionSpec(std::string name_, double length_, double od_, double i
   contact_radius = contact, polar_moment = j, area = a;
 }
 
-BitParams::BitParams() {
+namespace {
+BitParams bit_table_defaults() {
+  BitParams b{BitParams::Blank{}};
   for (const KeyRow& r : kRows) {
-    const Ref ref = r.domain == kCase && !r.is_alt() ? bit_ref(*this, r.id) : Ref{};
+    const Ref ref = r.domain == kCase && !r.is_alt() ? bit_ref(b, r.id) : Ref{};
     if (ref.p) ref.set(ref.p, r.def * r.scale);
   }
+  return b;
+}
+}  // namespace
+
+BitParams::BitParams() {
+  static const BitParams defaults = bit_table_defaults();  // thread-safe, constant once built
+  *this = defaults;
 }
 
 void apply_section_defaults(SectionSpec& s) {
