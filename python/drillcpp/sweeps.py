@@ -540,8 +540,6 @@ def replay(case: Case, folder: str | Sequence[str], out_dir: str, scheduler: Any
     "error" ("" when it ran)."""
     if path not in ("observer", "operating-points", "auto"):
         raise InvalidInputError(f"replay: path {path!r} must be observer, operating-points or auto")
-    if isinstance(folder, str) and not os.path.exists(folder) and not any(c in folder for c in "*?["):
-        raise InvalidInputError(f"replay: {folder} is not a directory of logs, a log or a glob")
     logs = log_files(folder)
     os.makedirs(out_dir, exist_ok=True)
     case.build_handle()
