@@ -317,6 +317,23 @@ def test_ctrl_c_during_map_is_one_line_without_worker_tracebacks(tmp_path):
     assert err.strip().splitlines() == ["drillcpp: interrupted"], err
 
 
+def test_stopped_pool_leaves_no_manager_thread_for_the_exit_hook():
+    """CI caught it once: after Ctrl-C, Python 3.11's exit hook wrote to the process
+    pool's wake-up pipe while the pool's manager thread was closing it, and printed a
+    "Bad file descriptor" traceback after "interrupted". _stop now waits for that thread,
+    so the exit hook finds the pipe closed. Deterministic: checked right after _stop."""
+    import concurrent.futures
+    from drillcpp import _tasks
+    pool = concurrent.futures.ProcessPoolExecutor(max_workers=2, mp_context=_tasks._mp_context(),
+                                                  initializer=_tasks._quiet_worker)
+    futures = [pool.submit(time.sleep, 30.0) for _ in range(4)]
+    futures[0].running() or time.sleep(0.5)
+    manager, wakeup = pool._executor_manager_thread, pool._executor_manager_thread_wakeup
+    _tasks._stop(pool)
+    assert not manager.is_alive()
+    assert wakeup._closed                   # what the exit hook checks before it writes
+
+
 # ---- item 13: input mistakes that were internal errors ----
 def test_deeply_nested_map_is_an_input_error(tmp_path, capsys):
     m = tmp_path / "deep.toml"

@@ -189,9 +189,16 @@ def _quiet_worker() -> None:
 
 def _stop(pool: concurrent.futures.ProcessPoolExecutor) -> None:
     procs = list((getattr(pool, "_processes", None) or {}).values())  # the executor's own processes
+    manager = getattr(pool, "_executor_manager_thread", None)  # shutdown() forgets it: taken first
     pool.shutdown(wait=False, cancel_futures=True)
     for p in procs:
         if p.is_alive():
             p.terminate()
     for p in procs:
         p.join(5.0)
+    # The executor's manager thread closes its wake-up pipe as it ends. Python 3.11's
+    # exit hook writes to that pipe unlocked, and an exit racing the close printed an
+    # "Exception ignored ... Bad file descriptor" traceback after "interrupted":
+    # wait for the thread here, so the pipe is closed (and skipped) before exit.
+    if manager is not None and manager is not threading.current_thread():
+        manager.join(10.0)
