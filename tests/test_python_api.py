@@ -501,3 +501,18 @@ def test_run_demo_returns_data_and_prints_nothing(tmp_path, capsys):
     assert {Path(f).name for f in s["files"]} == {"demo.png", "demo_timeseries.csv", "summary.json", "map.png",
                                                   "map_pi.csv", "map_impedance.csv"}
     assert set(s) >= {"mu_static", "a1_N", "phases", "realtime_factor"}
+
+
+def test_estimate_file_sinks_see_every_written_row(tmp_path):
+    """The live outputs (WITS0 out, the dashboard) hang on estimate_file's sinks: they
+    get every block as written, the estimates and the log's columns of the same rows."""
+    from drillcpp.estimate import estimate_file
+    seen, logt = [], []
+    out = tmp_path / "e.csv"
+    estimate_file(str(ROOT / "cases" / "paper_1750m.toml"), str(ROOT / "examples" / "data" / "paper_1750m_si.csv"),
+                  str(out), sinks=[lambda est, rows: (seen.append(est.copy()), logt.append(rows["t_s"].copy()))])
+    written = np.loadtxt(out, delimiter=",", skiprows=1, ndmin=2)
+    got = np.vstack(seen)
+    assert got.shape == written.shape and len(got) > 100
+    np.testing.assert_allclose(got, written, rtol=1e-8, atol=1e-12)   # the CSV keeps 9 digits
+    np.testing.assert_allclose(np.concatenate(logt), written[:, 0], atol=1e-9)

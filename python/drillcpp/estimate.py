@@ -12,7 +12,7 @@ import math
 import os
 import re
 import warnings
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -255,7 +255,8 @@ def estimate_file(case_path: str, data_path: str, out_path: str, plot_path: str 
                   channel_map: io.ChannelMap | str | None = None, units: str = "si",
                   state_path: str | None = None, follow: "io.Follow | None" = None,
                   formation_path: str | None = None, formation_bin: str | float | None = None,
-                  formation_plot: str | None = None, state_every: int | None = None) -> dict[str, Any]:
+                  formation_plot: str | None = None, state_every: int | None = None,
+                  sinks: Sequence[Callable[[np.ndarray, dict[str, np.ndarray]], Any]] = ()) -> dict[str, Any]:
     """The CLI's estimate: reads the log (drillcpp.io.open_log: CSV, LAS or WITSML;
     columns by the case's [log] map, then channel_map (a ChannelMap or a map
     file's path) on top, then the built-in aliases), runs the observer and writes
@@ -298,7 +299,12 @@ def estimate_file(case_path: str, data_path: str, out_path: str, plot_path: str 
     or "1ft", default 0.5 m (1 ft with field units), and Teale's MSE; CSV, or LAS
     when it ends .las); formation_plot: its depth-track figure. Needs the bit
     radius ([bit] radius_m) and a bit or hole depth column; summary
-    "formation_bins" counts its rows."""
+    "formation_bins" counts its rows.
+
+    sinks: callables sink(est, rows) given every block of estimate rows as it is
+    written (est: an (n, len(EST_COLUMNS)) array in SI; rows: the log's columns
+    of the same n rows by SI name): the live outputs (a WITS0 server, the
+    dashboard) beside the file. A sink must not keep est (its buffer is reused)."""
     case = Case.load(case_path)
     warn = warn or _warn
     _distinct_outputs(data_path, {"-o": out_path, "--plot": plot_path, "--formation-log": formation_path,
@@ -364,9 +370,13 @@ def estimate_file(case_path: str, data_path: str, out_path: str, plot_path: str 
                     if dec is not None and len(est):
                         rows = data if run.kept is None else data[run.kept]
                         dec.add(np.hstack([est, rows[:, [0] + shown_idx]]))
-                    if flog is not None and len(est):
+                    if (flog is not None or sinks) and len(est):
                         rows = data if run.kept is None else data[run.kept]
-                        flog.add(est, {k: rows[:, i] for i, k in enumerate(log.names)})
+                        by_name = {k: rows[:, i] for i, k in enumerate(log.names)}
+                        if flog is not None:
+                            flog.add(est, by_name)
+                        for sink in sinks:
+                            sink(est, by_name)
                     unsaved += len(est)
                     if state_every is not None and unsaved >= state_every:
                         state.save(obs, origin)
