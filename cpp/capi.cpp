@@ -57,6 +57,7 @@ static_assert(kEstTime == DRILLCPP_EST_TIME && kEstOmegaTD == DRILLCPP_EST_OMEGA
                   kEstA1Excited == DRILLCPP_EST_A1_EXCITED && kEstOnBottom == DRILLCPP_EST_ON_BOTTOM &&
                   kEstTauTop == DRILLCPP_EST_TAU_TOP && kEstHealth == DRILLCPP_EST_HEALTH &&
                   kEstFlags == DRILLCPP_EST_FLAGS && kEstMuExcited == DRILLCPP_EST_MU_EXCITED &&
+                  kEstA1Lo == DRILLCPP_EST_A1_LO && kEstA2Hi == DRILLCPP_EST_A2_HI && kEstSplit == DRILLCPP_EST_SPLIT &&
                   kEstColumns == DRILLCPP_EST_COLUMNS,
               "DRILLCPP_EST_* differ from EstColumn");
 static_assert(kFlagSpeedScale == DRILLCPP_FLAG_SPEED_SCALE && kFlagTorqueScale == DRILLCPP_FLAG_TORQUE_SCALE &&
@@ -1154,7 +1155,8 @@ int drillcpp_obs_info(const drillcpp_obs* o, int which, double* v) {
 static_assert(DRILLCPP_OP_OK == static_cast<int>(OpStatus::Ok) && DRILLCPP_OP_NO_POINTS == static_cast<int>(OpStatus::NoPoints) &&
                   DRILLCPP_OP_ONE_LEVEL == static_cast<int>(OpStatus::OneLevel) &&
                   DRILLCPP_OP_NARROW_SPAN == static_cast<int>(OpStatus::NarrowSpan) &&
-                  DRILLCPP_OP_UNPHYSICAL == static_cast<int>(OpStatus::Unphysical),
+                  DRILLCPP_OP_UNPHYSICAL == static_cast<int>(OpStatus::Unphysical) &&
+                  DRILLCPP_OP_STICK_SLIP == static_cast<int>(OpStatus::StickSlip),
               "operating-point status codes match the header");
 
 int drillcpp_opfit_create(drillcpp_opfit** out) {
@@ -1182,6 +1184,7 @@ double* op_param(OperatingPointParams& p, int id) {
     case DRILLCPP_OP_P_DEPTH_SPAN: return &p.depth_span_m;
     case DRILLCPP_OP_P_BIT_RADIUS: return &p.bit_radius;
     case DRILLCPP_OP_P_CONFIDENCE: return &p.confidence;
+    case DRILLCPP_OP_P_TORQUE_CV_MAX: return &p.torque_cv_max;
     default: return nullptr;
   }
 }
@@ -1296,7 +1299,7 @@ int drillcpp_opfit_reset(drillcpp_opfit* f) {
 }
 
 const char* drillcpp_opfit_status_text(int status) {
-  if (status < DRILLCPP_OP_OK || status > DRILLCPP_OP_UNPHYSICAL) return nullptr;
+  if (status < DRILLCPP_OP_OK || status > DRILLCPP_OP_STICK_SLIP) return nullptr;
   return op_status_text(static_cast<OpStatus>(status));
 }
 

@@ -17,6 +17,7 @@ void AdaptiveLaws::reset() {
   mu_excited_ = mu_s_excited_ = mu_s_seen_ = false;
   level_pending_ = false;
   level_t_ = level_tau_ = level_w_ = 0;
+  a1_pinned_ = false;
 }
 
 void AdaptiveLaws::clear_regressor() {
@@ -39,7 +40,15 @@ void AdaptiveLaws::set_bit_level(double tau_bit, double omega, double rop, doubl
   if (!(rop > 0 && tau_bit > 0) || frozen_[kGroupBit]) return;
   const double phi = rop / std::max(std::abs(omega), wc_bit);
   a2_ = std::clamp(tau_bit - a1_ * phi, 0.0, kA2Max);
-  if (a2_ == 0) a1_ = std::clamp(tau_bit / phi, 0.0, kA1Max);
+  if (a2_ == 0 && !a1_pinned_) a1_ = std::clamp(tau_bit / phi, 0.0, kA1Max);
+}
+
+void AdaptiveLaws::pin_a1(double a1, double a2_fit) {
+  if (frozen_[kGroupBit] || !std::isfinite(a1) || !std::isfinite(a2_fit)) return;
+  const double a1_new = std::clamp(a1, 0.0, kA1Max);
+  a2_ = std::clamp(phi_count_ > 0 ? a2_ + (a1_ - a1_new) * phi_mean_ : a2_fit, 0.0, kA2Max);
+  a1_ = a1_new;
+  a1_pinned_ = true;
 }
 
 bool AdaptiveLaws::settle_level(double tau0, double omega_f, bool on_bottom, bool rotating, double dtm,

@@ -72,6 +72,12 @@ class AdaptiveLaws {
   // The bit law's level a2 + a1 v/omega carries tau_bit (a1 kept; if a2
   // would go negative, a2 = 0 and a1 carries it), unless the bit group is frozen.
   void set_bit_level(double tau_bit, double omega, double rop, double wc_bit);
+  // a1 from the operating-point fit (cpp/obs_split.hpp): a1 = the fit's, the
+  // level a2 + a1 phi_mean kept where the regressor has a mean (else a2 = the
+  // fit's); from then on only the level adapts (through a2). Not while the bit
+  // group is frozen. reset() releases it.
+  void pin_a1(double a1, double a2_fit);
+  bool a1_pinned() const { return a1_pinned_; }
   // After a join on bottom: integrates the measured top torque and speed;
   // true once kLevelTime is averaged (their means in tau_mean, w_mean): the
   // caller then sets the level (set_bit_level) from them.
@@ -89,6 +95,7 @@ class AdaptiveLaws {
     a.io(delayed_phi_), a.io_in(ring_pos_, std::size_t(0), delayed_phi_.size() - 1, "ring_pos_");
     a.io(phi_mean_), a.io(phi_var_), a.io_in(phi_count_, std::int64_t(0), kBig, "phi_count_");
     a.io(level_pending_), a.io(level_t_), a.io(level_tau_), a.io(level_w_);
+    a.io(a1_pinned_);
   }
 
  private:
@@ -103,6 +110,7 @@ class AdaptiveLaws {
   std::size_t ring_pos_ = 0;             // next slot of the ring, in [0, size)
   double phi_mean_ = 0, phi_var_ = 0;    // its running mean and variance
   std::int64_t phi_count_ = 0;
+  bool a1_pinned_ = false;                            // a1 from the operating-point fit: only the level adapts
   bool level_pending_ = false;                        // the bit level waits for averaged measurements
   double level_t_ = 0, level_tau_ = 0, level_w_ = 0;  // their time, integral of tau0, of omega
 };
@@ -161,7 +169,7 @@ inline void AdaptiveLaws::step(const Step& x) {
   if (adapt && x.phase == Phase::OnBottomTuning && !frozen_[kGroupBit] && rop > s_.rop_on && !std::isnan(phi)) {
     const double dlevel = -s_.gain_bit * dt * e;
     const double a1_new =
-        a1_excited_ ? std::clamp(a1_ + dlevel * (phi - phi_mean_) / phi_var_, 0.0, kA1Max) : a1_;
+        (a1_excited_ && !a1_pinned_) ? std::clamp(a1_ + dlevel * (phi - phi_mean_) / phi_var_, 0.0, kA1Max) : a1_;
     a2_ += dlevel - (a1_new - a1_) * phi_mean_;  // the level a2 + a1 phi_mean moves by dlevel
     a1_ = a1_new;
     a1_ = std::clamp(a1_, 0.0, kA1Max);

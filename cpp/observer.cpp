@@ -78,6 +78,28 @@ AdaptiveLaws::Settings laws_settings(const Model& m, const ObserverParams& p, do
 
 double contact_at_wob0(const Model& m) { return std::max(contact_torque(m.sections, m.nf.force()).torque, 1.0); }
 
+// The split's settings: the fit as the operating-point path runs it over
+// the last 30 m (docs/OPERATING_POINTS.md), the bit radius for eps, the
+// string's contact torque per unit mu tabulated over the WOB (kWobPoints
+// from 0 to the weight in mud: C is smooth in the WOB, linear between
+// points is well within the fit's intervals) and the viscous drag.
+SplitFromFit::Settings split_settings(const Model& m, const ObserverParams& p) {
+  constexpr int kWobPoints = 65;
+  SplitFromFit::Settings s;
+  s.enabled = p.split == ObsSplit::Fit;
+  s.fit.depth_span_m = 30.0;
+  s.fit.bit_radius = std::isfinite(m.bit.radius) ? m.bit.radius : 0.0;
+  s.wob_step = std::max(m.weight_in_mud, 1.0) / (kWobPoints - 1);
+  Eigen::ArrayXd fn(m.grid.nodes), below(m.grid.nodes);
+  s.contact.resize(kWobPoints);
+  for (int j = 0; j < kWobPoints; ++j) {
+    m.nf.force_range(j * s.wob_step, 0, m.grid.nodes, fn.data());
+    s.contact[j] = contact_torque(m.sections, fn).torque;
+  }
+  s.drag = drillcpp::string_load(m, fn, 0.0, 1.0, below);
+  return s;
+}
+
 InputConditioner::Settings input_settings(const Model& m, const ObserverParams& p) {
   InputConditioner::Settings s;
   s.input = p.input;
@@ -101,7 +123,8 @@ Observer::Observer(const CaseSpec& spec, const ObserverParams& p)
       health_({p_.omega_on, p_.lockup_time_s, p_.adapt_time_mu_s}),
       supervisor_({p_.settle_s, model_->initial_bit_depth, model_->hole_depth}),
       laws_(laws_settings(*model_, p_, contact_at_wob0(*model_))),
-      stepper_(model_, {p_.junction_gain, p_.top_reflection}) {
+      stepper_(model_, {p_.junction_gain, p_.top_reflection}),
+      split_(split_settings(*model_, p_)) {
   p_.validate();  // after the model's checks, as their messages come first
   scratch_.setZero(model_->grid.nodes);
   reset();
@@ -113,6 +136,8 @@ void Observer::reset() {
   health_.reset();
   supervisor_.reset();
   laws_.reset();
+  split_.reset();
+  held_ = OperatingFit{};
   phase_changed();
   started_ = false;
   t_last_ = 0;
@@ -228,6 +253,8 @@ void Observer::update(double* m, double* est, bool defer) {
   for (std::int64_t i = 0; i < steps; ++i)
     internal_step(valid, valid ? input_.omega_f() : input_.omega_hold(), input_.tau0_hold(), wc_bit, rop, on_bottom,
                   windowed);
+  // A dropout or a gap ends the split's window without a point.
+  if (split_.enabled() && (gap || !valid)) split_.sample(t, 0.0, 0.0, 0.0, false, false, NAN, NAN, 0.0);
   if (valid) {
     input_.hold();
     flags |= input_.check(m, tau0, rop, rotating, on_bottom, dtm, laws_.mu_k());
@@ -242,6 +269,17 @@ void Observer::update(double* m, double* est, bool defer) {
     if (laws_.settle_level(tau0, input_.omega_f(), on_bottom, rotating, dtm, tau_mean, w))
       laws_.set_bit_level(std::max(0.0, (w >= 0 ? 1.0 : -1.0) * tau_mean - string_load(w)), w, rop,
                           input_.bit_omega_c(model_->bit.omega_c));
+    // The split from operating points: a fit that holds pins a1 (and gives
+    // the intervals); the level keeps adapting.
+    if (split_.enabled() &&
+        split_.sample(t, rop, input_.omega_f(), tau0, true, on_bottom && rotating, m[kMeasBitDepth],
+                      std::isfinite(m[kMeasWob]) ? m[kMeasWob] : NAN, laws_.mu_k())) {
+      const OperatingFit& f = split_.fit();
+      if (f.status == OpStatus::Ok && !laws_.frozen(kGroupBit)) {
+        laws_.pin_a1(f.a1, f.a2);
+        held_ = f;
+      }
+    }
     if (flags & kFlagLockup) {  // re-initialise from the averaged measurements, hold adaptation
       warm_start(input_.w_avg(), input_.tau_avg(), rop, on_bottom, Level::Now);
       lost = true;
@@ -260,8 +298,12 @@ void Observer::update(double* m, double* est, bool defer) {
   est[kEstBitAngle] = bit.angle;
   est[kEstMuS] = laws_.mu_s();
   est[kEstMuK] = laws_.mu_k();
+  // While a1 is pinned, the formation's a1 and a2 are the last holding fit's
+  // (measured means, with intervals); the model runs on the pinned a1 and its
+  // own adapted level (laws_.a2(), what tau_bit_Nm follows).
+  const bool pinned = laws_.a1_pinned();
   est[kEstA1] = laws_.a1();
-  est[kEstA2] = laws_.a2();
+  est[kEstA2] = pinned ? held_.a2 : laws_.a2();
   est[kEstPhase] = static_cast<double>(supervisor_.phase());
   est[kEstError] = stepper_.e();
   est[kEstValid] = valid ? 1.0 : 0.0;
@@ -271,6 +313,11 @@ void Observer::update(double* m, double* est, bool defer) {
   est[kEstHealth] = static_cast<double>(health);
   est[kEstFlags] = static_cast<double>(flags);
   est[kEstMuExcited] = laws_.mu_s_excited() ? 2.0 : laws_.mu_excited() ? 1.0 : 0.0;
+  est[kEstA1Lo] = pinned ? held_.a1_lo : NAN;
+  est[kEstA1Hi] = pinned ? held_.a1_hi : NAN;
+  est[kEstA2Lo] = pinned ? held_.a2_lo : NAN;
+  est[kEstA2Hi] = pinned ? held_.a2_hi : NAN;
+  est[kEstSplit] = split_.enabled() ? static_cast<double>(split_.fit().status) : -1.0;
 }
 
 }  // namespace drillcpp

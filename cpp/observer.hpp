@@ -12,6 +12,7 @@
 //   cpp/obs_supervisor.hpp  the phase supervisor: phase, on bottom, phase log
 //   cpp/obs_laws.hpp        the adaptive laws: estimates, gains, regressor ring, excitation
 //   cpp/obs_stepper.hpp     the windowed stepper: the string, windows, deferred replay, sync
+//   cpp/obs_split.hpp       the a1/a2 split from operating points (observer.split = fit)
 // The Observer itself owns only the sample clock (started, the last time)
 // and when the state is to be (re)initialised.
 #pragma once
@@ -26,6 +27,7 @@
 #include "obs_health.hpp"
 #include "obs_input.hpp"
 #include "obs_laws.hpp"
+#include "obs_split.hpp"
 #include "obs_stepper.hpp"
 #include "obs_supervisor.hpp"
 #include "observer_params.hpp"
@@ -36,7 +38,7 @@ namespace drillcpp {
 
 enum EstColumn { kEstTime = 0, kEstOmegaTD, kEstOmegaBit, kEstTauBit, kEstBitAngle, kEstMuS, kEstMuK, kEstA1, kEstA2,
                  kEstPhase, kEstError, kEstValid, kEstA1Excited, kEstOnBottom, kEstTauTop, kEstHealth, kEstFlags,
-                 kEstMuExcited, kEstColumns };
+                 kEstMuExcited, kEstA1Lo, kEstA1Hi, kEstA2Lo, kEstA2Hi, kEstSplit, kEstColumns };
 
 class Observer {
  public:
@@ -91,8 +93,10 @@ class Observer {
     Supervisor& supervisor;
     AdaptiveLaws& laws;
     WindowedStepper& stepper;
+    SplitFromFit& split;
   };
-  Pieces pieces() { return {input_, health_, supervisor_, laws_, stepper_}; }
+  Pieces pieces() { return {input_, health_, supervisor_, laws_, stepper_, split_}; }
+  const SplitFromFit& split() const { return split_; }
 
  private:
   // One internal step of the whole string, or (windowed) of the two windows,
@@ -116,6 +120,8 @@ class Observer {
   Supervisor supervisor_;
   AdaptiveLaws laws_;
   WindowedStepper stepper_;
+  SplitFromFit split_;
+  OperatingFit held_;  // the last fit that held (status Ok): the a1, a2 given out while a1 is pinned
   Eigen::ArrayXd scratch_;  // per node, for the warm start
   bool started_ = false, need_init_ = true, rejoin_ = false;
   double t_last_ = 0;
@@ -132,6 +138,8 @@ void Observer::serialize(A& a) {
   health_.serialize(a);
   supervisor_.serialize(a);
   laws_.serialize(a);
+  split_.serialize(a);
+  a.io(held_.a1), a.io(held_.a1_lo), a.io(held_.a1_hi), a.io(held_.a2), a.io(held_.a2_lo), a.io(held_.a2_hi);
   a.io(started_), a.io(t_last_), a.io(need_init_), a.io(rejoin_);
   if (a.reading()) phase_changed();
 }

@@ -14,6 +14,7 @@ enum class ObsInput { MotorTorque = 0, SurfaceTorque = 1 };
 // Initial state: auto = quasi-steady from the first valid sample if it shows
 // rotation, else at rest; rest; steady = always quasi-steady.
 enum class ObsStart { Auto = 0, Rest = 1, Steady = 2 };
+enum class ObsSplit { Fit = 0, Gradient = 1 };
 
 struct ObserverParams {
   ObserverParams();  // the defaults of cpp/params.def
@@ -34,6 +35,7 @@ struct ObserverParams {
   double max_gap_s;     // a forward time jump beyond this is refused (a bad timestamp)
   double dropout_gap_s;    // an interval beyond this between samples is a dropout
   ObsStart start;
+  ObsSplit split;  // a1 from the operating-point fit (the level adapts), or the gradient law alone
   double lockup_time_s;   // model bit stuck this long under steady measured rotation: lock-up
   void validate() const;
   // The grid the observer runs on: the case's, or `cells` cells when set

@@ -43,6 +43,10 @@ const char* op_status_text(OpStatus s) {
     case OpStatus::NarrowSpan:
       return "not identifiable: the levels of V/omega span too little (below min_span of their mean); "
              "hold levels further apart";
+    case OpStatus::StickSlip:
+      return "not identifiable: the bit is in stick-slip (the torque swings by more than torque_cv_max of its "
+             "mean in every window on bottom), where mean torques do not follow a2 + a1 V/omega; raise the RPM "
+             "or lower the WOB for the operating points";
     case OpStatus::Unphysical:
       return "not trusted: a1 or a2 comes out negative, so the torque on bit does not "
              "follow a2 + a1 V/omega here (side friction, tare, WOB or the string assumed wrong, or a bit "
@@ -63,6 +67,7 @@ void OperatingPoints::validate(const OperatingPointParams& p) {
   pos("operating_points.level_rel", p.level_rel);
   pos("operating_points.min_span", p.min_span);
   pos("operating_points.depth_span_m", p.depth_span_m);
+  pos("operating_points.torque_cv_max", p.torque_cv_max);
   if (!(p.bit_radius >= 0) || !std::isfinite(p.bit_radius) || p.bit_radius > 1.0)
     throw InputError("operating_points.bit_radius = " + fmt_num(p.bit_radius) +
                      " m must be in [0, 1] (0: no eps); a diameter in inches?");
@@ -76,6 +81,7 @@ void OperatingPoints::validate(const OperatingPointParams& p) {
 void OperatingPoints::reset() {
   open_ = false;
   count_ = 0;
+  stick_slip_ = 0;
 }
 
 const OperatingPoint& OperatingPoints::point(int i) const {
@@ -95,7 +101,7 @@ bool OperatingPoints::update(double t, double v, double omega, double tau_bit, b
     open_ = true;
     t0_ = t;
     half_[0] = half_[1] = Half{};
-    st_ = sd_ = 0;
+    st_ = sq_ = sd_ = 0;
     nd_ = 0;
   }
   tlast_ = t;
@@ -104,6 +110,7 @@ bool OperatingPoints::update(double t, double v, double omega, double tau_bit, b
   h.v += v, h.w += omega;
   if (std::isfinite(wob)) h.wob += wob, ++h.nwob;
   st_ += tau_bit;
+  sq_ += tau_bit * tau_bit;
   if (std::isfinite(depth)) sd_ += depth, ++nd_;
   if (t - t0_ < p_.window_s) return false;
   const int before = count_;
@@ -126,15 +133,23 @@ void OperatingPoints::close_window() {
     wob = (a.wob + b.wob) / static_cast<double>(a.nwob + b.nwob);
     if (!(drift(a.wob, a.nwob, b.wob, b.nwob, wob) <= p_.wob_drift_rel)) return;  // WOB still building: not steady
   }
+  const double tau = st_ / n, var = std::max(0.0, sq_ / n - tau * tau);
+  if (!(std::sqrt(var) <= p_.torque_cv_max * std::abs(tau))) {  // stick-slip: the mean is not the law's
+    ++stick_slip_;
+    return;
+  }
   OperatingPoint& pt = pts_[static_cast<std::size_t>(count_ % kMaxPoints)];
-  pt = {mv / mw, st_ / n, nd_ > 0 ? sd_ / static_cast<double>(nd_) : NAN, wob, tlast_};
+  pt = {mv / mw, tau, nd_ > 0 ? sd_ / static_cast<double>(nd_) : NAN, wob, tlast_};
   ++count_;
 }
 
 OperatingFit OperatingPoints::fit() const {
   OperatingFit f;
   const int np = point_count();
-  if (np == 0) return f;
+  if (np == 0) {
+    if (stick_slip_ > 0) f.status = OpStatus::StickSlip;
+    return f;
+  }
   // The points of the recent depth interval, in order of V/omega, grouped into levels.
   const double newest = point(np - 1).depth;
   std::array<int, kMaxPoints> idx{};
@@ -203,7 +218,7 @@ OperatingFit OperatingPoints::fit() const {
 // A member added to OperatingPoints must be listed in serialize() (or be a
 // setting in OperatingPointParams); then update this size
 // (tests/cpp/test_checkpoint.cpp checks that a restored copy continues bit for bit).
-static_assert(sizeof(OperatingPoints) == sizeof(OperatingPointParams) + 10376,
+static_assert(sizeof(OperatingPoints) == sizeof(OperatingPointParams) + 10392,
               "OperatingPoints changed: list the new member in serialize(), then update this size");
 
 }  // namespace drillcpp

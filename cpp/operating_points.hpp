@@ -12,7 +12,12 @@
 // and those of the WOB, where given, by less than `wob_drift_rel`. Halves,
 // not a standard deviation: stick-slip makes omega swing by its whole mean
 // within a cycle, and that is part of the operating point, while a step or a
-// drift of the level is not. The WOB criterion is what
+// drift of the level is not. Stick-slip itself is left out, though: where
+// the bit sticks, the mean torque on bit is not a2 + a1 V / omega-bar (it
+// cuts only in the slip phase, at speeds far above the mean), so a window
+// whose torque on bit swings by more than `torque_cv_max` of its mean
+// (standard deviation over mean; the surface torque of a sticking string
+// swings by its bit torque's size) makes no point. The WOB criterion is what
 // leaves the wear-flat regime out: while the WOB is below a l sigma the
 // wear flats hold the bit, the string compresses, and the WOB climbs (about
 // 24 kN per 20 s at 10 m/h on the paper's string), so no window there is
@@ -50,6 +55,7 @@ struct OperatingPointParams {
   double depth_span_m = 1e9;    // only points within this depth of the newest
   double bit_radius = 0.0;      // m: for eps = a1 / (pi a^2); 0: eps not given
   double confidence = 0.90;     // of the intervals (0.90, 0.95 or 0.99)
+  double torque_cv_max = 0.3;   // max std / mean of the torque on bit within a window: beyond, stick-slip
 };
 
 enum class OpStatus {
@@ -58,6 +64,7 @@ enum class OpStatus {
   OneLevel = 2,       // all points at one level of V/omega: the split is not identifiable
   NarrowSpan = 3,     // the levels span too little V/omega
   Unphysical = 4,     // a1 or a2 negative: the torque on bit does not follow the law
+  StickSlip = 5,      // no point yet, and on-bottom windows were left out for stick-slip
 };
 const char* op_status_text(OpStatus s);
 
@@ -88,6 +95,7 @@ class OperatingPoints {
   bool update(double t, double v, double omega, double tau_bit, bool on_bottom, double depth, double wob);
   OperatingFit fit() const;
   int point_count() const { return count_ < kMaxPoints ? count_ : kMaxPoints; }
+  std::int64_t stick_slip_windows() const { return stick_slip_; }
   const OperatingPoint& point(int i) const;  // i in [0, point_count()), oldest first
   void reset();
   const OperatingPointParams& params() const { return p_; }
@@ -96,7 +104,8 @@ class OperatingPoints {
   void serialize(A& a) {
     a.io(t0_), a.io(tlast_);
     for (Half& h : half_) a.io(h.n), a.io(h.nwob), a.io(h.v), a.io(h.w), a.io(h.wob);
-    a.io(st_), a.io(sd_), a.io(nd_), a.io(open_);
+    a.io(st_), a.io(sq_), a.io(sd_), a.io(nd_), a.io(open_);
+    a.io_in(stick_slip_, std::int64_t(0), std::numeric_limits<std::int64_t>::max(), "stick_slip_");
     for (OperatingPoint& q : pts_) a.io(q.x), a.io(q.tau), a.io(q.depth), a.io(q.wob), a.io(q.t);
     a.io_in(count_, 0, std::numeric_limits<int>::max(), "count_");
   }
@@ -112,7 +121,8 @@ class OperatingPoints {
   };
   double t0_ = 0, tlast_ = 0;
   Half half_[2];
-  double st_ = 0, sd_ = 0;
+  double st_ = 0, sq_ = 0, sd_ = 0;  // sums of the torque, its square and the depth
+  std::int64_t stick_slip_ = 0;       // windows left out for stick-slip
   std::int64_t nd_ = 0;
   bool open_ = false;
   std::array<OperatingPoint, kMaxPoints> pts_{};

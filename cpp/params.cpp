@@ -128,6 +128,8 @@ static_assert(static_cast<int>(AxialTop::Velocity) == 0 && static_cast<int>(Axia
 static_assert(static_cast<int>(ObsStart::Auto) == 0 && static_cast<int>(ObsStart::Rest) == 1 &&
                   static_cast<int>(ObsStart::Steady) == 2,
               "observer.start choices are auto|rest|steady");
+static_assert(static_cast<int>(ObsSplit::Fit) == 0 && static_cast<int>(ObsSplit::Gradient) == 1,
+              "observer.split choices are fit|gradient");
 
 // A typed reference to where a parameter lives.
 struct Ref {

@@ -140,7 +140,8 @@ extern "C" {
 #define DRILLCPP_P_TD_BAND 59            /* Hz: softtorque band-pass centre; 0 (default): the first torsional mode */
 #define DRILLCPP_P_TD_BAND_Q 60          /* softtorque band-pass quality factor (default 0.3) */
 #define DRILLCPP_P_TD_ENGAGE 61          /* s: plain PI before this time (default 0) */
-#define DRILLCPP_P_COUNT 62
+#define DRILLCPP_P_OBS_SPLIT 62         /* 0 fit, 1 gradient: how a1 is split from a2 (ABI 1.9; docs/OBSERVER.md "The split from operating points") */
+#define DRILLCPP_P_COUNT 63
 /* Ids, case-file keys, units, defaults and bounds of every parameter are the
  * rows of one table (cpp/params.def; docs/CASE_FILE.md); the library checks
  * these ids against it at compile time. drillcpp_case_set checks the range
@@ -288,7 +289,12 @@ extern "C" {
 #define DRILLCPP_EST_HEALTH 15     /* DRILLCPP_HEALTH_* (ABI 1.1) */
 #define DRILLCPP_EST_FLAGS 16      /* DRILLCPP_FLAG_* bits active on this row (ABI 1.1) */
 #define DRILLCPP_EST_MU_EXCITED 17 /* side friction adapting: 1 mu_kinetic (sliding), 2 mu_static (stuck or breaking free); 0 not observable (ABI 1.1) */
-#define DRILLCPP_EST_COLUMNS 18
+#define DRILLCPP_EST_A1_LO 18      /* a1's 90 % interval from the operating-point fit, N; NaN until it holds (ABI 1.9) */
+#define DRILLCPP_EST_A1_HI 19
+#define DRILLCPP_EST_A2_LO 20      /* a2's 90 % interval, N m (the level's a2 with the fit's a1 interval) */
+#define DRILLCPP_EST_A2_HI 21
+#define DRILLCPP_EST_SPLIT 22      /* -1: a1 from the gradient law (observer.split = gradient, or no fit yet); else the latest fit's DRILLCPP_OP_* status, 0 (OK): a1 pinned to it */
+#define DRILLCPP_EST_COLUMNS 23
 
 /* Health of an estimate row (ABI 1.1) */
 #define DRILLCPP_HEALTH_OK 0       /* closed loop, adapting or settled */
@@ -590,7 +596,8 @@ typedef struct drillcpp_opfit drillcpp_opfit;
 #define DRILLCPP_OP_P_DEPTH_SPAN 6    /* m, only windows this close to the newest one's depth (1e9) */
 #define DRILLCPP_OP_P_BIT_RADIUS 7    /* m, for eps = a1 / (pi a^2) (0: eps NaN) */
 #define DRILLCPP_OP_P_CONFIDENCE 8    /* of the intervals: 0.90, 0.95 or 0.99 (0.90) */
-#define DRILLCPP_OP_P_COUNT 9
+#define DRILLCPP_OP_P_TORQUE_CV_MAX 9 /* max std / mean of the torque on bit in a window; beyond it the window is stick-slip, no point (0.3; ABI 1.9) */
+#define DRILLCPP_OP_P_COUNT 10
 /* Input columns of drillcpp_opfit_run (one row per sample) */
 #define DRILLCPP_OP_IN_TIME 0      /* s, increasing */
 #define DRILLCPP_OP_IN_ROP 1       /* m/s, block velocity */
@@ -620,6 +627,7 @@ typedef struct drillcpp_opfit drillcpp_opfit;
 #define DRILLCPP_OP_ONE_LEVEL 2
 #define DRILLCPP_OP_NARROW_SPAN 3
 #define DRILLCPP_OP_UNPHYSICAL 4  /* a1 or a2 negative (ABI 1.9): the values are given, not trusted */
+#define DRILLCPP_OP_STICK_SLIP 5  /* no point yet: the windows on bottom were in stick-slip (ABI 1.9) */
 /* Point columns of drillcpp_opfit_point */
 #define DRILLCPP_OP_PT_X 0         /* V / omega (m/rad) */
 #define DRILLCPP_OP_PT_TAU 1       /* N m, mean torque on bit */

@@ -107,7 +107,7 @@ def test_cli_simulate_log_feeds_estimate(tmp_path):
     # the CLI gives the library's numbers for the same log
     from drillcpp.estimate import read_log
     direct = dc.estimate(dc.Case.load(str(case)), read_log(str(log)))
-    assert np.allclose(e, direct, rtol=1e-7, atol=1e-9)
+    assert np.allclose(e, direct, rtol=1e-7, atol=1e-9, equal_nan=True)  # the interval columns are NaN until a fit holds
     assert np.all(e[:, 5] >= e[:, 6])  # mu_s >= mu_k throughout
     assert png.read_bytes()[:4] == b"\x89PNG"
 
@@ -123,3 +123,20 @@ def test_cli_estimate_bad_log(tmp_path):
     r = subprocess.run([sys.executable, "-m", "drillcpp", "estimate", str(CASES / "well_b.toml"), "--data", str(back),
                         "-o", str(tmp_path / "e.csv")], capture_output=True, text=True, timeout=60)
     assert r.returncode != 0 and "backwards" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_unsetting_one_side_of_a_group_keeps_the_other():
+    """`cells` or `cell_size_m` (an either/or group): giving one replaces the other,
+    but unsetting one (None) must leave the other as given. It used to clear both,
+    so `numerics.cell_size_m, numerics.cells = 1.0, None` ran the default 1000
+    cells (1048 nodes on the paper's string) instead of 1 m cells (1764 nodes):
+    the demo's "1 m truth" was a 1.75 m truth."""
+    c = dc.Case.load(str(CASES / "paper_1750m.toml"))
+    c.numerics.cell_size_m, c.numerics.cells = 1.0, None
+    assert c.numerics.is_set("cell_size_m") and not c.numerics.is_set("cells")
+    with dc.Simulator(c) as s:
+        assert s.info("nodes") == 1764          # 1750 m of string on 1 m cells, plus one node per section
+    c.numerics.cells = 700                      # a value replaces the other side
+    assert not c.numerics.is_set("cell_size_m") and c.numerics.cells == 700
+    c.numerics.cell_size_m = None               # unsetting the side that is not set changes nothing
+    assert c.numerics.cells == 700 and c.numerics.is_set("cells")

@@ -85,7 +85,7 @@ def test_far_future_sample_is_refused_and_leaves_the_observer_untouched(truth):
         with pytest.raises(dc.DrillcppError, match=r"t_s = .* jumps .* observer.max_gap_s"):
             o.run(bad[None, :])
         b = o.run(m[300:])
-    assert np.array_equal(np.vstack([a, b]), ref)
+    assert np.array_equal(np.vstack([a, b]), ref, equal_nan=True)
 
 
 def test_batch_with_a_bad_time_changes_nothing(truth):
@@ -100,7 +100,7 @@ def test_batch_with_a_bad_time_changes_nothing(truth):
             batch[k, 0] = bad_t
             with pytest.raises(dc.DrillcppError, match=rf"measurements\[{k}\]\.t_s"):
                 o.run(batch)
-            assert np.array_equal(o.run(m), ref)  # as if the bad batch had never been sent
+            assert np.array_equal(o.run(m), ref, equal_nan=True)  # as if the bad batch had never been sent
 
 
 def test_long_gap_is_a_dropout_with_bounded_work_and_reported_health(truth):

@@ -48,6 +48,12 @@ def est_rows(path):
     return np.genfromtxt(path, delimiter=",", names=True)
 
 
+def same_rows(a, b):
+    """Two est_rows equal column by column, NaN equal to NaN (the interval columns are NaN until a fit holds)."""
+    return a.dtype.names == b.dtype.names and len(a) == len(b) and all(
+        np.array_equal(a[k], b[k], equal_nan=True) for k in a.dtype.names)
+
+
 # ---- item 2: --state resumed on the next log file keeps the absolute time origin ----
 def test_state_resumed_on_the_next_iso_file_continues_the_clock(tmp_path, capsys):
     _, rows = si_rows()
@@ -65,7 +71,7 @@ def test_state_resumed_on_the_next_iso_file_continues_the_clock(tmp_path, capsys
     assert "wrote 600 estimates" in out and "t_s = 0 at 2025-03-14T08:00:00.100Z" in out.splitlines()[-1]
     whole, b = est_rows(tmp_path / "all_est.csv"), est_rows(tmp_path / "b_est.csv")
     assert len(b) == 600                                    # no row skipped
-    assert np.array_equal(b, whole[300:])                   # each fed at its time: the uninterrupted run's rows
+    assert same_rows(b, whole[300:])                        # each fed at its time: the uninterrupted run's rows
 
 
 def test_state_refuses_a_log_whose_clock_it_cannot_relate(tmp_path, capsys):
@@ -131,8 +137,8 @@ def test_follow_state_is_saved_when_stopped_and_every_n_rows(tmp_path, sig, rc, 
     r = subprocess.run([sys.executable, "-m", "drillcpp", "estimate", CASE, "--data", str(log), "-o", str(whole)],
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
-    assert np.array_equal(est_rows(again), est_rows(whole)[130:])
-    assert np.array_equal(live, est_rows(whole)[:130])
+    assert same_rows(est_rows(again), est_rows(whole)[130:])
+    assert same_rows(live, est_rows(whole)[:130])
 
 
 def test_state_every_needs_follow_and_state(tmp_path, capsys):

@@ -39,7 +39,7 @@ def off_bottom():
 
 def observer_case(case, cells=700, **settings):
     o = case.copy()
-    o.numerics.cells, o.numerics.cell_size_m = cells, None
+    o.numerics.cells = cells  # replaces the case's cell_size_m (one of the two)
     o.observer = dc.ObserverSettings(**settings)
     return o
 

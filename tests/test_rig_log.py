@@ -136,15 +136,19 @@ def test_the_demos_step_test_meets_the_issue_tolerances(tmp_path):
     the coupled truth on 1 m cells, 100 s per ROP level and 60 s per RPM
     level, rig channels only. a1 and a2 within 5 % at 100 Hz, 10 % from 1 s
     means and 15 % from 4 s means, the truth inside each 90 % interval, mu_k
-    within 1 % (measured: -1.9/-2.3 %, -2.2/-2.0 %, -4.1/-0.8 %)."""
+    within 1 % (measured: -1.9/-2.3 %, -2.2/-2.0 %, -4.1/-0.8 %). The fourth
+    row is the high-rate observer at 100 Hz on a 2.5 m grid, its a1 split
+    from its own operating-point fit (observer.split = fit): within 5 %
+    (measured -1.6/-2.5 %; the gradient law alone gives -50 % and worse)."""
     from drillcpp.demo import run_step_test_demo, step_test_lines
     s = run_step_test_demo(str(tmp_path))
     a1t, a2t = s["a1_true_N"], s["a2_true_Nm"]
-    for r, tol in zip(s["rates"], (0.05, 0.10, 0.15)):
+    assert [r["data"] for r in s["rates"]] == ["100 Hz", "1 s means", "4 s means", "observer"]
+    for r, tol in zip(s["rates"], (0.05, 0.10, 0.15, 0.05)):
         assert r["reason"] == "ok", r
         assert r["mu_kinetic"] == pytest.approx(s["mu_true"], rel=0.01)
         assert r["a1_N"] == pytest.approx(a1t, rel=tol) and r["a2_Nm"] == pytest.approx(a2t, rel=tol), r
         assert r["a1_N_lo"] < a1t < r["a1_N_hi"] and r["a2_Nm_lo"] < a2t < r["a2_Nm_hi"], r
     lines = step_test_lines(s)
-    assert len(lines) == 4 and "100 Hz" in lines[1] and "[" in lines[1]
+    assert len(lines) == 5 and "100 Hz" in lines[1] and "[" in lines[1] and "observer" in lines[4]
     assert (tmp_path / "step_test.csv").stat().st_size > 0

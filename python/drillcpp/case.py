@@ -166,12 +166,13 @@ class _Table:
             raise CaseError(f"[{self._table}] has no key '{key}' (known: {', '.join(self._keys)})")
         for other in self._spellings(key):
             self._values.pop(other, None)
-        for g in GROUPS:
+        if value is None:  # unset this key alone: the other side of its group stays as given
+            return
+        for g in GROUPS:  # a value given replaces the other side of its either/or group
             if g.table == self._table and key in g.first | g.second:
                 for k in g.second if key in g.first else g.first:
                     self._values.pop(k, None)
-        if value is not None:
-            self._values[key] = value
+        self._values[key] = value
 
     def __getattr__(self, key: str):
         if key.startswith("_") or key not in self._keys:

@@ -40,6 +40,7 @@ from .estimate import measurement_matrix, settled_estimates, with_estimates
 from .formation import COLUMNS as FORMATION_COLUMNS
 from .formation import bit_radius, formation_log
 from .observer import FLAGS, HEALTH, Observer
+from .operating_points import status_text as op_status_text
 from .plotting import check_plot_path, plot_demo, plot_formation, plot_maps
 from .rig_log import ROW_COLUMNS, sense
 from .simulator import Simulator, simulate
@@ -139,7 +140,7 @@ def run(case_path: str | None = None, duration_s: float = DURATION_S, truth_cell
     factor, the phases, the truth model, the mismatch diagnostics and notes)."""
     case = Case.load(case_path or default_case_path())
     truth_case = case.copy()
-    truth_case.numerics.cell_size_m, truth_case.numerics.cells = truth_cell_m, None
+    truth_case.numerics.cell_size_m = truth_cell_m  # replaces any numerics.cells (one of the two)
     # The truth's own friction details: a sharper static/kinetic switch than the
     # observer's model assumes.
     truth_case.friction.omega_threshold_rad_s = TRUTH_OMEGA_C
@@ -377,6 +378,8 @@ def run_formation_demo(out_dir: str = "out", case_path: str | None = None,
 
 #: The driller's step test of run_step_test_demo: (start s, ROP m/h, RPM) of each level, after STEP_OFF_S off bottom.
 STEP_OFF_S = 150.0
+#: The observer's grid in the step test (the truth's is 1 m).
+STEP_OBSERVER_CELL_M = 2.5
 STEP_LEVELS = [(100.0, 20.0, 65.0), (100.0, 30.0, 65.0), (100.0, 40.0, 65.0), (60.0, 30.0, 50.0), (60.0, 30.0, 80.0)]
 
 
@@ -408,7 +411,8 @@ def run_step_test_demo(out_dir: str = "out", case_path: str | None = None, truth
     case = step_test_case(Case.load(case_path or default_case_path()))
     truth_case = case.copy()
     truth_case.numerics.cell_size_m = truth_cell_m
-    truth = np.asarray(simulate(truth_case, case.numerics.duration_s))
+    truth_table, hook0 = simulate_truth(truth_case, case.numerics.duration_s)
+    truth = np.asarray(truth_table)
     b = case.bit
     a1t, a2t = bit_coefficients(b.radius_m, b.specific_energy_Pa, b.mu_gamma, b.wear_flat_m, b.contact_stress_Pa)
     names = ["t_s", "omega_td_rad_s", "tau_top_Nm", "hook_load_N", "bit_depth_m", "hole_depth_m", "rop_m_s"]
@@ -427,11 +431,36 @@ def run_step_test_demo(out_dir: str = "out", case_path: str | None = None, truth
                                                     "eps_Pa", "eps_Pa_lo", "eps_Pa_hi")}})
         if k == 100:
             rows_1s = res.rows
+    rates.append(step_test_observer(case, truth_table, hook0))
     os.makedirs(out_dir, exist_ok=True)
     csv = os.path.join(out_dir, "step_test.csv")
     io.write_table(csv, ROW_COLUMNS, rows_1s)
     return {"rates": rates, "a1_true_N": a1t, "a2_true_Nm": a2t, "mu_true": float(case.friction.mu_kinetic),
             "files": [csv]}
+
+
+def step_test_observer(case: Case, truth: Table, hook0: float, cell_m: float = STEP_OBSERVER_CELL_M,
+                       split: str = "fit") -> dict[str, Any]:
+    """The high-rate observer (observer.split = split, default "fit") on the step
+    test's truth at 100 Hz, from the rig's channels (rig_channels: noisy surface
+    speed and torque, the surface WOB from the hook load, the rigid bit depth) on
+    a grid of cell_m [m] cells: the last row's mu_k, a1, a2 and their intervals,
+    "reason" the split's status (docs/OBSERVER.md "The split from operating points")."""
+    data = rig_channels(truth, hook0, case.drilling.bit_depth_m, case.drilling.hole_depth_m,
+                        np.random.default_rng(1))
+    oc = observer_case(case)
+    oc.numerics.cell_size_m = cell_m
+    a1, a2 = case.bit.coefficients()
+    oc.observer = ObserverSettings(mu_static=INITIAL["mu_static"], mu_kinetic=INITIAL["mu_kinetic"],
+                                   a1_N=INITIAL["a1_fraction"] * a1, a2_Nm=INITIAL["a2_fraction"] * a2,
+                                   input="surface-torque", split=split)
+    meas, oc = measurement_matrix(oc, data)
+    with Observer(oc) as obs:
+        last = obs.run(meas)[-1]
+    status = int(last["split"])
+    return {"data": "observer", "mu_kinetic": float(last["mu_kinetic"]),
+            "reason": "gradient" if status < 0 else op_status_text(status),
+            **{key: float(last[key]) for key in ("a1_N", "a1_N_lo", "a1_N_hi", "a2_Nm", "a2_Nm_lo", "a2_Nm_hi")}}
 
 
 def step_test_lines(s: dict[str, Any]) -> list[str]:

@@ -16,17 +16,23 @@ from ._handle import StandaloneHandle
 from ._table import Table
 
 #: Settings by name (DRILLCPP_OP_P_*): window, steady_rel, wob_drift_rel,
-#: level_rel, min_levels, min_span, depth_span, bit_radius, confidence.
+#: level_rel, min_levels, min_span, depth_span, bit_radius, confidence, torque_cv_max.
 SETTINGS = {k.lower(): v for k, v in constants("OP_P").items() if k != "COUNT"}
 #: Result keys, SI units in the names (DRILLCPP_OP_OUT_*).
 RESULT_KEYS = ["status", "points", "levels", "span", "a1_N", "a1_N_lo", "a1_N_hi", "a2_Nm", "a2_Nm_lo", "a2_Nm_hi",
                "eps_Pa", "eps_Pa_lo", "eps_Pa_hi"]
-#: Fit statuses by name (DRILLCPP_OP_OK, ..._NO_POINTS, ..._ONE_LEVEL, ..._NARROW_SPAN, ..._UNPHYSICAL).
+#: Fit statuses by name (DRILLCPP_OP_OK, ..._NO_POINTS, ..._ONE_LEVEL, ..._NARROW_SPAN, ..._UNPHYSICAL,
+#: ..._STICK_SLIP).
 STATUS = {name: getattr(lib, f"DRILLCPP_OP_{name.upper()}") for name in
-          ("ok", "no_points", "one_level", "narrow_span", "unphysical")}
+          ("ok", "no_points", "one_level", "narrow_span", "unphysical", "stick_slip")}
 #: Columns of `points()` (DRILLCPP_OP_PT_*).
 POINT_COLUMNS = ["v_over_omega_m_rad", "tau_bit_Nm", "depth_m", "wob_N", "t_s"]
 assert len(RESULT_KEYS) == lib.DRILLCPP_OP_OUT_COLUMNS and len(POINT_COLUMNS) == lib.DRILLCPP_OP_PT_COLUMNS
+
+
+def status_text(status: int) -> str:
+    """A fit status (DRILLCPP_OP_*: the fit's "status", the observer's "split" column) in words."""
+    return ffi.string(lib.drillcpp_opfit_status_text(int(status))).decode()
 
 
 def torque_on_bit(observer: Any, surface_torque: ArrayLike, wob: ArrayLike, mu_k: float) -> np.ndarray:
@@ -109,7 +115,7 @@ class OperatingPointFit(StandaloneHandle):
         r["status"] = int(out[0])
         r["points"], r["levels"] = int(out[1]), int(out[2])
         r["identifiable"] = r["status"] == lib.DRILLCPP_OP_OK
-        r["reason"] = ffi.string(lib.drillcpp_opfit_status_text(r["status"])).decode()
+        r["reason"] = status_text(r["status"])
         return r
 
     def points(self) -> Table:

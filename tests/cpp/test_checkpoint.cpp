@@ -139,8 +139,9 @@ static int pieces_restore(const char* what, const drillcpp::CaseSpec& spec, cons
   Observer run(spec, params);
   const std::size_t rows = meas.size() / drillcpp::kMeasColumns, ahead = 300;
   std::vector<double> m(drillcpp::kMeasColumns), est(drillcpp::kEstColumns);
-  const char* names[] = {"input conditioning", "health", "supervisor", "adaptive laws", "windowed stepper"};
-  int saves = 0, pending = 0;
+  const char* names[] = {"input conditioning", "health", "supervisor", "adaptive laws", "windowed stepper",
+                         "split from operating points"};
+  int saves = 0, pending = 0, with_points = 0;
   for (std::size_t i = 0; i < rows; ++i) {
     if (i > 0 && i % every == 0) {
       ++saves;
@@ -168,7 +169,11 @@ static int pieces_restore(const char* what, const drillcpp::CaseSpec& spec, cons
             {static_cast<double>(p.supervisor.phase()), static_cast<double>(q.supervisor.phase())},
             {p.supervisor.axial_info() * 1.0, q.supervisor.axial_info() * 1.0},
             {static_cast<double>(p.supervisor.changes()), static_cast<double>(q.supervisor.changes())},
-            {static_cast<double>(p.health.event_count()), static_cast<double>(q.health.event_count())}};
+            {static_cast<double>(p.health.event_count()), static_cast<double>(q.health.event_count())},
+            {p.laws.a1_pinned() * 1.0, q.laws.a1_pinned() * 1.0},
+            {static_cast<double>(p.split.points()), static_cast<double>(q.split.points())},
+            {static_cast<double>(p.split.fit().status), static_cast<double>(q.split.fit().status)}};
+        with_points += p.split.points() > 0;
         for (std::size_t k = 0; k < sizeof shown / sizeof shown[0]; ++k)
           if (std::memcmp(&shown[k][0], &shown[k][1], sizeof(double)) != 0) {
             std::fprintf(stderr, "%s: value %zu of the pieces' getters differs after a restore at row %zu\n", what, k, i);
@@ -177,7 +182,7 @@ static int pieces_restore(const char* what, const drillcpp::CaseSpec& spec, cons
       }
       Observer a = run;
       const std::vector<double> want = rows_and_state(a, meas, i, ahead);
-      for (int k = 0; k < 5; ++k) {
+      for (int k = 0; k < 6; ++k) {
         Observer c = run;
         Observer::Pieces to = c.pieces(), from = fresh.pieces();
         switch (k) {
@@ -185,7 +190,8 @@ static int pieces_restore(const char* what, const drillcpp::CaseSpec& spec, cons
           case 1: to.health = from.health; break;
           case 2: to.supervisor = from.supervisor; break;
           case 3: to.laws = from.laws; break;
-          default: to.stepper = from.stepper; break;
+          case 4: to.stepper = from.stepper; break;
+          default: to.split = from.split; break;
         }
         if (!same(rows_and_state(c, meas, i, ahead), want)) {
           std::fprintf(stderr, "%s: the %s restored alone at row %zu differs: a member missing from its serialize()\n",
@@ -209,8 +215,8 @@ static int pieces_restore(const char* what, const drillcpp::CaseSpec& spec, cons
     return 1;
   }
   REQUIRE(pending > 0);
-  std::printf("%s: %d saves (%d with deferred windows), each piece restored alone continues bit for bit\n", what,
-              saves, pending);
+  std::printf("%s: %d saves (%d with deferred windows, %d with operating points), each piece restored alone "
+              "continues bit for bit\n", what, saves, pending, with_points);
   return 0;
 }
 
