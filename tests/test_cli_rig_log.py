@@ -112,3 +112,37 @@ def test_many_logs_refusals(tmp_path, capsys):
     one_error(capsys, rc, "no file matches")
     rc = cli.main(["estimate", CASE, "--data", str(REAL / "*.csv"), "-o", str(tmp_path / "o"), "--broomstick", "b.png"])
     one_error(capsys, rc, "--broomstick takes one log")
+
+
+def test_las_and_field_outputs_say_what_the_rig_state_numbers_mean(tmp_path, capsys):
+    """LAS holds numbers only, so rig_state is the state index there, and its
+    legend goes beside it (the ~Parameter section); a field-units CSV keeps the
+    state by name with its depths in ft. `drillcpp rigstate -o X.las` wrote CSV
+    into a file named .las before; now it writes LAS."""
+    import lasio
+    from drillcpp.rigstate import STATE_LEGEND
+    csv_out, las_out, field_out = tmp_path / "r.csv", tmp_path / "r.las", tmp_path / "f.csv"
+    for out, extra in ((csv_out, []), (las_out, []), (field_out, ["--units", "field"])):
+        assert cli.main(["estimate", CASE, "--data", LOG, "--map", MAP, "-o", str(out)] + extra) == 0
+    with open(csv_out, newline="") as f:
+        names = [r[ROW_COLUMNS.index("rig_state")] for r in list(csv.reader(f))[1:]]
+    las = lasio.read(str(las_out))
+    assert las.params["STATES"].value == STATE_LEGEND and STATE_LEGEND.startswith("0 " + STATES[0])
+    assert [STATES[int(v)] for v in las["RIG_STATE"]] == names
+    with open(field_out, newline="") as f:
+        rows = list(csv.reader(f))
+    assert "bit_depth_ft" in rows[0] and [r[rows[0].index("rig_state")] for r in rows[1:]] == names
+    d_m = np.array([float(r[ROW_COLUMNS.index("bit_depth_m")]) for r in list(csv.reader(open(csv_out)))[1:]])
+    d_ft = np.array([float(r[rows[0].index("bit_depth_ft")]) for r in rows[1:]])
+    np.testing.assert_allclose(d_ft * 0.3048, d_m, rtol=1e-9)
+    # drillcpp rigstate: CSV by name, LAS by index and legend, the same states
+    rs_csv, rs_las = tmp_path / "s.csv", tmp_path / "s.las"
+    for out in (rs_csv, rs_las):
+        assert cli.main(["rigstate", LOG, "--map", MAP, "-o", str(out)]) == 0
+    assert rs_las.read_text().startswith("~V")
+    with open(rs_csv, newline="") as f:
+        rows = list(csv.reader(f))
+    las = lasio.read(str(rs_las))
+    assert las.params["STATES"].value == STATE_LEGEND
+    assert [STATES[int(v)] for v in las["RIG_STATE"]] == [r[rows[0].index("rig_state")] for r in rows[1:]]
+    np.testing.assert_array_equal(las["RIG_STATE_CODE"], [float(r[rows[0].index("rig_state_code")]) for r in rows[1:]])

@@ -255,8 +255,9 @@ def _add_rigstate_command(sub: Any) -> None:
     g.add_argument("--map", help="channel map [TOML: block_position = {column = \"Block Position\", unit = \"m\"}, "
                                  "hook_load, omega_td, flow_in, ...]")
     g.add_argument("-o", "--output", required=True,
-                   help="states [CSV file: t_s, time, rig_state, rig_state_code (WITS), bit_depth_m, hole_depth_m, "
-                        "in_slips, on_bottom]")
+                   help="states [CSV file: t_s, time, rig_state (by name), rig_state_code (WITS), bit_depth_m, "
+                        "hole_depth_m, in_slips, on_bottom; LAS 2.0 if it ends .las: rig_state as its index, the "
+                        "legend in the ~Parameter item STATES]")
     g.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="a detector setting [SI: block_weight_N=650e3, slips_margin_N, rpm_on_rad_s, ...; "
                         "docs/RIGSTATE.md]; repeatable")

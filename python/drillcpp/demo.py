@@ -43,6 +43,7 @@ from .observer import FLAGS, HEALTH, Observer
 from .operating_points import status_text as op_status_text
 from .plotting import check_plot_path, plot_demo, plot_formation, plot_maps
 from .rig_log import ROW_COLUMNS, sense
+from .rigstate import write_state_rows
 from .simulator import Simulator, simulate
 from .units import RPM
 
@@ -434,7 +435,7 @@ def run_step_test_demo(out_dir: str = "out", case_path: str | None = None, truth
     rates.append(step_test_observer(case, truth_table, hook0))
     os.makedirs(out_dir, exist_ok=True)
     csv = os.path.join(out_dir, "step_test.csv")
-    io.write_table(csv, ROW_COLUMNS, rows_1s)
+    write_state_rows(csv, ROW_COLUMNS, np.asarray(rows_1s))
     return {"rates": rates, "a1_true_N": a1t, "a2_true_Nm": a2t, "mu_true": float(case.friction.mu_kinetic),
             "files": [csv]}
 

@@ -33,14 +33,13 @@ import numpy as np
 
 from . import io
 from ._ffi import InvalidInputError
-from ._stream import TextCsvWriter
 from ._table import Table
 from .case import Case
 from .friction import (WINDOW_COLUMNS, StringAtDepth, _runs, log_friction, off_bottom_friction, tare_per_row,
                        torque_tare)
 from .operating_points import OperatingPointFit
 from .plotting import broomstick_plot, check_plot_path
-from .rigstate import STATES, WITS, rig_states
+from .rigstate import STATES, WITS, rig_states, write_state_rows
 
 #: Columns of SensingResult.rows (SI).
 ROW_COLUMNS = ["t_s", "rig_state", "rig_state_code", "bit_depth_m", "hole_depth_m", "on_bottom", "tare_Nm",
@@ -263,18 +262,6 @@ def sample_interval(case_path: str, data_path: str, channel_map: Any = None, war
     return math.nan
 
 
-def write_rows_csv(path: str, rows: Table) -> None:
-    """sense()'s rows as CSV with the rig state by name (STATES) and its WITS
-    code beside it (a PATH.part renamed when complete)."""
-    state = np.asarray(rows["rig_state"]).astype(int)
-    j = ROW_COLUMNS.index("rig_state")
-    with TextCsvWriter(path, ROW_COLUMNS) as w:
-        for i, row in enumerate(np.asarray(rows)):
-            cells = ["" if not np.isfinite(v) else f"{v:.10g}" for v in row]
-            cells[j] = STATES[state[i]]
-            w.write(cells)
-
-
 def sense_file(case_path: str, data_path: str, out_path: str, channel_map: Any = None, units: str = "si",
                formation_path: str | None = None, windows_path: str | None = None, broomstick_path: str | None = None,
                bin_m: float = 5.0, warn: Any = None) -> dict[str, Any]:
@@ -297,10 +284,7 @@ def sense_file(case_path: str, data_path: str, out_path: str, channel_map: Any =
     log = io.read_log(data_path, cmap, ("time", "omega_td", "torque"), warn, channels=io.RIG_CHANNELS)
     res = sense(log, case, bin_m=bin_m)
     meta = {"source": data_path, "case": case_path, "path": "operating points (docs/OPERATING_POINTS.md)"}
-    if units == "si" and out_path.lower().endswith(".csv"):
-        write_rows_csv(out_path, res.rows)
-    else:  # LAS or field units: numbers only (rig_state as its code, STATES)
-        io.write_table(out_path, ROW_COLUMNS, res.rows, units, meta)
+    write_state_rows(out_path, ROW_COLUMNS, np.asarray(res.rows), units, meta)  # CSV: the state by name
     files = [out_path]
     for path, cols, tab in ((formation_path, FORMATION_COLUMNS, res.formation), (windows_path, WINDOW_COLUMNS,
                                                                                    res.windows)):

@@ -28,7 +28,7 @@ from ._ffi import DrillcppWarning, InvalidInputError, as_double_ptr, check, cons
 from ._handle import StandaloneHandle, out_array
 from ._stream import TextCsvWriter, check_array_size
 from ._table import Table
-from .io import RIG_CHANNELS, load_map, open_log, read_log
+from .io import RIG_CHANNELS, load_map, open_log, output_column, read_log, write_table
 
 #: Input columns of the core, in order (DRILLCPP_RIG_IN_*), SI.
 RIG_IN_COLUMNS = ["t_s", "block_position_m", "hook_load_N", "omega_td_rad_s", "tau_top_Nm", "flow_in_m3_s",
@@ -40,6 +40,9 @@ RIG_OUT_COLUMNS = ["t_s", "rig_state", "rig_state_code", "bit_depth_m", "hole_de
 assert len(RIG_IN_COLUMNS) == lib.DRILLCPP_RIG_INPUTS and len(RIG_OUT_COLUMNS) == lib.DRILLCPP_RIG_OUTPUTS
 #: State names by code (DRILLCPP_RIG_STATE_*).
 STATES = [ffi.string(lib.drillcpp_rig_state_string(i)).decode() for i in range(lib.DRILLCPP_RIG_STATES)]
+#: The rig-state index of a numeric output (LAS, where a column holds numbers only) in words:
+#: written beside it (the LAS ~Parameter section's STATES item).
+STATE_LEGEND = ", ".join(f"{i} {s}" for i, s in enumerate(STATES))
 #: WITS activity code of each state, by name.
 WITS = {name: int(lib.drillcpp_rig_state_wits(i)) for i, name in enumerate(STATES)}
 
@@ -245,6 +248,31 @@ def parse_setting(text: str) -> tuple[str, float]:
         raise InvalidInputError(f"--set {text!r}: {value.strip()!r} is not a number ({SETTINGS[key][1]})") from None
 
 
+def write_state_rows(path: str, columns: list[str], data: np.ndarray, units: str = "si",
+                     meta: Mapping[str, str] | None = None, text: Mapping[str, list[str]] | None = None) -> None:
+    """Rows with a ``rig_state`` column (the state index): CSV with the state by
+    name (STATES), in SI or field units (drillcpp.io.output_column); LAS with the
+    index, its legend (STATE_LEGEND) in the ~Parameter section. text: more
+    columns written as text in CSV and left out of LAS (the ISO time stamp).
+    A PATH.part renamed when complete."""
+    text = dict(text or {})
+    j = columns.index("rig_state")
+    if path.lower().endswith(".las"):
+        keep = [k for k, c in enumerate(columns) if c not in text]
+        write_table(path, [columns[k] for k in keep], np.asarray(data, dtype=float)[:, keep], units,
+                    {**(meta or {}), "states": STATE_LEGEND})  # the ~Parameter item STATES
+        return
+    conv = [output_column(c, units) for c in columns]
+    state = np.nan_to_num(np.asarray(data[:, j], dtype=float)).astype(int)
+    with TextCsvWriter(path, [n for n, _, _ in conv]) as w:
+        for i, row in enumerate(np.asarray(data, dtype=float)):
+            cells = ["" if not np.isfinite(v) else f"{v * f:.10g}" for v, (_, _, f) in zip(row, conv)]
+            cells[j] = STATES[state[i]]
+            for c, values in text.items():
+                cells[columns.index(c)] = values[i]
+            w.write(cells)
+
+
 def rigstate_file(path: str, out_path: str, channel_map: Any = None, settings: Mapping[str, float] | None = None,
                   warn: Any = None) -> dict[str, Any]:
     """Reads a log (CSV, LAS, WITSML; drillcpp.io, with a map file or ChannelMap),
@@ -277,17 +305,16 @@ def rigstate_file(path: str, out_path: str, channel_map: Any = None, settings: M
         res = det.run(rows)
         elapsed = _time.perf_counter() - t0
     state = res["rig_state"].astype(int)
-    head = ["t_s"] + (["time"] if origin else []) + ["rig_state", "rig_state_code", "bit_depth_m", "hole_depth_m",
-                                                     "in_slips", "on_bottom"]
-    with TextCsvWriter(out_path, head) as w:
-        for i in range(len(res)):
-            t = res[i, 0]
-            line = [f"{t:.10g}"]
-            if origin:
-                line.append((origin + dt.timedelta(seconds=float(t))).isoformat() if np.isfinite(t) else "")
-            line += [STATES[state[i]], str(int(res[i, 2]))] + \
-                ["" if not np.isfinite(v) else f"{v:.10g}" for v in res[i, 3:7]]
-            w.write(line)
+    out = np.asarray(res, dtype=float)[:, :7]
+    head = ["t_s", "rig_state", "rig_state_code", "bit_depth_m", "hole_depth_m", "in_slips", "on_bottom"]
+    text = {}
+    if origin:  # the log's own time stamp beside t_s (CSV; LAS keeps t_s and the origin)
+        stamps = [(origin + dt.timedelta(seconds=float(t))).isoformat() if np.isfinite(t) else "" for t in out[:, 0]]
+        head.insert(1, "time")
+        out = np.insert(out, 1, np.nan, axis=1)
+        text = {"time": stamps}
+    write_state_rows(out_path, head, out, "si", {"source": path, **({"origin": origin.isoformat()} if origin else {})},
+                     text)
     share = {s: float(np.mean(state == i)) for i, s in enumerate(STATES)}
     return {"rows": len(res), "out_path": out_path, "share": share, "seconds_per_row": elapsed / max(len(res), 1),
             "time_origin": origin.isoformat() if origin else None}
