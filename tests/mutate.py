@@ -286,6 +286,17 @@ MUTANTS = [
            "string at depth: the hook load not lightened by the WOB"),
     Mutant("cpp/operating_points.cpp", "f.status = f.a1 < 0 || f.a2 < 0 ? OpStatus::Unphysical : OpStatus::Ok;",
            "f.status = OpStatus::Ok;", "operating points: a negative a1 or a2 trusted"),
+    Mutant("cpp/obs_split.hpp", "const double tau_bit = valid ? sgn * tau0 - string_torque(wob, mu_k, omega) : NAN;",
+           "const double tau_bit = valid ? sgn * tau0 - mu_k * string_torque(wob, 1.0, 0.0) : NAN;",
+           "observer split: the viscous drag left in the torque on bit"),
+    Mutant("cpp/obs_laws.hpp", "(a1_excited_ && !a1_pinned_) ? std::clamp", "a1_excited_ ? std::clamp",
+           "observer split: a pinned a1 still moved by the gradient law"),
+    Mutant("cpp/observer.cpp", "est[kEstA2] = pinned ? held_.a2 : laws_.a2();", "est[kEstA2] = laws_.a2();",
+           "observer split: the model's working a2 given out as the formation's"),
+    Mutant("cpp/operating_points.cpp", "if (!(std::sqrt(var) <= p_.torque_cv_max * std::abs(tau))) {",
+           "if (false) {", "operating points: stick-slip windows made points"),
+    Mutant("cpp/observer.cpp", "if (split_.enabled() && (gap || !valid)) split_.sample(",
+           "if (false) split_.sample(", "observer split: a dropout left inside an operating-point window"),
 ]
 
 

@@ -30,9 +30,9 @@ def step_truth():
 
 
 def test_coupled_truth_fit_holds_and_the_gradient_law_alone_does_not(step_truth):
-    """Tolerance 5 % with the truth inside the 90 % intervals (measured -1.6 % and
-    -2.5 %); the gradient law on the same rows misses a1 by over 30 % (measured
-    -53 %), which is what the fit is for."""
+    """Tolerance 5 % with the truth inside the 90 % intervals (measured -1.1 % and
+    -2.7 %); the gradient law on the same rows misses a1 by over 30 % (measured
+    -49 %), which is what the fit is for."""
     case, truth, hook0 = step_truth
     a1t, a2t = case.bit.coefficients()
     fit = demo.step_test_observer(case, truth, hook0)
@@ -65,15 +65,53 @@ def rate_law_case(levels, rpm=80.0, smooth=False):
     return c
 
 
-def observe(case, split, **settings):
+def observe(case, split, drop=None, **settings):
+    """The observer on the case's simulation (surface channels, the WOB and depths);
+    drop: rows whose speed and torque are NaN (dropouts)."""
     truth = dc.simulate(case, case.numerics.duration_s)
-    data = {k: np.asarray(truth[k]) for k in ("t_s", "omega_td_rad_s", "tau_top_Nm", "rop_m_s", "wob_N",
-                                              "bit_depth_m", "hole_depth_m")}
+    data = {k: np.array(truth[k]) for k in ("t_s", "omega_td_rad_s", "tau_top_Nm", "rop_m_s", "wob_N",
+                                            "bit_depth_m", "hole_depth_m")}
+    if drop is not None:
+        data["omega_td_rad_s"][drop] = np.nan
+        data["tau_top_Nm"][drop] = np.nan
     oc = case.copy()
     oc.observer = dc.ObserverSettings(input="surface-torque", split=split, **settings)
     meas, oc = measurement_matrix(oc, data)
     with dc.Observer(oc) as obs:
         return obs.run(meas)
+
+
+def test_smooth_rate_law_truth_fit_recovers_the_simulated_law():
+    """The observer's own model family, drilling without stick-slip (smooth:
+    heavy viscous damping, 1 1/s, whose drag, 4 kN m at 100 RPM, is as large as
+    a2 and must come off the measured torque): ROP 15, 30, 45 m/h give a1 and a2
+    within 1 % of the simulated law (measured -0.1 %, +0.1 %), a1 pinned from the
+    first holding fit to the end."""
+    case = rate_law_case([(80.0, 15.0), (80.0, 30.0), (80.0, 45.0)], rpm=100.0, smooth=True)
+    a1t, a2t = case.bit.coefficients()
+    est = observe(case, "fit", mu_static=0.3, mu_kinetic=0.2, a1_N=0.5 * a1t, a2_Nm=0.5 * a2t)
+    last = est[-1]
+    assert last["split"] == 0
+    assert last["a1_N"] == pytest.approx(a1t, rel=0.01) and last["a2_Nm"] == pytest.approx(a2t, rel=0.01), last
+    pinned = np.flatnonzero(np.isfinite(np.asarray(est["a1_N_lo"])))
+    assert len(pinned) and np.all(np.diff(pinned) == 1) and pinned[-1] == len(est) - 1
+
+
+def test_a_dropout_ends_the_operating_point_window():
+    """A window takes only unbroken data: a dropout (NaN speed and torque) ends
+    it without a point, as in the slow-log path. Two ROP levels on the smooth
+    case: clean, the second level's windows make the split (status 0); with a
+    0.5 s dropout every 8 s through the second level no 20 s window completes
+    there, so only the first level has points (status 2, one level)."""
+    case = rate_law_case([(80.0, 15.0), (60.0, 45.0)], rpm=100.0, smooth=True)
+    a1t, a2t = case.bit.coefficients()
+    kw = dict(mu_static=0.3, mu_kinetic=0.2, a1_N=0.5 * a1t, a2_Nm=0.5 * a2t)
+    clean = observe(case, "fit", **kw)
+    t = np.arange(1, int(round(case.numerics.duration_s / 0.01)) + 1) * 0.01
+    holes = (t > 143.0) & (((t - 143.0) % 8.0) < 0.5)
+    broken = observe(case, "fit", drop=holes, **kw)
+    assert clean[-1]["split"] == 0
+    assert broken[-1]["split"] == 2 and np.all(np.isnan(np.asarray(broken["a1_N_lo"])))
 
 
 def test_stick_slip_windows_make_no_point_and_pin_nothing():
