@@ -5,11 +5,11 @@ PY ?= python3
 VENV := .venv
 VPY := $(VENV)/bin/python
 BUILD := build
-APT_PKGS := libeigen3-dev libtomlplusplus-dev pkg-config g++ gcc make
-PIP_PKGS := meson-python meson ninja numpy cffi tomli-w pint lasio defusedxml matplotlib pytest wellpathpy scipy distributed
+APT_PKGS := libeigen3-dev libtomlplusplus-dev pkg-config g++ gcc make chromium chromium-driver
+PIP_PKGS := meson-python meson ninja numpy cffi tomli-w pint lasio defusedxml matplotlib pytest wellpathpy scipy distributed plotly selenium
 export PATH := $(abspath $(VENV))/bin:$(PATH)
 
-.PHONY: demo test test-v3 bench robustness setup sysdeps clean fuzz fuzz-build fuzz-case-load test-sanitize
+.PHONY: dashboard-png demo test test-v3 bench robustness setup sysdeps clean fuzz fuzz-build fuzz-case-load test-sanitize
 
 sysdeps:
 	@missing=""; \
@@ -72,6 +72,10 @@ bench: setup $(BUILD)/c/build.ninja
 # (and docs/robustness_hour.png); ~1 min on 2 cores. ARGS="--only NAME" or "--quick".
 robustness: setup
 	$(VPY) bench/robustness.py $(ARGS)
+
+# docs/dashboard.png: the dashboard of the paper's log replayed, in headless chromium.
+dashboard-png: setup
+	$(VPY) bench/dashboard_screenshot.py docs/dashboard.png
 
 clean:
 	rm -rf $(BUILD) $(VENV) out

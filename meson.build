@@ -97,6 +97,7 @@ if python_build
           'python/drillcpp/rigstate.py', 'python/drillcpp/friction.py', 'python/drillcpp/plotting.py',
           'python/drillcpp/rig_log.py', 'python/drillcpp/_state.py',
           'python/drillcpp/estimate.py', 'python/drillcpp/sweeps.py', 'python/drillcpp/demo.py',
+          'python/drillcpp/dashboard_feed.py', 'python/drillcpp/dashboard_replay.py', 'python/drillcpp/dashboard.py',
           'python/drillcpp/cli.py'),
     subdir: 'drillcpp')
   py.install_sources(
@@ -107,6 +108,10 @@ if python_build
   install_data('include/drillcpp.h', install_dir: lib_dir)
   install_data(version_h, install_dir: lib_dir)
   install_subdir('cases', install_dir: lib_dir)
+  # The dashboard's page (html, js, css): package data beside the modules (docs/DASHBOARD.md); the
+  # list of modules above is of .py files only (tests/test_python_api.py), these are checked by
+  # tests/test_dashboard.py.
+  install_subdir('python/drillcpp' / 'dashboard_static', install_dir: lib_dir)
 else
   install_headers('include/drillcpp.h', version_h)
   pkg = import('pkgconfig')

@@ -40,6 +40,8 @@ LAYERS = [
     ("rig_log",),                    # formation sensing from a rig log (the operating-point path)
     ("_state",),                     # estimate --state: the checkpoint file
     ("estimate",),
+    ("dashboard_feed", "dashboard_replay"),  # the dashboard's bounded store; a log replayed into a growing file
+    ("dashboard",),                  # drillcpp dashboard: the page's server over estimate_file with a sink
     ("sweeps",),
     ("demo",),
     ("cli",),
