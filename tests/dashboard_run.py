@@ -87,7 +87,8 @@ def page_state(drv) -> dict:
                 feed: document.getElementById('feed').textContent,
                 counter: Number(document.getElementById('points').dataset.count),
                 plotted: gd && gd.data ? Math.max(...gd.data.map(d => d.x ? d.x.length : 0)) : -1,
-                frames: window.drillcppDashboard ? window.drillcppDashboard.frames : -1};""")
+                frames: window.drillcppDashboard ? window.drillcppDashboard.frames : -1,
+                at: performance.now() / 1000};""")
 
 
 def wait_for(drv, test, timeout: float, step: float = 0.2) -> dict:

@@ -186,6 +186,17 @@ def test_the_real_observer_through_estimate_files_sink(tmp_path):
     assert all(1.75e3 < d < 1.7504e3 for d in f["depth_m"]) and any(m is not None for m in f["mse_Pa"])
 
 
+def test_formation_log_is_the_same_row_by_row_as_in_blocks(tmp_path):
+    whole = DashboardFeed(0.108, bin_m=0.05)
+    s = estimate_file(str(CASE), str(LOG), str(tmp_path / "a.csv"), sinks=[whole.sink], warn=lambda m: None)
+    by_row = DashboardFeed(0.108, bin_m=0.05)
+    sizes = []
+    estimate_file(str(CASE), str(LOG), str(tmp_path / "b.csv"), follow=io.Follow(idle_exit_s=0.0),
+                  sinks=[by_row.sink, lambda est, rows: sizes.append(len(est))], warn=lambda m: None)
+    assert set(sizes) == {1} and len(sizes) == s["rows"], "--follow gives one row a block"
+    assert by_row.formation() == whole.formation() != "null"
+
+
 # ---- the server on real sockets ----
 @pytest.fixture
 def served():

@@ -24,8 +24,8 @@ def drv():
 
 
 def test_replay_page_loads_grows_and_goes_lost_when_the_replay_ends(drv):
-    # 90 s of log at 9x: about 10 s of feed, then lost (the replay ended).
-    dash = Dashboard(str(CASE), "--replay", str(LOG), "--speed", "9", "--lost-after", "2")
+    # 90 s of log at 5x: 18 s of feed (room for a slow page load on a busy machine), then lost.
+    dash = Dashboard(str(CASE), "--replay", str(LOG), "--speed", "5", "--lost-after", "2")
     try:
         assert dash.url.startswith("http://127.0.0.1:")
         drv.get(dash.url)
@@ -36,7 +36,8 @@ def test_replay_page_loads_grows_and_goes_lost_when_the_replay_ends(drv):
         time.sleep(1.5)
         later = wait_for(drv, lambda s: s["plotted"] > first["plotted"], 10)
         assert later["counter"] >= later["plotted"] > first["plotted"]
-        assert later["frames"] > first["frames"]
+        rate = (later["frames"] - first["frames"]) / (later["at"] - first["at"])
+        assert rate >= 2.0, f"{rate:.1f} frames a second: the page must update at least twice a second"
         assert later["badge"] != "lost", later
         end = wait_for(drv, lambda s: s["badge"] == "lost", 30)
         assert "ended" in end["feed"], end

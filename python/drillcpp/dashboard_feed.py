@@ -59,6 +59,10 @@ INTERVALS = ("mu_s", "mu_k", "eps", "tob", "rpm_bit")
 KEYS = list(SERIES) + [f"{k}_{e}" for k in INTERVALS for e in ("lo", "hi")]
 #: Defaults: the last 6000 points (10 min at 10 Hz) in full, 2000 decimated before them.
 RING_POINTS, HISTORY_POINTS = 6000, 2000
+#: The log's columns the formation log reads (depth; MSE's speed, torque, ROP, WOB).
+FORMATION_ROWS = ("bit_depth_m", "hole_depth_m", "omega_td_rad_s", "tau_top_Nm", "tau_motor_Nm", "rop_m_s", "wob_N")
+#: Rows staged for the formation log before one add.
+STAGE_ROWS = 256
 #: The feed's state by the age of its last row: degraded after half of lost_after, lost after it.
 BADGES = HEALTH  # ok, degraded, lost
 
@@ -158,35 +162,68 @@ class DashboardFeed:
         self._error: str | None = None
         self._formation_json = "null"
         self._formation_rows = -1           # rows when the formation JSON was built
+        self._staged = 0                    # rows staged for the formation log
         self.rows = 0
 
     # ---- the estimate side ----
+    def _plan(self, rows: Mapping[str, np.ndarray]) -> None:
+        """At the first block: where each key comes from (gathers, not lookups, per block)."""
+        self._map = _resolve(self.est_columns, list(rows))
+        used = [(j, self._map[k]) for j, k in enumerate(KEYS) if k in self._map]
+        self._est_dst = [j for j, (src, _) in used if src == "est"]
+        self._est_src = [self.est_columns.index(col) for _, (src, col) in used if src == "est"]
+        self._row_keys = [(j, col) for j, (src, col) in used if src == "rows"]
+        self._a1 = [j for j, k in enumerate(KEYS) if k.startswith("eps") and k in self._map
+                    and self._map[k][1].startswith("a1_N")]
+        if self.flog is not None and not {"bit_depth_m", "hole_depth_m"} & set(rows):
+            self.flog = None  # no depth: no formation log
+        names = [k for k in FORMATION_ROWS if k in rows]
+        self._stage_est = np.empty((STAGE_ROWS, len(self.est_columns)))
+        self._stage_rows = {k: np.empty(STAGE_ROWS) for k in names}
+
     def sink(self, est: np.ndarray, rows: Mapping[str, np.ndarray]) -> None:
         """estimate_file's sink: takes one block (est must not be kept: its buffer is reused)."""
         n = len(est)
         if not n:
             return
         if self._map is None:
-            self._map = _resolve(self.est_columns, list(rows))
-        m = np.full((n, len(KEYS)), np.nan)
+            self._plan(rows)
         arr = np.asarray(est)
-        for j, key in enumerate(KEYS):
-            hit = self._map.get(key)
-            if hit is None:
-                continue
-            src, col = hit
-            v = arr[:, self.est_columns.index(col)] if src == "est" else np.asarray(rows[col], dtype=np.float64)
-            if key.startswith("eps") and col.startswith("a1_N"):
-                v = v / self.area if self.area else np.full(n, np.nan)
-            m[:, j] = v
+        m = np.full((n, len(KEYS)), np.nan)
+        m[:, self._est_dst] = arr[:, self._est_src]
+        for j, col in self._row_keys:
+            m[:, j] = rows[col]
+        if self._a1:
+            m[:, self._a1] = m[:, self._a1] / self.area if self.area else np.nan
         with self._lock:
             seq0 = self.ring.seq
             self.ring.add(m)
             self.history.add(np.column_stack([np.arange(seq0 + 1, seq0 + n + 1, dtype=np.float64), m]))
-            if self.flog is not None and {"bit_depth_m", "hole_depth_m"} & set(rows):
-                self.flog.add(Table(arr, self.est_columns), rows)
+            if self.flog is not None:
+                self._stage(arr, rows)
             self.rows += n
             self._last_wall = self.clock()
+
+    def _stage(self, arr: np.ndarray, rows: Mapping[str, np.ndarray]) -> None:
+        """Rows for the formation log, added STAGE_ROWS at a time (its add costs per call, not per row)."""
+        n = len(arr)
+        if self._staged + n > STAGE_ROWS:
+            self._flush()
+        if n > STAGE_ROWS:
+            self.flog.add(Table(arr, self.est_columns), {k: rows[k] for k in self._stage_rows})
+            return
+        i = self._staged
+        self._stage_est[i:i + n] = arr
+        for k, buf in self._stage_rows.items():
+            buf[i:i + n] = rows[k]
+        self._staged += n
+
+    def _flush(self) -> None:
+        if self._staged:
+            k = self._staged
+            self.flog.add(Table(self._stage_est[:k], self.est_columns),
+                          {name: buf[:k] for name, buf in self._stage_rows.items()})
+            self._staged = 0
 
     def end(self, why: str, error: bool = False) -> None:
         """The feed has ended (the replay or the follow is over, or an error stopped it)."""
@@ -242,6 +279,7 @@ class DashboardFeed:
             if self.flog is None:
                 return "null"
             if self._formation_rows != self.rows:
+                self._flush()
                 t = self.flog.table()
                 self._formation_json = ("{" + ",".join(f'"{c}":{_json_array(np.asarray(t[c]))}' for c in
                                         ("depth_m", "eps_Pa", "eps_std_Pa", "mse_Pa", "samples")) +

@@ -6,6 +6,7 @@
   const TIMEOUT_MS = 3000;      // a poll not answered by then counts as the server lost
   const MAX_POINTS = 9000;      // points kept per series in the page (the server's ring + history fit)
   const RPM = 60 / (2 * Math.PI), KNM = 1e-3, MPA = 1e-6;
+  const CONFIG = { displayModeBar: false, responsive: true };
   const state = { seq: 0, frames: 0, store: null, formation: null, errors: 0 };
   window.drillcppDashboard = state;
 
@@ -19,7 +20,7 @@
       { key: "tq_meas", name: "surface, measured", color: "#1d2330" },
       { key: "tq_model", name: "surface, model", color: "#2f7ed8", dash: "dot" },
       { key: "tob", name: "on bit, estimated", color: "#d0312d", band: true } ] },
-    { id: "plot-mu", title: "Side friction mu against t [s] (shaded: interval, when the observer gives one)", scale: 1, traces: [
+    { id: "plot-mu", title: "Side friction mu against t [s] (shaded: its interval, when given)", scale: 1, traces: [
       { key: "mu_s", name: "mu static", color: "#8e44ad", band: true },
       { key: "mu_k", name: "mu kinetic", color: "#16a085", band: true } ] },
     { id: "plot-eps", title: "Rock specific energy eps [MPa] against t [s]", scale: MPA, traces: [
@@ -123,13 +124,39 @@
     pts.dataset.count = String(n);
   }
 
-  function draw() {
+  // One plot per turn of the event loop (polls and the status run between them), the formation
+  // log (slow to draw, slow to change) at most every FORMATION_MS.
+  const FORMATION_MS = 2000, MAX_MARKERS = 1500;
+  const dirty = new Set();
+  let drawing = false, formationAt = -1e9;
+
+  function drawPlot(id) {
     const st = state.store;
-    for (const p of PLOTS) Plotly.react(p.id, traces(p, st), layout(p.title));
-    Plotly.react("plot-formation", formationTraces(st, state.formation),
+    const p = PLOTS.find(q => q.id === id);
+    if (p) return Plotly.react(p.id, traces(p, st), layout(p.title), CONFIG);
+    const k = Math.max(1, Math.ceil(st.t.length / MAX_MARKERS));  // every k-th estimate as a marker
+    const thin = { eps: st.eps.filter((_, i) => i % k === 0), depth: st.depth.filter((_, i) => i % k === 0) };
+    Plotly.react("plot-formation", formationTraces(thin, state.formation),
                  layout("Formation log (bins of " + (state.formation ? state.formation.bin_m + " m" : "-") + ")",
                         { yaxis: { title: { text: "bit depth [m]" }, autorange: "reversed" },
-                          xaxis: { title: { text: "eps and MSE [MPa], log scale" }, type: "log" } }));
+                          xaxis: { title: { text: "eps and MSE [MPa], log scale" }, type: "log" } }), CONFIG);
+  }
+
+  function drawNext() {
+    const id = dirty.values().next().value;
+    if (id === undefined) { drawing = false; return; }
+    dirty.delete(id);
+    const t0 = performance.now();
+    drawPlot(id);
+    state.drawMs = performance.now() - t0;
+    setTimeout(drawNext, 0);
+  }
+
+  function draw() {
+    for (const p of PLOTS) dirty.add(p.id);
+    const now = performance.now();
+    if (now - formationAt >= FORMATION_MS) { dirty.add("plot-formation"); formationAt = now; }
+    if (!drawing) { drawing = true; setTimeout(drawNext, 0); }
   }
 
   function lostServer(why) {
@@ -141,6 +168,7 @@
   }
 
   async function poll() {
+    const started = performance.now();
     const ctl = new AbortController();
     const timer = setTimeout(() => ctl.abort(), TIMEOUT_MS);
     try {
@@ -158,7 +186,7 @@
       lostServer(e.name === "AbortError" ? "no answer in " + TIMEOUT_MS / 1000 + " s" : String(e.message || e));
     } finally {
       clearTimeout(timer);
-      setTimeout(poll, POLL_MS);
+      setTimeout(poll, Math.max(0, POLL_MS - (performance.now() - started)));  // a poll every POLL_MS
     }
   }
   poll();
