@@ -12,6 +12,7 @@ import threading
 import time
 import urllib.error
 import urllib.request
+from importlib import resources
 
 import numpy as np
 import pytest
@@ -195,6 +196,15 @@ def test_formation_log_is_the_same_row_by_row_as_in_blocks(tmp_path):
                   sinks=[by_row.sink, lambda est, rows: sizes.append(len(est))], warn=lambda m: None)
     assert set(sizes) == {1} and len(sizes) == s["rows"], "--follow gives one row a block"
     assert by_row.formation() == whole.formation() != "null"
+
+
+def test_the_page_is_installed_with_the_package():
+    src = ROOT / "python" / "drillcpp" / "dashboard_static"
+    names = sorted(p.name for p in src.iterdir() if p.is_file())
+    assert {"index.html", "dashboard.js", "dashboard.css"} <= set(names)
+    for n in names:
+        installed = resources.files("drillcpp").joinpath("dashboard_static", n)
+        assert installed.is_file() and installed.read_bytes() == (src / n).read_bytes(), n
 
 
 # ---- the server on real sockets ----
