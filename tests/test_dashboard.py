@@ -104,7 +104,9 @@ def test_snapshot_is_strict_json_with_new_points_only_after_since():
     nxt = strict_json(feed.snapshot(30))
     assert not nxt["reset"] and nxt["seq"] == 33 and nxt["points"]["t"] == [3.0, 3.1, 3.2]
     assert nxt["history"]["t"] == []
-    assert strict_json(feed.snapshot(33))["points"]["t"] == []
+    last = strict_json(feed.snapshot(33, nxt["formation_rev"]))
+    assert last["points"]["t"] == [] and "formation" not in last, "the formation log only when it changed"
+    assert "formation" in strict_json(feed.snapshot(33, nxt["formation_rev"] - 1))
 
 
 def test_a_client_behind_the_ring_or_ahead_of_the_feed_gets_a_reset():
@@ -195,7 +197,7 @@ def test_formation_log_is_the_same_row_by_row_as_in_blocks(tmp_path):
     estimate_file(str(CASE), str(LOG), str(tmp_path / "b.csv"), follow=io.Follow(idle_exit_s=0.0),
                   sinks=[by_row.sink, lambda est, rows: sizes.append(len(est))], warn=lambda m: None)
     assert set(sizes) == {1} and len(sizes) == s["rows"], "--follow gives one row a block"
-    assert by_row.formation() == whole.formation() != "null"
+    assert by_row.formation()[1] == whole.formation()[1] != "null"
 
 
 def test_the_page_is_installed_with_the_package():

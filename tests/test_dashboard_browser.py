@@ -39,8 +39,9 @@ def test_replay_page_loads_grows_and_goes_lost_when_the_replay_ends(drv):
         rate = (later["frames"] - first["frames"]) / (later["at"] - first["at"])
         assert rate >= 2.0, f"{rate:.1f} frames a second: the page must update at least twice a second"
         assert later["badge"] != "lost", later
-        end = wait_for(drv, lambda s: s["badge"] == "lost", 30)
-        assert "ended" in end["feed"], end
+        wait_for(drv, lambda s: s["badge"] == "lost", 30)   # no row for --lost-after, then the replay's end
+        end = wait_for(drv, lambda s: s["feed"].startswith("ended"), 15)
+        assert end["badge"] == "lost" and "the replay ended" in end["feed"], end
         assert end["plotted"] == 900, end  # every row of the log, none lost on the way
         rc, err = dash.interrupt()
         assert rc == 130 and err.strip().endswith("drillcpp: interrupted") and "Traceback" not in err, err

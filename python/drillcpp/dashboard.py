@@ -13,7 +13,7 @@ outside it, with a socket timeout: a slow or stalled browser holds only its
 own thread, never the estimate.
 
 The page (dashboard_static/: index.html, dashboard.js, dashboard.css) polls
-GET /data?since=SEQ every 250 ms; its plots are plotly.js, served from the
+GET /data?since=SEQ&f=REV every 250 ms; its plots are plotly.js, served from the
 plotly package's own copy (plotly/package_data/plotly.min.js), so the page
 needs no network. Bound to 127.0.0.1 unless --host names another address
 and --allow-remote says so."""
@@ -106,10 +106,10 @@ class _Handler(BaseHTTPRequestHandler):
             if url.path == "/data":
                 q = parse_qs(url.query)
                 try:
-                    since = int(q.get("since", ["0"])[0])
+                    since, frev = int(q.get("since", ["0"])[0]), int(q.get("f", ["-1"])[0])
                 except ValueError:
-                    return self._send(400, b'{"error": "since must be a whole number"}', "application/json")
-                body = self.server.feed.snapshot(since).encode()
+                    return self._send(400, b'{"error": "since and f must be whole numbers"}', "application/json")
+                body = self.server.feed.snapshot(since, frev).encode()
                 return self._send(200, body, "application/json")
             name = "index.html" if url.path in ("/", "/index.html") else url.path[len("/static/"):] \
                 if url.path.startswith("/static/") else None

@@ -61,6 +61,8 @@ KEYS = list(SERIES) + [f"{k}_{e}" for k in INTERVALS for e in ("lo", "hi")]
 RING_POINTS, HISTORY_POINTS = 6000, 2000
 #: The log's columns the formation log reads (depth; MSE's speed, torque, ROP, WOB).
 FORMATION_ROWS = ("bit_depth_m", "hole_depth_m", "omega_td_rad_s", "tau_top_Nm", "tau_motor_Nm", "rop_m_s", "wob_N")
+#: The formation log's JSON is rebuilt at most this often [s] (a poll sends it only when it changed).
+FORMATION_EVERY_S = 1.0
 #: Rows staged for the formation log before one add.
 STAGE_ROWS = 256
 #: The feed's state by the age of its last row: degraded after half of lost_after, lost after it.
@@ -162,6 +164,7 @@ class DashboardFeed:
         self._error: str | None = None
         self._formation_json = "null"
         self._formation_rows = -1           # rows when the formation JSON was built
+        self._formation_rev, self._formation_at = 0, -math.inf
         self._staged = 0                    # rows staged for the formation log
         self.rows = 0
 
@@ -273,19 +276,25 @@ class DashboardFeed:
             "meta": self.meta,
         }
 
-    def formation(self) -> str:
-        """The formation log as JSON (null without the bit radius), rebuilt only when rows came."""
+    def formation(self, rev: int = -1) -> tuple[int, str | None]:
+        """(its revision, the formation log as JSON: null without the bit radius or a depth column; None
+        when the caller has revision rev already). Rebuilt when rows came, at most every FORMATION_EVERY_S."""
         with self._lock:
             if self.flog is None:
-                return "null"
-            if self._formation_rows != self.rows:
+                return 0, (None if rev == 0 else "null")
+            now = self.clock()
+            if self._formation_rows != self.rows and (self._formation_rev == 0 or
+                                                      now - self._formation_at >= FORMATION_EVERY_S):
                 self._flush()
                 t = self.flog.table()
                 self._formation_json = ("{" + ",".join(f'"{c}":{_json_array(np.asarray(t[c]))}' for c in
                                         ("depth_m", "eps_Pa", "eps_std_Pa", "mse_Pa", "samples")) +
                                         f',"bin_m":{self.flog.bin:.6g}' + "}")
-                self._formation_rows = self.rows
-            return self._formation_json
+                self._formation_rows, self._formation_at = self.rows, now
+                self._formation_rev += 1
+            if rev == self._formation_rev:
+                return rev, None
+            return self._formation_rev, self._formation_json
 
     def points(self, since: int) -> tuple[int, bool, np.ndarray, np.ndarray]:
         """(the last sequence number, reset, the history before the ring (on a reset), the ring's points
@@ -301,17 +310,20 @@ class DashboardFeed:
             hist = hist[:, 1:]
         return seq, reset, hist, pts
 
-    def snapshot(self, since: int = 0) -> str:
+    def snapshot(self, since: int = 0, formation_rev: int = -1) -> str:
         """The page's poll as JSON text: seq, reset, status, points (by KEYS, after since), history
-        (on a reset: the decimated points before the ring), formation."""
+        (on a reset: the decimated points before the ring), formation_rev and formation (only when it is
+        not the revision formation_rev the page has, or on a reset)."""
         seq, reset, hist, pts = self.points(since)
         status = self.status()
+        frev, flog = self.formation(-1 if reset else formation_rev)
 
         def cols(a: np.ndarray) -> str:
             return "{" + ",".join(f'"{k}":{_json_array(a[:, j], "%.10g" if k == "t" else "%.7g")}'
                                   for j, k in enumerate(KEYS)) + "}"
+        tail = f',"formation":{flog}' if flog is not None else ""
         return (f'{{"seq":{seq},"reset":{"true" if reset else "false"},"status":{json.dumps(status)},'
-                f'"points":{cols(pts)},"history":{cols(hist)},"formation":{self.formation()}}}')
+                f'"points":{cols(pts)},"history":{cols(hist)},"formation_rev":{frev}{tail}}}')
 
     def nbytes(self) -> int:
         """The bytes held by the ring and the history (the bounded part)."""

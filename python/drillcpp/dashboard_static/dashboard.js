@@ -1,4 +1,4 @@
-// drillcpp dashboard: polls /data?since=SEQ every POLL_MS and redraws (docs/DASHBOARD.md).
+// drillcpp dashboard: polls /data?since=SEQ&f=REV every POLL_MS and redraws (docs/DASHBOARD.md).
 // The server sends SI; the page shows RPM, kN m and MPa.
 "use strict";
 (function () {
@@ -7,7 +7,7 @@
   const MAX_POINTS = 9000;      // points kept per series in the page (the server's ring + history fit)
   const RPM = 60 / (2 * Math.PI), KNM = 1e-3, MPA = 1e-6;
   const CONFIG = { displayModeBar: false, responsive: true };
-  const state = { seq: 0, frames: 0, store: null, formation: null, errors: 0 };
+  const state = { seq: 0, frames: 0, store: null, formation: null, formationRev: -1, errors: 0 };
   window.drillcppDashboard = state;
 
   // Plots: traces by key of the server's points; band: <key>_lo/<key>_hi drawn as a shaded interval.
@@ -78,7 +78,8 @@
     const extra = state.store.t.length - MAX_POINTS;
     if (extra > 0) for (const k of keys) state.store[k].splice(0, extra);
     state.seq = msg.seq;
-    if (msg.formation !== undefined) state.formation = msg.formation;
+    if (msg.formation !== undefined) state.formation = msg.formation;  // sent only when it changed
+    state.formationRev = msg.formation_rev;
   }
 
   function fmt(v, s, digits) {
@@ -172,7 +173,8 @@
     const ctl = new AbortController();
     const timer = setTimeout(() => ctl.abort(), TIMEOUT_MS);
     try {
-      const r = await fetch("/data?since=" + state.seq, { cache: "no-store", signal: ctl.signal });
+      const r = await fetch("/data?since=" + state.seq + "&f=" + state.formationRev,
+                            { cache: "no-store", signal: ctl.signal });
       if (!r.ok) throw new Error("HTTP " + r.status);
       const msg = await r.json();
       const grew = msg.reset || msg.points.t.length > 0;
