@@ -5,6 +5,7 @@ estimate_file's sink, the server on real 127.0.0.1 sockets (files, errors,
 a stalled client that must not hold up the estimate), the replay's pacing,
 and the command's errors and Ctrl-C as a real process."""
 import json
+import signal
 import socket
 import subprocess
 import sys
@@ -384,3 +385,14 @@ def test_ctrl_c_is_interrupted_130_and_the_estimate_goes_on_meanwhile(tmp_path):
         dash.stop()
     assert rc == 130 and err.strip().splitlines()[-1] == "drillcpp: interrupted" and "Traceback" not in err, err
     assert len(out.read_text().splitlines()) == 901, "-o keeps every estimate row"
+
+
+def test_sigterm_is_terminated_143():
+    dash = Dashboard(str(CASE), "--replay", str(LOG), "--speed", "2")
+    try:
+        dash.p.send_signal(signal.SIGTERM)
+        _, err = dash.p.communicate(timeout=20)
+    finally:
+        dash.stop()
+    assert dash.p.returncode == 143 and err.strip().splitlines()[-1] == "drillcpp: terminated", err
+    assert "Traceback" not in err

@@ -260,7 +260,7 @@ def run(case_path: str, *, follow: str | None = None, replay: str | None = None,
                 why = f"the replay stopped: {player.error}"
             feed.end(why)
             if done:
-                done(summary)
+                done(summary if out_path else {**summary, "out_path": "the page only (-o EST.csv keeps them)"})
             while True:  # the page stays up until Ctrl-C
                 time.sleep(0.5)
         finally:
