@@ -153,8 +153,12 @@ def test_rig_state_is_na_without_its_column_and_shown_with_it():
     assert feed.status()["rig_state"] == "7"
 
 
+#: The estimate columns without any interval column (the observer may have some: a1_N_lo, ...).
+PLAIN = [c for c in EST_COLUMNS if not c.endswith(("_lo", "_hi"))]
+
+
 def test_interval_columns_are_picked_up_by_name_when_present():
-    cols = EST_COLUMNS + ["mu_kinetic_lo", "mu_kinetic_hi", "a1_N_lo", "a1_N_hi"]
+    cols = PLAIN + ["mu_kinetic_lo", "mu_kinetic_hi", "a1_N_lo", "a1_N_hi"]
     feed = DashboardFeed(0.1, est_columns=cols)
     e = est_block(4, columns=cols, mu_kinetic=0.3, mu_kinetic_lo=0.25, mu_kinetic_hi=0.34, a1_N_lo=0.4,
                   a1_N_hi=0.6)
@@ -165,8 +169,9 @@ def test_interval_columns_are_picked_up_by_name_when_present():
     assert s["values"]["eps_lo"] == pytest.approx(0.4 / (np.pi * 0.01))
     pts = strict_json(feed.snapshot(0))["points"]
     assert pts["mu_k_hi"] == [0.34] * 4 and pts["mu_s_lo"] == [None] * 4   # no interval: an empty band
-    plain = DashboardFeed(0.1)
-    plain.sink(est_block(2), rows_of(est_block(2)))
+    plain = DashboardFeed(0.1, est_columns=PLAIN)
+    e = est_block(2, columns=PLAIN)
+    plain.sink(e, rows_of(e, PLAIN))
     assert plain.status()["intervals"] == []
 
 
