@@ -116,8 +116,9 @@
     const scales = { rpm_bit: [RPM, 1], tob: [KNM, 2], mu_s: [1, 3], mu_k: [1, 3], eps: [MPA, 1] };
     for (const k in scales) {
       const [s, d] = scales[k];
-      set("i-" + k, st.intervals.includes(k) ? "interval " + fmt(v[k + "_lo"], s, d) + " to " +
-          fmt(v[k + "_hi"], s, d) : "no interval");
+      const lo = v[k + "_lo"], hi = v[k + "_hi"];
+      set("i-" + k, !st.intervals.includes(k) ? "no interval" : lo === null && hi === null ? "interval: none yet"
+          : "interval " + fmt(lo, s, d) + " to " + fmt(hi, s, d));
     }
     const n = state.store ? state.store.t.length : 0;
     const pts = document.getElementById("points");
