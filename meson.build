@@ -29,6 +29,7 @@ core_sources = files(
   'cpp/obs_input.cpp',
   'cpp/obs_health.cpp',
   'cpp/obs_supervisor.cpp',
+  'cpp/obs_friction.cpp',
   'cpp/obs_laws.cpp',
   'cpp/obs_stepper.cpp',
   'cpp/observer.cpp',

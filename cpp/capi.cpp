@@ -58,6 +58,7 @@ static_assert(kEstTime == DRILLCPP_EST_TIME && kEstOmegaTD == DRILLCPP_EST_OMEGA
                   kEstTauTop == DRILLCPP_EST_TAU_TOP && kEstHealth == DRILLCPP_EST_HEALTH &&
                   kEstFlags == DRILLCPP_EST_FLAGS && kEstMuExcited == DRILLCPP_EST_MU_EXCITED &&
                   kEstA1Lo == DRILLCPP_EST_A1_LO && kEstA2Hi == DRILLCPP_EST_A2_HI && kEstSplit == DRILLCPP_EST_SPLIT &&
+                  kEstMuKLo == DRILLCPP_EST_MU_K_LO && kEstMuKHi == DRILLCPP_EST_MU_K_HI &&
                   kEstColumns == DRILLCPP_EST_COLUMNS,
               "DRILLCPP_EST_* differ from EstColumn");
 static_assert(kFlagSpeedScale == DRILLCPP_FLAG_SPEED_SCALE && kFlagTorqueScale == DRILLCPP_FLAG_TORQUE_SCALE &&

@@ -41,6 +41,7 @@ class SplitFromFit {
     fit_ = points_.fit();
   }
   bool enabled() const { return s_.enabled; }
+  const Settings& settings() const { return s_; }
   // The string's off-bottom torque at a WOB (N; NaN: 0), kinetic mu and speed.
   double string_torque(double wob, double mu_k, double omega) const {
     const double x = std::isfinite(wob) && wob > 0 ? wob / s_.wob_step : 0.0;

@@ -100,6 +100,14 @@ SplitFromFit::Settings split_settings(const Model& m, const ObserverParams& p) {
   return s;
 }
 
+// mu_k's windows: the split's contact torque with no WOB and its drag.
+FrictionWindows::Settings friction_settings(const SplitFromFit::Settings& split) {
+  FrictionWindows::Settings s;
+  s.contact = std::max(split.contact.front(), 1.0);
+  s.drag = split.drag;
+  return s;
+}
+
 InputConditioner::Settings input_settings(const Model& m, const ObserverParams& p) {
   InputConditioner::Settings s;
   s.input = p.input;
@@ -124,7 +132,8 @@ Observer::Observer(const CaseSpec& spec, const ObserverParams& p)
       supervisor_({p_.settle_s, model_->initial_bit_depth, model_->hole_depth}),
       laws_(laws_settings(*model_, p_, contact_at_wob0(*model_))),
       stepper_(model_, {p_.junction_gain, p_.top_reflection}),
-      split_(split_settings(*model_, p_)) {
+      split_(split_settings(*model_, p_)),
+      friction_(friction_settings(split_.settings())) {  // split_ is built first (member order)
   p_.validate();  // after the model's checks, as their messages come first
   scratch_.setZero(model_->grid.nodes);
   reset();
@@ -137,6 +146,7 @@ void Observer::reset() {
   supervisor_.reset();
   laws_.reset();
   split_.reset();
+  friction_.reset();
   held_ = OperatingFit{};
   phase_changed();
   started_ = false;
@@ -253,8 +263,10 @@ void Observer::update(double* m, double* est, bool defer) {
   for (std::int64_t i = 0; i < steps; ++i)
     internal_step(valid, valid ? input_.omega_f() : input_.omega_hold(), input_.tau0_hold(), wc_bit, rop, on_bottom,
                   windowed);
-  // A dropout or a gap ends the split's window without a point.
+  // A dropout or a gap ends the split's window without a point, and mu_k's.
   if (split_.enabled() && (gap || !valid)) split_.sample(t, 0.0, 0.0, 0.0, false, false, NAN, NAN, 0.0);
+  if (gap || !valid) friction_.sample(t, 0.0, 0.0, false);
+  else friction_.sample(t, input_.omega_f(), tau0, supervisor_.phase() == Phase::OffBottomTuning);
   if (valid) {
     input_.hold();
     flags |= input_.check(m, tau0, rop, rotating, on_bottom, dtm, laws_.mu_k());
@@ -318,6 +330,8 @@ void Observer::update(double* m, double* est, bool defer) {
   est[kEstA2Lo] = pinned ? held_.a2_lo : NAN;
   est[kEstA2Hi] = pinned ? held_.a2_hi : NAN;
   est[kEstSplit] = split_.enabled() ? static_cast<double>(split_.fit().status) : -1.0;
+  est[kEstMuKLo] = friction_.interval().lo;
+  est[kEstMuKHi] = friction_.interval().hi;
 }
 
 }  // namespace drillcpp

@@ -13,6 +13,7 @@
 //   cpp/obs_laws.hpp        the adaptive laws: estimates, gains, regressor ring, excitation
 //   cpp/obs_stepper.hpp     the windowed stepper: the string, windows, deferred replay, sync
 //   cpp/obs_split.hpp       the a1/a2 split from operating points (observer.split = fit)
+//   cpp/obs_friction.hpp    mu_k's interval from steady windows off bottom
 // The Observer itself owns only the sample clock (started, the last time)
 // and when the state is to be (re)initialised.
 #pragma once
@@ -24,6 +25,7 @@
 
 #include "case_spec.hpp"
 #include "model.hpp"
+#include "obs_friction.hpp"
 #include "obs_health.hpp"
 #include "obs_input.hpp"
 #include "obs_laws.hpp"
@@ -38,7 +40,7 @@ namespace drillcpp {
 
 enum EstColumn { kEstTime = 0, kEstOmegaTD, kEstOmegaBit, kEstTauBit, kEstBitAngle, kEstMuS, kEstMuK, kEstA1, kEstA2,
                  kEstPhase, kEstError, kEstValid, kEstA1Excited, kEstOnBottom, kEstTauTop, kEstHealth, kEstFlags,
-                 kEstMuExcited, kEstA1Lo, kEstA1Hi, kEstA2Lo, kEstA2Hi, kEstSplit, kEstColumns };
+                 kEstMuExcited, kEstA1Lo, kEstA1Hi, kEstA2Lo, kEstA2Hi, kEstSplit, kEstMuKLo, kEstMuKHi, kEstColumns };
 
 class Observer {
  public:
@@ -94,8 +96,9 @@ class Observer {
     AdaptiveLaws& laws;
     WindowedStepper& stepper;
     SplitFromFit& split;
+    FrictionWindows& friction;
   };
-  Pieces pieces() { return {input_, health_, supervisor_, laws_, stepper_, split_}; }
+  Pieces pieces() { return {input_, health_, supervisor_, laws_, stepper_, split_, friction_}; }
   const SplitFromFit& split() const { return split_; }
 
  private:
@@ -121,6 +124,7 @@ class Observer {
   AdaptiveLaws laws_;
   WindowedStepper stepper_;
   SplitFromFit split_;
+  FrictionWindows friction_;
   OperatingFit held_;  // the last fit that held (status Ok): the a1, a2 given out while a1 is pinned
   Eigen::ArrayXd scratch_;  // per node, for the warm start
   bool started_ = false, need_init_ = true, rejoin_ = false;
@@ -139,6 +143,7 @@ void Observer::serialize(A& a) {
   supervisor_.serialize(a);
   laws_.serialize(a);
   split_.serialize(a);
+  friction_.serialize(a);
   a.io(held_.a1), a.io(held_.a1_lo), a.io(held_.a1_hi), a.io(held_.a2), a.io(held_.a2_lo), a.io(held_.a2_hi);
   a.io(started_), a.io(t_last_), a.io(need_init_), a.io(rejoin_);
   if (a.reading()) phase_changed();

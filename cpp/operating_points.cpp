@@ -7,10 +7,7 @@
 
 namespace drillcpp {
 
-namespace {
-
-// Student's t quantile for a two-sided interval of `confidence` with `dof`
-// degrees of freedom: tables to 30, then t_inf + (t_30 - t_inf) 30 / dof
+// Tables to 30 degrees of freedom, then t_inf + (t_30 - t_inf) 30 / dof
 // (within 0.1 % of the exact quantile beyond 30; tests/test_operating_points.py
 // checks the table against scipy).
 double t_quantile(double confidence, int dof) {
@@ -29,8 +26,6 @@ double t_quantile(double confidence, int dof) {
   if (dof <= 30) return t[dof];
   return tinf + (t[30] - tinf) * 30.0 / dof;
 }
-
-}  // namespace
 
 const char* op_status_text(OpStatus s) {
   switch (s) {

@@ -67,6 +67,9 @@ enum class OpStatus {
   StickSlip = 5,      // no point yet, and on-bottom windows were left out for stick-slip
 };
 const char* op_status_text(OpStatus s);
+// Student's t quantile of a two-sided interval of `confidence` (0.90, 0.95 or
+// 0.99) with `dof` degrees of freedom (NaN for dof <= 0).
+double t_quantile(double confidence, int dof);
 
 struct OperatingPoint {
   double x = 0, tau = 0, depth = 0, wob = 0, t = 0;  // V/omega, mean torque on bit, mid depth, mean WOB, end time

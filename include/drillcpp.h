@@ -294,7 +294,9 @@ extern "C" {
 #define DRILLCPP_EST_A2_LO 20      /* a2's 90 % interval, N m (the level's a2 with the fit's a1 interval) */
 #define DRILLCPP_EST_A2_HI 21
 #define DRILLCPP_EST_SPLIT 22      /* -1: a1 from the gradient law (observer.split = gradient, or no fit yet); else the latest fit's DRILLCPP_OP_* status, 0 (OK): a1 pinned to it */
-#define DRILLCPP_EST_COLUMNS 23
+#define DRILLCPP_EST_MU_K_LO 23    /* mu_k's 90 % interval from the steady windows of rotation off bottom; NaN before three (ABI 1.9) */
+#define DRILLCPP_EST_MU_K_HI 24
+#define DRILLCPP_EST_COLUMNS 25
 
 /* Health of an estimate row (ABI 1.1) */
 #define DRILLCPP_HEALTH_OK 0       /* closed loop, adapting or settled */

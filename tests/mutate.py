@@ -297,6 +297,9 @@ MUTANTS = [
            "if (false) {", "operating points: stick-slip windows made points"),
     Mutant("cpp/observer.cpp", "if (split_.enabled() && (gap || !valid)) split_.sample(",
            "if (false) split_.sample(", "observer split: a dropout left inside an operating-point window"),
+    Mutant("cpp/obs_friction.cpp", "mu_[static_cast<std::size_t>(count_ % kMaxWindows)] = (m - s_.drag * w) / s_.contact;",
+           "mu_[static_cast<std::size_t>(count_ % kMaxWindows)] = m / s_.contact;",
+           "mu_k's windows: the viscous drag counted as side friction"),
 ]
 
 

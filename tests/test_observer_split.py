@@ -155,3 +155,34 @@ def test_a_misspelt_split_is_refused_naming_the_choices(tmp_path):
     c.observer = dc.ObserverSettings(split="fitted")
     with pytest.raises(dc.DrillcppError, match=r"\[observer\] split must be one of fit,gradient.*fitted"):
         dc.Observer(c)
+
+
+def test_mu_k_interval_from_off_bottom_windows_holds_the_truth():
+    """mu_kinetic_lo/_hi (cpp/obs_friction.hpp): NaN until three steady 20 s
+    windows off bottom, then Student's t over the window estimates. On the paper
+    case rotating off bottom at 100 RPM, with 1 % noise on speed and torque, the
+    truth 0.29 lies inside in at least 18 of 20 noise draws (measured 20 of 20;
+    the half-width is about 1.3e-4: the windows of a steady simulation agree)."""
+    c = dc.Case.load(str(CASE))
+    c.drilling.rop_m_h = 0.0
+    c.drilling.hole_depth_m = float(c.value("drilling.bit_depth_m")) + 50.0
+    c.top_drive.setpoint_rpm = [[0.0, 0.0], [5.0, 100.0]]
+    truth = dc.simulate(c, 300.0)
+    base = {k: np.array(truth[k]) for k in ("t_s", "omega_td_rad_s", "tau_top_Nm", "rop_m_s", "wob_N",
+                                            "bit_depth_m", "hole_depth_m")}
+    inside = 0
+    for seed in range(20):
+        rng = np.random.default_rng(seed)
+        d = dict(base)
+        for k in ("omega_td_rad_s", "tau_top_Nm"):
+            d[k] = base[k] * (1 + 0.01 * rng.standard_normal(len(base[k])))
+        oc = c.copy()
+        oc.observer = dc.ObserverSettings(mu_static=0.3, mu_kinetic=0.2, input="surface-torque")
+        meas, oc = measurement_matrix(oc, d)
+        with dc.Observer(oc) as obs:
+            est = obs.run(meas)
+        lo, hi = np.asarray(est["mu_kinetic_lo"]), np.asarray(est["mu_kinetic_hi"])
+        assert np.all(np.isnan(lo[: int(40 / 0.01)]))          # fewer than three windows in the first 40 s
+        assert np.isfinite(lo[-1]) and lo[-1] < hi[-1] and hi[-1] - lo[-1] < 0.01
+        inside += lo[-1] < c.friction.mu_kinetic < hi[-1]
+    assert inside >= 18, inside

@@ -28,8 +28,9 @@ def test_every_shipped_case_has_a_reference():
 #: Estimate columns added since the reference was written, the one named difference
 #: (ABI 1.9, docs/OBSERVER.md "The split from operating points"): the reference's
 #: 18 columns must be unchanged, and in a 30 s run no fit holds (no two levels
-#: of V/omega), so the intervals are NaN and `split` is a status other than 0.
-ADDED_EST = ["a1_N_lo", "a1_N_hi", "a2_Nm_lo", "a2_Nm_hi", "split"]
+#: of V/omega), so the intervals are NaN and `split` is a status other than 0;
+#: mu_k's interval needs three 20 s windows off bottom, so it is NaN too.
+ADDED_EST = ["a1_N_lo", "a1_N_hi", "a2_Nm_lo", "a2_Nm_hi", "split", "mu_kinetic_lo", "mu_kinetic_hi"]
 
 
 @pytest.mark.parametrize("case", CASES, ids=[f.stem for f in CASES])
@@ -37,7 +38,7 @@ def test_outputs_equal_the_reference(case):
     sim, est = rows(case)
     assert list(dc.EST_COLUMNS[-len(ADDED_EST):]) == ADDED_EST
     added, est = est[:, -len(ADDED_EST):], est[:, :-len(ADDED_EST)]
-    assert np.all(np.isnan(added[:, :4])) and np.all(np.isin(added[:, 4], [1, 2, 3, 5])), case.stem
+    assert np.all(np.isnan(added[:, [0, 1, 2, 3, 5, 6]])) and np.all(np.isin(added[:, 4], [1, 2, 3, 5])), case.stem
     for name, got in (("sim", sim), ("est", est)):
         want = REF[f"{case.stem}__{name}"]
         assert got.shape == want.shape

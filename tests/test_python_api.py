@@ -51,7 +51,8 @@ KINDS = [("COL", "SIM_COLUMNS", dc.COLUMNS), ("EST", "EST_COLUMNS", dc.EST_COLUM
          ("MEAS", "MEAS_COLUMNS", dc.MEAS_COLUMNS), ("IN", "SIM_INPUTS", dc.INPUTS),
          ("PROF", None, dc.PROFILE_COLUMNS)]
 DIMENSIONLESS = {"on_bottom", "ssi", "mu_static", "mu_kinetic", "phase", "valid", "a1_excited", "health", "flags",
-                 "mu_excited", "command", "bit_contact", "split"}
+                 "mu_excited", "command", "bit_contact", "split",
+                 "mu_kinetic_lo", "mu_kinetic_hi"}
 UNIT = re.compile(r"_(s|m|rad|rad_s|m_s|N|Nm|N_m)(_lo|_hi)?$")  # an interval's ends carry its column's unit
 
 

@@ -140,7 +140,7 @@ static int pieces_restore(const char* what, const drillcpp::CaseSpec& spec, cons
   const std::size_t rows = meas.size() / drillcpp::kMeasColumns, ahead = 300;
   std::vector<double> m(drillcpp::kMeasColumns), est(drillcpp::kEstColumns);
   const char* names[] = {"input conditioning", "health", "supervisor", "adaptive laws", "windowed stepper",
-                         "split from operating points"};
+                         "split from operating points", "friction windows"};
   int saves = 0, pending = 0, with_points = 0;
   for (std::size_t i = 0; i < rows; ++i) {
     if (i > 0 && i % every == 0) {
@@ -172,7 +172,9 @@ static int pieces_restore(const char* what, const drillcpp::CaseSpec& spec, cons
             {static_cast<double>(p.health.event_count()), static_cast<double>(q.health.event_count())},
             {p.laws.a1_pinned() * 1.0, q.laws.a1_pinned() * 1.0},
             {static_cast<double>(p.split.points()), static_cast<double>(q.split.points())},
-            {static_cast<double>(p.split.fit().status), static_cast<double>(q.split.fit().status)}};
+            {static_cast<double>(p.split.fit().status), static_cast<double>(q.split.fit().status)},
+            {p.friction.interval().lo, q.friction.interval().lo}, {p.friction.interval().hi, q.friction.interval().hi},
+            {static_cast<double>(p.friction.interval().windows), static_cast<double>(q.friction.interval().windows)}};
         with_points += p.split.points() > 0;
         for (std::size_t k = 0; k < sizeof shown / sizeof shown[0]; ++k)
           if (std::memcmp(&shown[k][0], &shown[k][1], sizeof(double)) != 0) {
@@ -182,7 +184,7 @@ static int pieces_restore(const char* what, const drillcpp::CaseSpec& spec, cons
       }
       Observer a = run;
       const std::vector<double> want = rows_and_state(a, meas, i, ahead);
-      for (int k = 0; k < 6; ++k) {
+      for (int k = 0; k < 7; ++k) {
         Observer c = run;
         Observer::Pieces to = c.pieces(), from = fresh.pieces();
         switch (k) {
@@ -191,7 +193,8 @@ static int pieces_restore(const char* what, const drillcpp::CaseSpec& spec, cons
           case 2: to.supervisor = from.supervisor; break;
           case 3: to.laws = from.laws; break;
           case 4: to.stepper = from.stepper; break;
-          default: to.split = from.split; break;
+          case 5: to.split = from.split; break;
+          default: to.friction = from.friction; break;
         }
         if (!same(rows_and_state(c, meas, i, ahead), want)) {
           std::fprintf(stderr, "%s: the %s restored alone at row %zu differs: a member missing from its serialize()\n",
