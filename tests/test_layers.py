@@ -30,7 +30,8 @@ LAYERS = [
     ("reference", "simulator", "observer", "operating_points", "formation"),
     ("io.channels",),                # channels, channel maps, column resolution
     ("io.log",),                     # Log: clock, nulls, conversion to SI
-    ("io.csv", "io.las", "io.witsml", "io.writers"),
+    ("io.csv", "io.las", "io.witsml", "io.writers", "io.wits0", "io.wits0_server"),
+    ("io.wits0_source",),            # a live WITS0 feed as a Log (TCP, stdin, a serial device)
     ("io.read",),                    # open_log, read_log: the format by content
     ("io.survey",),                  # read_survey, write_survey
     ("io",),                         # drillcpp.io: every reader and writer by name
@@ -40,8 +41,10 @@ LAYERS = [
     ("rig_log",),                    # formation sensing from a rig log (the operating-point path)
     ("_state",),                     # estimate --state: the checkpoint file
     ("estimate",),
+    ("wits0_out",),                  # the estimates as WITS0 frames; a log played as a WITS0 source
     ("sweeps",),
     ("demo",),
+    ("cli_wits0",),                  # the command line's WITS0 parts (for cli)
     ("cli",),
     ("__init__", "__main__"),
 ]

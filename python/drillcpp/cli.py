@@ -14,7 +14,7 @@ import sys
 import threading
 from typing import Any, NoReturn, TextIO
 
-from . import io, rig_log, rigstate, sweeps
+from . import cli_wits0, io, rig_log, rigstate, sweeps
 from ._ffi import DrillcppError, InvalidInputError, ffi, lib
 from ._stream import Decimator, check_disk
 from ._table import COLUMNS, Table
@@ -108,6 +108,11 @@ def _print_replay(summaries: list[dict[str, Any]]) -> int:
 
 
 def cmd_estimate(args: argparse.Namespace) -> int:
+    if (args.data is None) == (args.wits0 is None):
+        raise InvalidInputError("estimate reads --data LOG or --wits0 SOURCE: give one of them" +
+                                (" (not both)" if args.data else ""))
+    if args.wits0 is not None or args.wits0_out is not None:
+        return cli_wits0.estimate(args, Progress("estimating"), estimate_line, printable)
     check_plot_path(args.plot)
     check_plot_path(args.formation_plot)
     many = os.path.isdir(args.data) or any(c in args.data for c in "*?[") or args.scheduler or args.workers
@@ -227,6 +232,14 @@ def cmd_map(args: argparse.Namespace) -> int:
 
 
 def cmd_replay(args: argparse.Namespace) -> int:
+    if args.wits0_serve is not None:
+        return cli_wits0.replay(args, printable)
+    if args.folder is None or args.output is None:
+        raise InvalidInputError("replay takes CASE FOLDER -o OUTDIR (the observer over a folder of logs), or LOG "
+                                "--wits0-serve PORT (a log played as a WITS0 source)")
+    for flag, value in (("--speed", args.speed), ("--clients", args.clients)):
+        if value is not None:
+            raise InvalidInputError(f"{flag} is for replay LOG --wits0-serve PORT")
     return _print_replay(sweeps.replay(Case.load(args.case), args.folder, args.output, scheduler=args.scheduler,
                                        workers=args.workers, progress=Progress("replay"), wait_s=args.task_timeout,
                                        channel_map=args.map, path=args.path))
@@ -301,12 +314,21 @@ def _add_sweep_commands(sub: Any) -> None:
     m.add_argument("--task-timeout", **waits)
     m.add_argument("--no-plot", action="store_true", help="only the CSV files [flag]")
     m.set_defaults(func=cmd_map)
-    r = sub.add_parser("replay", help="run the observer over every log of a folder, in parallel",
-                       description="drillcpp estimate over each FOLDER/*.csv, *.las, *.xml, writing "
-                                   "OUTDIR/NAME_est.csv.")
-    r.add_argument("case", help=CASE_HELP)
-    r.add_argument("folder", help="logs [directory of CSV, LAS or WITSML files, as `drillcpp estimate --data`]")
-    r.add_argument("-o", "--output", required=True, help="estimates [directory: NAME_est.csv per log]")
+    r = sub.add_parser("replay", help="run the observer over every log of a folder, in parallel; or play a log "
+                                      "as a WITS0 source",
+                       usage="drillcpp replay CASE FOLDER -o OUTDIR [--scheduler ...] [--workers N] [--map M]\n"
+                             "       drillcpp replay LOG --wits0-serve PORT [--speed X] [--map M] "
+                             "[--wits0-units U] [--clients N]",
+                       description="Two forms. CASE FOLDER -o OUTDIR: drillcpp estimate over each FOLDER/*.csv, "
+                                   "*.las, *.xml, writing OUTDIR/NAME_est.csv. LOG --wits0-serve PORT: plays one "
+                                   "log as a rig's WITS0 source (record 01 frames, docs/WITS0.md) on "
+                                   "127.0.0.1:PORT, no case needed, for tests and demos.")
+    r.add_argument("case", metavar="CASE|LOG", help=CASE_HELP + "; with --wits0-serve: the log to play [CSV, LAS "
+                                                               "or WITSML file]")
+    r.add_argument("folder", nargs="?", help="logs [directory of CSV, LAS or WITSML files, as `drillcpp estimate "
+                                             "--data`; not with --wits0-serve]")
+    r.add_argument("-o", "--output", help="estimates [directory: NAME_est.csv per log; not with --wits0-serve]")
+    cli_wits0.add_replay_options(r)
     r.add_argument("--scheduler", **where)
     r.add_argument("--workers", type=int, help="local processes [count; default: one per core]")
     r.add_argument("--task-timeout", **waits)
@@ -395,8 +417,8 @@ def parser() -> argparse.ArgumentParser:
                        epilog=EPILOG_ESTIMATE + "\n\n" + EPILOG_DATA,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     e.add_argument("case", help=CASE_HELP)
-    e.add_argument("--data", required=True,
-                   help="measured log [CSV, LAS 2.0 or WITSML 1.4.1 file: a time, the surface speed and a torque; "
+    e.add_argument("--data",
+                   help="measured log (or --wits0) [CSV, LAS 2.0 or WITSML 1.4.1 file: a time, the surface speed and a torque; "
                         "optional ROP, bit and hole depth, WOB, on bottom; rig names and units or drillcpp's SI "
                         "columns t_s, omega_td_rad_s, tau_top_Nm or tau_motor_Nm, ...]")
     e.add_argument("--map", help=MAP_HELP)
@@ -440,6 +462,7 @@ def parser() -> argparse.ArgumentParser:
     e.add_argument("--broomstick", metavar="PNG",
                    help="operating-point path: a broomstick plot, off-bottom torque and hook load against depth "
                         "with the model's curves for mu = 0.1 ... 0.5 [image file; needs 'drillcpp[plot]']")
+    cli_wits0.add_estimate_options(e)
     e.set_defaults(func=cmd_estimate)
     v = sub.add_parser("survey", help="convert a vendor survey (CSV or LAS) to the core's survey CSV",
                        description="Reads a survey export (columns such as 'MD (ft)', 'Inc', 'Azi'; CSV or LAS) "

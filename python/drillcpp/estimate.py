@@ -256,7 +256,8 @@ def estimate_file(case_path: str, data_path: str, out_path: str, plot_path: str 
                   state_path: str | None = None, follow: "io.Follow | None" = None,
                   formation_path: str | None = None, formation_bin: str | float | None = None,
                   formation_plot: str | None = None, state_every: int | None = None,
-                  sinks: Sequence[Callable[[np.ndarray, dict[str, np.ndarray]], Any]] = ()) -> dict[str, Any]:
+                  sinks: Sequence[Callable[[np.ndarray, dict[str, np.ndarray]], Any]] = (),
+                  wits0: "io.Wits0Source | None" = None) -> dict[str, Any]:
     """The CLI's estimate: reads the log (drillcpp.io.open_log: CSV, LAS or WITSML;
     columns by the case's [log] map, then channel_map (a ChannelMap or a map
     file's path) on top, then the built-in aliases), runs the observer and writes
@@ -304,12 +305,18 @@ def estimate_file(case_path: str, data_path: str, out_path: str, plot_path: str 
     sinks: callables sink(est, rows) given every block of estimate rows as it is
     written (est: an (n, len(EST_COLUMNS)) array in SI; rows: the log's columns
     of the same n rows by SI name): the live outputs (a WITS0 server, the
-    dashboard) beside the file. A sink must not keep est (its buffer is reused)."""
+    dashboard) beside the file. A sink must not keep est (its buffer is reused).
+
+    wits0: a live WITS0 feed (an io.Wits0Source; data_path its url) read as
+    follow reads a CSV feed: row by row, each estimate written and flushed;
+    its item map replaces the case's [log] table and channel_map; summary
+    "wits0" has its counts (frames, faults, time source)."""
     case = Case.load(case_path)
     warn = warn or _warn
     _distinct_outputs(data_path, {"-o": out_path, "--plot": plot_path, "--formation-log": formation_path,
                                   "--formation-plot": formation_plot, "--state": state_path})
     state = StateFile(state_path) if state_path else None
+    follow = follow or wits0  # a WITS0 feed is live: written row by row, flushed
     if state_every is not None and not (follow and state):
         raise InvalidInputError("--state-every needs --follow and --state (a batch run writes its output, and so "
                                 "its state, only at the end)")
@@ -320,7 +327,7 @@ def estimate_file(case_path: str, data_path: str, out_path: str, plot_path: str 
     # one map serves both paths: the rig-state channels it names are the operating-point path's, not read here
     cmap = dataclasses.replace(cmap, entries={k: v for k, v in cmap.entries.items() if k in io.LOG_CHANNELS})
     io.output_column("t_s", units)  # a bad unit system fails before the run
-    with io.open_log(data_path, cmap, io.ESTIMATE_NEEDS, warn, follow=follow) as log:
+    with io.open_log(data_path, cmap, io.ESTIMATE_NEEDS, warn, follow=None if wits0 else follow, wits0=wits0) as log:
         case, cols = plan(case, log.names)
         flog = _formation_log(case, log.names, formation_bin, units) if formation_path or formation_plot else None
         src = [log.names.index(k) for k in cols.values()]
@@ -354,7 +361,9 @@ def estimate_file(case_path: str, data_path: str, out_path: str, plot_path: str 
                             rows = int(len(data) * log.size / max(1, log.consumed)) + 1
                             check_disk(out_path, rows, ne)
                         writer = io.open_output(out_path, EST_COLUMNS, units,
-                                                _meta(case_path, data_path, origin), live=bool(follow))
+                                                {**_meta(case_path, data_path, origin),
+                                                 **({"time_source": wits0.time_source} if wits0 else {})},
+                                                live=bool(follow))
                     if resumed is not None:  # rows the saved state has seen already
                         new = data[:, src[0]] > resumed
                         lines, data = lines[new], data[new]
@@ -423,7 +432,7 @@ def estimate_file(case_path: str, data_path: str, out_path: str, plot_path: str 
     return {"rows": n, "skipped": run.skipped, "degraded": float(deg), "lost": float(lost), "last": last,
             "events": events, "columns": columns, "time_origin": origin, "out_path": out_path,
             "plot_path": plot_path, "resumed_after": resumed,
-            "formation_bins": len(ft) if flog is not None else None}
+            "formation_bins": len(ft) if flog is not None else None, "wits0": wits0.stats if wits0 else None}
 
 
 def _formation_log(case: Case, names: Iterable[str], bin_len: str | float | None, units: str):

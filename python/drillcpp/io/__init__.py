@@ -33,7 +33,9 @@ InvalidInputError naming the file, the line and the column.
 The modules, each importing only those before it: drillcpp.units (rig units
 through pint), channels (channels, maps, columns to channels), log (the Log:
 clock, nulls, SI), csv, las, witsml (the readers), writers (CSV and LAS out),
-read (open_log, read_log), survey (read_survey, write_survey). This package
+read (open_log, read_log), survey (read_survey, write_survey); wits0 (WITS
+level 0 frames: items, parser, writer) and wits0_source (a live WITS0 feed
+as a Log: TCP, standard input, a serial device). This package
 hands their names on: ``drillcpp.io.read_log`` and the rest."""
 from ..units import QUANTITIES, normalise_unit, unit_factor
 from .channels import (ALIASES, ESTIMATE_NEEDS, LOG_CHANNELS, NULL_NUMBERS, NULL_WORDS, RIG_CHANNELS, SURVEY_CHANNELS,
@@ -43,6 +45,10 @@ from .las import LAS_VERSIONS, MAX_LAS_HEADER_ITEMS, MAX_LAS_HEADER_LINE
 from .log import MAX_WHOLE_FILE_BYTES, UTC, Log, iso
 from .read import open_log, read_log, sniff_format
 from .survey import read_survey, write_survey
+from .wits0 import ITEMS as WITS0_ITEMS
+from .wits0 import ItemMap, format_frame
+from .wits0_source import TIME_MODES as WITS0_TIME_MODES
+from .wits0_source import Wits0Log, Wits0Source, open_source
 from .writers import UNIT_SYSTEMS, LasWriter, Output, open_output, output_column, write_table
 
 __all__ = [
@@ -55,6 +61,8 @@ __all__ = [
     "QUANTITIES", "normalise_unit", "unit_factor",
     # surveys
     "read_survey", "write_survey",
+    # WITS level 0 feeds (docs/WITS0.md)
+    "Wits0Source", "Wits0Log", "open_source", "ItemMap", "format_frame", "WITS0_ITEMS", "WITS0_TIME_MODES",
     # writing
     "open_output", "write_table", "output_column", "Output", "LasWriter", "UNIT_SYSTEMS",
     # limits of the readers

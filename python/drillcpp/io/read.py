@@ -15,6 +15,7 @@ from .csv import CsvLog, Follow
 from .las import _las_columns
 from .log import Log, _WholeLog, _bom_encoding, _is_number, _warn
 from .witsml import _witsml_columns
+from .wits0_source import Wits0Source, open_source
 
 
 def sniff_format(path: str) -> str:
@@ -41,12 +42,17 @@ def sniff_format(path: str) -> str:
 
 def open_log(path: str, channel_map: ChannelMap | None = None, needs: Sequence[str | tuple[str, ...]] = ("time",),
              warn: Callable[[str], Any] | None = None, block: int = LOG_BLOCK_ROWS,
-             channels: Mapping[str, Channel] = LOG_CHANNELS, follow: Follow | None = None) -> Log:
+             channels: Mapping[str, Channel] = LOG_CHANNELS, follow: Follow | None = None,
+             wits0: Wits0Source | None = None) -> Log:
     """Opens a log (CSV, LAS 2.0 or WITSML 1.4.1, by its content) for reading block
     by block. needs: the channels it must have (a tuple: one of them), e.g.
     ESTIMATE_NEEDS. The columns it leaves unused are warned once (warn(message),
     default a DrillcppWarning). follow: a live CSV feed (a Follow; path "-" is
-    standard input), read row by row as it grows."""
+    standard input), read row by row as it grows. wits0: a live WITS0 feed (a
+    Wits0Source: tcp://HOST:PORT, "-" or a serial device; io.wits0_source),
+    one row per frame as it arrives; its own item map replaces channel_map."""
+    if wits0 is not None:
+        return open_source(wits0, needs, warn, channels)
     cmap = channel_map or ChannelMap()
     if follow:
         log: Log = CsvLog(path, cmap, channels, needs, block, follow, warn)
