@@ -97,12 +97,14 @@ if python_build
           'python/drillcpp/rigstate.py', 'python/drillcpp/friction.py', 'python/drillcpp/plotting.py',
           'python/drillcpp/rig_log.py', 'python/drillcpp/_state.py',
           'python/drillcpp/estimate.py', 'python/drillcpp/sweeps.py', 'python/drillcpp/demo.py',
+          'python/drillcpp/wits0_out.py', 'python/drillcpp/cli_wits0.py',
           'python/drillcpp/cli.py'),
     subdir: 'drillcpp')
   py.install_sources(
     files('python/drillcpp/io/__init__.py', 'python/drillcpp/io/channels.py', 'python/drillcpp/io/log.py',
           'python/drillcpp/io/csv.py', 'python/drillcpp/io/las.py', 'python/drillcpp/io/witsml.py',
-          'python/drillcpp/io/writers.py', 'python/drillcpp/io/read.py', 'python/drillcpp/io/survey.py'),
+          'python/drillcpp/io/writers.py', 'python/drillcpp/io/read.py', 'python/drillcpp/io/survey.py',
+          'python/drillcpp/io/wits0.py', 'python/drillcpp/io/wits0_server.py', 'python/drillcpp/io/wits0_source.py'),
     subdir: 'drillcpp/io')
   install_data('include/drillcpp.h', install_dir: lib_dir)
   install_data(version_h, install_dir: lib_dir)
@@ -124,6 +126,11 @@ else
       dependencies: drillcpp_dep, link_args: ['-lm'], c_args: ['-Wall', '-Wextra', '-pedantic'])}
     test('c_example_' + ex, examples[ex], workdir: meson.project_source_root(), suite: 'c')
   endforeach
+  # WITS0 frames in C (examples/wits0_stdin.c) on the shipped frame file.
+  examples += {'wits0_stdin': executable('example_wits0_stdin', 'examples/wits0_stdin.c',
+    dependencies: drillcpp_dep, link_args: ['-lm'], c_args: ['-Wall', '-Wextra', '-pedantic'])}
+  test('c_example_wits0_stdin', examples['wits0_stdin'], workdir: meson.project_source_root(), suite: 'c',
+    args: ['cases/paper_1750m.toml', 'examples/data/paper_1750m.wits0'])
   # A bad case file: exit status 1 and the core's one-line message on stderr.
   test('c_example_observe_bad_case', find_program('tests/cpp/test_bad_case.sh'),
     args: [examples['observe'], 'tests/data/bad_case.toml',

@@ -7,7 +7,7 @@ from __future__ import annotations
 import datetime as _dt
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import numpy as np
@@ -84,6 +84,29 @@ class Wits0Out:
         return s
 
 
+def log_frames(log: io.Log, units: str = "metric", origin: _dt.datetime | None = None
+               ) -> Iterator[tuple[float, bytes]]:
+    """(t_s, frame) for every row of an open log with a time: record 01 items
+    (ITEMS) in `units`, each value with every digit of its double, 0105/0106
+    from the log's time (its own date when absolute; else from now, whole
+    seconds, or `origin`, so t_s read back is the log's when its first row is at 0)."""
+    if units not in io.wits0.UNIT_SYSTEMS:
+        raise InvalidInputError(f"--wits0-units must be one of {', '.join(io.wits0.UNIT_SYSTEMS)}, got {units!r}")
+    k = 2 if units == "metric" else 3
+    out = []
+    for code, v in ITEMS.items():
+        ch = io.wits0.WITS0_CHANNELS[v[1]]
+        if ch.si in log.names and v[1] != "activity":
+            out.append((code, log.names.index(ch.si), 1.0 / unit_factor(v[k], ch.quantity)))
+    origin = log.time_origin or origin or _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0)
+    ti = log.names.index("t_s")
+    for _, data in log.blocks():
+        for row in data:
+            t = float(row[ti])
+            if math.isfinite(t):
+                yield t, format_frame({code: row[i] * f for code, i, f in out}, origin + _dt.timedelta(seconds=t))
+
+
 def replay_serve(log_path: str, listen: str, speed: float = 1.0, channel_map: str | None = None,
                  units: str = "metric", clients: int = 1, warn: Callable[[str], Any] | None = None,
                  ready: Callable[[str], Any] | None = None, wait_s: float | None = None) -> dict[str, Any]:
@@ -98,16 +121,9 @@ def replay_serve(log_path: str, listen: str, speed: float = 1.0, channel_map: st
     if not (speed == 0 or (speed > 0 and not math.isnan(speed))):
         raise InvalidInputError(f"--speed must be a factor > 0, or 0 or max (as fast as the client reads), got "
                                 f"{speed!r}", field="--speed")
-    k = 2 if units == "metric" else 3
-    if units not in io.wits0.UNIT_SYSTEMS:
-        raise InvalidInputError(f"--wits0-units must be one of {', '.join(io.wits0.UNIT_SYSTEMS)}, got {units!r}")
     cmap = io.load_map(channel_map, io.RIG_CHANNELS) if channel_map else None
     with io.open_log(log_path, cmap, ("time",), warn, channels=io.RIG_CHANNELS) as log:
-        out = []
-        for code, v in ITEMS.items():
-            si = io.wits0.WITS0_CHANNELS[v[1]].si
-            if si in log.names and v[1] != "activity":
-                out.append((code, log.names.index(si), 1.0 / unit_factor(v[k], io.wits0.WITS0_CHANNELS[v[1]].quantity)))
+        frames = log_frames(log, units)
         server = FrameServer(*parse_listen(listen, "--wits0-serve"), flag="--wits0-serve", block=True)
         try:
             url = f"tcp://{server.host}:{server.port}"
@@ -115,24 +131,17 @@ def replay_serve(log_path: str, listen: str, speed: float = 1.0, channel_map: st
                 ready(url)
             if not server.wait_clients(clients, wait_s):
                 raise InvalidInputError(f"--wits0-serve {url}: no client connected in {wait_s:g} s")
-            origin = log.time_origin or _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0)
-            ti = log.names.index("t_s")
             start = t0 = None
             n = 0
-            for _, data in log.blocks():
-                for row in data:
-                    t = row[ti]
-                    if not math.isfinite(t):
-                        continue
-                    if start is None:
-                        start, t0 = time.monotonic(), t
-                    if speed > 0 and math.isfinite(speed):
-                        wait = start + (t - t0) / speed - time.monotonic()
-                        if wait > 0:
-                            time.sleep(wait)
-                    items = {code: row[i] * f for code, i, f in out}
-                    server.publish(format_frame(items, origin + _dt.timedelta(seconds=float(t))))
-                    n += 1
+            for t, frame in frames:
+                if start is None:
+                    start, t0 = time.monotonic(), t
+                if speed > 0 and math.isfinite(speed):
+                    wait = start + (t - t0) / speed - time.monotonic()
+                    if wait > 0:
+                        time.sleep(wait)
+                server.publish(frame)
+                n += 1
             server.drain(30.0)
             s = server.stats()
         finally:
