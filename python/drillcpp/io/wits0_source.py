@@ -119,7 +119,7 @@ class Wits0Log(Log):
         entries = {"time": (header[0], None, None), **{k: (code, None, None) for k, (code, _) in items.items()}}
         used = {k: WITS0_CHANNELS[k] for k in WITS0_CHANNELS if k == "time" or k in items}
         super().__init__(src.url, header, units, ChannelMap(entries, where=src.items.where), used, needs)
-        self.parser = FrameParser(set(self.codes), self._note)
+        self.parser = FrameParser(set(self.codes) | ({header[0]} if src.items.time_item else set()), self._note)
         self._notes = dict.fromkeys(FAULTS, 0)
         self.counts = {"frames": 0, "rows": 0, "reconnects": 0, "backwards": 0}
         self._last_t: float | None = None

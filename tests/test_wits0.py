@@ -1,0 +1,255 @@
+"""WITS0 in and out, in process (issue 21 part A): the frame parser's faults,
+the item map, units, a live feed over real sockets on 127.0.0.1 (a dropped
+connection, a burst, silence) read by the real library's observer through
+estimate_file, and the frame server's slow and flapping clients."""
+import datetime as dt
+import socket
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import drillcpp as dc
+from drillcpp import io
+from drillcpp.estimate import estimate_file
+from drillcpp.io.wits0 import FrameParser, ItemMap, format_frame, frame_time
+from drillcpp.io.wits0_server import FrameServer, parse_listen
+
+ROOT = Path(__file__).resolve().parents[1]
+CASE = str(ROOT / "cases" / "paper_1750m.toml")
+T0 = dt.datetime(2025, 3, 14, 8, 0, 0, tzinfo=dt.timezone.utc)
+
+
+def frame(i, rpm=60.0, tq=5.0, dt_s=0.1, **more):
+    items = {"0120": rpm, "0118": tq, "0108": 1750.0, "0110": 1750.01, **more}
+    return format_frame(items, T0 + dt.timedelta(seconds=dt_s * i))
+
+
+def rows(data: bytes, tmp_path, **src):
+    p = tmp_path / "feed.wits0"
+    p.write_bytes(data)
+    s = io.Wits0Source(str(p), **src)
+    notes = []
+    with io.open_log(str(p), needs=io.ESTIMATE_NEEDS, wits0=s, warn=notes.append) as log:
+        got = [d[0] for _, d in log.blocks()]
+        names = log.names
+    return (np.array(got) if got else np.empty((0, len(names)))), names, s.stats, notes
+
+
+# ---- the parser ----
+def test_a_frame_cut_short_is_dropped_and_counted_never_half_used(tmp_path):
+    cut = b"&&\r\n0105250314\r\n0106080000.05\r\n0120 999\r\n"       # no !!: the next && starts a frame
+    data, names, stats, notes = rows(frame(0) + cut + frame(1) + frame(2), tmp_path)
+    assert stats["cut_short"] == 1 and stats["rows"] == 3
+    rpm = data[:, names.index("omega_td_rad_s")] / dc.RPM
+    np.testing.assert_allclose(rpm, [60.0, 60.0, 60.0])               # the cut frame's 999 rpm never used
+    np.testing.assert_allclose(data[:, 0], [0.0, 0.1, 0.2])
+    assert any("cut short" in n for n in notes)
+
+
+def test_a_garbled_line_is_ignored_and_the_rest_of_its_frame_kept(tmp_path):
+    bad = frame(1).replace(b"0118", b"x#\x01garbage\r\n0118")
+    data, names, stats, _ = rows(frame(0) + bad, tmp_path)
+    assert stats["garbled"] == 1 and stats["rows"] == 2
+    assert data[1, names.index("tau_top_Nm")] == pytest.approx(5000.0)
+
+
+def test_unknown_items_ignored_and_counted_not_a_number_null_repeats_keep_the_first(tmp_path):
+    f = frame(0, **{"0199": 1.0, "0140": 3.0}).replace(b"!!", b"0120 77\r\n!!")       # 0120 again
+    g = frame(1).replace(b"01185.0", b"0118 1O.5")                                    # letter O
+    h = frame(2).replace(b"01185.0", b"0118-999.25").replace(b"01081750.0", b"0108")  # nulls
+    data, names, stats, _ = rows(f + g + h, tmp_path)
+    assert stats["unknown"] == 2 and stats["repeated"] == 1 and stats["not_number"] == 1
+    assert data[0, names.index("omega_td_rad_s")] == pytest.approx(60.0 * dc.RPM)    # the first 0120 kept
+    assert np.isnan(data[1, names.index("tau_top_Nm")]) and not np.isnan(data[1, names.index("omega_td_rad_s")])
+    assert np.isnan(data[2, names.index("tau_top_Nm")]) and np.isnan(data[2, names.index("bit_depth_m")])
+
+
+def test_items_with_and_without_a_space_and_a_stray_end(tmp_path):
+    f = b"!!\r\n&&\r\n0105 250314\r\n0106 080000\r\n01201.5\r\n0118 2.5\r\n!!\r\n"
+    data, names, stats, _ = rows(f, tmp_path)
+    assert stats["stray"] == 1 and stats["rows"] == 1
+    assert data[0, names.index("omega_td_rad_s")] == pytest.approx(1.5 * dc.RPM)
+
+
+def test_frame_time_reads_date_time_and_decimals():
+    assert frame_time({"0105": "250314", "0106": "080000.25"}) == T0 + dt.timedelta(seconds=0.25)
+    assert frame_time({"0105": "250314", "0106": "80000"}) == T0          # a leading zero lost
+    assert frame_time({"0105": "251399", "0106": "080000"}) is None       # no such date
+    assert frame_time({"0106": "080000"}) is None
+
+
+def test_imperial_units_through_pint(tmp_path):
+    f = format_frame({"0120": 60.0, "0118": 10.0, "0108": 5000.0, "0116": 20.0, "0113": 100.0}, T0)
+    data, names, _, _ = rows(f, tmp_path, units="imperial")
+    r = dict(zip(names, data[0]))
+    assert r["tau_top_Nm"] == pytest.approx(10 * 1355.8179483314)
+    assert r["bit_depth_m"] == pytest.approx(5000 * 0.3048)
+    assert r["wob_N"] == pytest.approx(20 * 4448.2216152605)
+    assert r["rop_m_s"] == pytest.approx(100 * 0.3048 / 3600)
+    data, names, _, _ = rows(f, tmp_path)                                   # metric: WOB in kdaN
+    assert dict(zip(names, data[0]))["wob_N"] == pytest.approx(20e4)
+
+
+def test_the_arrival_clock_when_no_time_is_sent(tmp_path):
+    f = b"&&\r\n0120 60\r\n0118 5\r\n!!\r\n" * 3
+    data, _, stats, notes = rows(f, tmp_path)
+    assert stats["time_source"] == "arrival clock" and stats["rows"] == 3
+    assert np.all(np.diff(data[:, 0]) >= 0) and data[0, 0] == 0.0
+    assert any("arrival clock" in n for n in notes)
+
+
+# ---- the map ----
+def test_a_map_puts_a_channel_on_a_spare_item_and_refuses_an_unknown_one(tmp_path):
+    m = tmp_path / "m.toml"
+    m.write_text('[wits0]\nomega_td = {column = "0141", unit = "rad/s"}\ntime = {column = "0150", unit = "s"}\n')
+    f = b"&&\r\n01412.5\r\n0118 5\r\n01500.5\r\n!!\r\n&&\r\n01412.5\r\n0118 5\r\n01500.75\r\n!!\r\n"
+    data, names, stats, _ = rows(f, tmp_path, map_path=str(m))
+    assert data[0, names.index("omega_td_rad_s")] == 2.5 and list(data[:, 0]) == [0.5, 0.75]
+    assert stats["time_source"] == "item 0150 (s)"
+    for bad, word in (('torque = {column = "0199", unit = "kN.m"}', "0199"),
+                      ('torque = {column = "TQA", unit = "kN.m"}', "4 digits"),
+                      ('spin = {column = "0120"}', "unknown channel")):
+        m.write_text(bad + "\n")
+        with pytest.raises(dc.InvalidInputError, match=word):
+            ItemMap.load(str(m))
+
+
+# ---- live over TCP ----
+class Feed:
+    """A rig on 127.0.0.1: each accepted connection runs the next script (a list of bytes or pauses)."""
+
+    def __init__(self, *scripts):
+        self.sock = socket.create_server(("127.0.0.1", 0))
+        self.port = self.sock.getsockname()[1]
+        self.scripts = list(scripts)
+        self.accepted = 0
+        threading.Thread(target=self._run, daemon=True).start()
+
+    def _run(self):
+        while self.scripts:
+            c, _ = self.sock.accept()
+            self.accepted += 1
+            for step in self.scripts.pop(0):
+                if isinstance(step, float):
+                    time.sleep(step)
+                else:
+                    c.sendall(step)
+            c.close()
+        self.sock.close()
+
+    def source(self, **kw):
+        return io.Wits0Source(f"tcp://127.0.0.1:{self.port}", idle_exit_s=kw.pop("idle_exit_s", 1.0),
+                              backoff_s=(0.05, 0.2), **kw)
+
+
+def test_the_connection_drops_mid_frame_reconnects_and_drops_the_partial_frame():
+    half = frame(3)[:30]
+    feed = Feed([frame(0) + frame(1) + frame(2) + half], [frame(4) + frame(5)])
+    src = feed.source()
+    notes = []
+    with io.open_source(src, io.ESTIMATE_NEEDS, notes.append) as log:
+        t = [d[0, 0] for _, d in log.blocks()]
+    assert t == pytest.approx([0.0, 0.1, 0.2, 0.4, 0.5]) and feed.accepted == 2
+    assert src.stats["partial"] == 1 and src.stats["cut_short"] == 0
+    assert any("reconnecting" in n for n in notes)
+
+
+def test_one_observer_across_reconnects_equals_an_unbroken_feed(tmp_path):
+    frames = [frame(i, rpm=60.0 * min(1.0, i / 20), tq=2.0 + 0.01 * i) for i in range(60)]
+    whole = tmp_path / "whole.wits0"
+    whole.write_bytes(b"".join(frames))
+    want = estimate_file(CASE, str(whole), str(tmp_path / "a.csv"), wits0=io.Wits0Source(str(whole)))
+    feed = Feed([b"".join(frames[:25])], [b"".join(frames[25:])])
+    got = estimate_file(CASE, "tcp", str(tmp_path / "b.csv"), wits0=feed.source())
+    assert got["rows"] == want["rows"] == 60 and got["wits0"]["reconnects"] >= 0 and feed.accepted == 2
+    assert (tmp_path / "a.csv").read_text() == (tmp_path / "b.csv").read_text()
+
+
+def test_a_burst_of_1000_frames_at_once():
+    feed = Feed([b"".join(frame(i, dt_s=0.01) for i in range(1000))])
+    src = feed.source()
+    with io.open_source(src, io.ESTIMATE_NEEDS) as log:
+        t = np.array([d[0, 0] for _, d in log.blocks()])
+    assert len(t) == 1000 and src.stats["cut_short"] == src.stats["garbled"] == 0
+    np.testing.assert_allclose(t, np.arange(1000) * 0.01, atol=1e-9)
+
+
+def test_a_silent_source_reads_lost_after_the_gap_and_the_estimate_resumes(tmp_path):
+    before = b"".join(frame(i, rpm=60.0, tq=3.0) for i in range(50))
+    after = b"".join(frame(1250 + i, rpm=60.0, tq=3.0) for i in range(50))  # 120 s later by the rig's clock
+    feed = Feed([before, 1.5, after])                                         # 1.5 s of real silence between
+    notes = []
+    src = feed.source(idle_exit_s=3.0, silence_warn_s=0.5)
+    s = estimate_file(CASE, "tcp", str(tmp_path / "e.csv"), wits0=src, warn=notes.append)
+    est = np.genfromtxt(tmp_path / "e.csv", delimiter=",", names=True)
+    assert s["rows"] == 100
+    assert est["health"][50] == 2 and np.all(est["health"][:50] < 2)          # the first row after reads lost
+    assert np.all(est["health"][51:] < 2) and np.all(np.isfinite(est["omega_bit_rad_s"][51:]))
+    assert est["t_s"][50] == pytest.approx(125.0)
+    assert any("no frame for" in n for n in notes)
+
+
+# ---- out: the frame server ----
+def test_parse_listen_binds_loopback_unless_a_host_is_given():
+    assert parse_listen("tcp://:5001", "f") == ("127.0.0.1", 5001)
+    assert parse_listen("5001", "f") == ("127.0.0.1", 5001)
+    assert parse_listen("tcp://0.0.0.0:5001", "f") == ("0.0.0.0", 5001)
+    with pytest.raises(dc.InvalidInputError, match="port"):
+        parse_listen("tcp://:http", "--wits0-out")
+
+
+def test_a_stuck_client_never_blocks_publish_its_frames_are_dropped_and_counted():
+    srv = FrameServer("127.0.0.1", 0, queue_frames=50)
+    stuck = socket.create_connection(("127.0.0.1", srv.port))               # connects, never reads
+    stuck.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+    assert srv.wait_clients(1, 10.0)
+    big = frame(0) * 20                                                        # ~3 kB a frame
+    done = threading.Event()
+
+    def publish():
+        for _ in range(5000):
+            srv.publish(big)
+        done.set()
+    threading.Thread(target=publish, daemon=True).start()
+    assert done.wait(60.0), "publish blocked on a client that does not read"
+    s = srv.stats()
+    assert s["published"] == 5000 and s["dropped"] > 4000
+    stuck.close()
+    srv.close()
+
+
+def test_clients_that_connect_and_disconnect_in_a_loop():
+    srv = FrameServer("127.0.0.1", 0)
+    stop = threading.Event()
+
+    def publish():
+        while not stop.is_set():
+            srv.publish(frame(0))
+            time.sleep(0.001)
+    threading.Thread(target=publish, daemon=True).start()
+    for i in range(200):
+        c = socket.create_connection(("127.0.0.1", srv.port))
+        if i % 2:
+            c.recv(10)
+        c.close()
+    good = socket.create_connection(("127.0.0.1", srv.port))
+    got = b""
+    while got.count(b"!!") < 20:
+        got += good.recv(65536)
+    stop.set()
+    assert got.count(b"&&") >= 20
+    deadline = time.monotonic() + 10
+    while srv.stats()["connected"] > 1 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    s = srv.stats()
+    assert s["clients"] == 201 and s["connected"] == 1 and s["disconnected"] == 200
+    good.close()
+    srv.close()
+
+
+def test_the_parser_keeps_no_unbounded_buffer():
+    p = FrameParser({"0120"})
+    assert p.feed(b"x" * 100_000) == [] and p.counts["garbled"] == 1 and len(p._buf) == 0
