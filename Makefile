@@ -67,6 +67,7 @@ bench: setup $(BUILD)/c/build.ninja
 	$(VPY) bench/run_bench.py $(BUILD)/c/drillcpp_bench
 	$(BUILD)/c/drillcpp_bench_observer cases/paper_1750m.toml
 	$(VPY) bench/bench_rig_log.py
+	$(VPY) bench/bench_wits0.py $(WITS0_BENCH)  # WITS0_BENCH=--quick: 60 s of log instead of 600 s
 
 # The observer against one truth/model mismatch per row: writes docs/ROBUSTNESS.md
 # (and docs/robustness_hour.png); ~1 min on 2 cores. ARGS="--only NAME" or "--quick".

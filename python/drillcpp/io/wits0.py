@@ -173,19 +173,16 @@ class FrameParser:
         self.note(kind, text)
 
     def feed(self, data: bytes) -> list[dict[str, str]]:
-        self._buf += data
+        *lines, self._buf = (self._buf + data).split(b"\n")
+        if len(self._buf) > MAX_LINE:
+            self._fault("garbled", f"a line of over {MAX_LINE} bytes")
+            self._buf = b""
         out = []
-        while True:
-            i = self._buf.find(b"\n")
-            if i < 0:
-                if len(self._buf) > MAX_LINE:
-                    self._fault("garbled", f"a line of over {MAX_LINE} bytes")
-                    self._buf = b""
-                return out
-            raw, self._buf = self._buf[:i], self._buf[i + 1:]
+        for raw in lines:
             frame = self.line(raw.decode("ascii", errors="replace").strip())
             if frame is not None:
                 out.append(frame)
+        return out
 
     def reset(self) -> None:
         """The connection dropped: a frame begun is lost (counted), the buffer cleared."""

@@ -9,6 +9,7 @@ with ``estimate_file(case, url, out, wits0=Wits0Source(url))``."""
 from __future__ import annotations
 
 import datetime as _dt
+import math
 import os
 import select
 import socket
@@ -119,6 +120,7 @@ class Wits0Log(Log):
         entries = {"time": (header[0], None, None), **{k: (code, None, None) for k, (code, _) in items.items()}}
         used = {k: WITS0_CHANNELS[k] for k in WITS0_CHANNELS if k == "time" or k in items}
         super().__init__(src.url, header, units, ChannelMap(entries, where=src.items.where), used, needs)
+        self._null_set = frozenset(float(x) for x in self.nulls.values)
         self.parser = FrameParser(set(self.codes) | ({header[0]} if src.items.time_item else set()), self._note)
         self._notes = dict.fromkeys(FAULTS, 0)
         self.counts = {"frames": 0, "rows": 0, "reconnects": 0, "backwards": 0}
@@ -181,7 +183,7 @@ class Wits0Log(Log):
             if cells is None:
                 self.parser._fault("no_time", f"frame {n}")
                 continue
-            row = self._convert(lambda i: [cells[i]], [n])
+            row = self._row(cells, n)
             t = row[0, ti]
             if self._last_t is not None and t < self._last_t:
                 self.counts["backwards"] += 1
@@ -195,6 +197,21 @@ class Wits0Log(Log):
             self.counts["rows"] += 1
             self.consumed = n
             yield np.asarray([n]), row
+
+    def _row(self, cells: list[str], n: int) -> np.ndarray:
+        """Log._convert for one frame's cells (numbers already checked, "" a null): the
+        same clock, nulls and factors, without a block's numpy machinery per column."""
+        out = np.empty((1, len(self.cols)))
+        nulls = self._null_set
+        for k, c in enumerate(self.cols):
+            cell = cells[c.index]
+            if c.channel.quantity == "time":
+                out[0, k] = self.clock.convert([cell], self.nulls, lambda r, x: InvalidInputError(
+                    f"{self.where(n)}: time {x!r} is not a time", field="time"))[0]
+                continue
+            v = float(cell) if cell else math.nan
+            out[0, k] = math.nan if v in nulls else v * c.factor
+        return out
 
     # --------------------------------------------------------- transport ----
     def _frames(self) -> Iterator[tuple[dict[str, str], float]]:
