@@ -1,6 +1,7 @@
-"""Command line: drillcpp simulate | estimate | survey | demo (and --version).
+"""Command line: drillcpp simulate | estimate | survey | demo | map | replay | rigstate (and
+--version); the WITS0 options in cli_wits0.
 
-The only module that prints: the library modules return data and emit
+With cli_wits0, the only modules that print: the library modules return data and emit
 warnings (DrillcppWarning), which this module prints as one
 ``drillcpp: warning:`` line each. Nothing imports this module."""
 from __future__ import annotations

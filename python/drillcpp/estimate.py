@@ -362,7 +362,7 @@ def estimate_file(case_path: str, data_path: str, out_path: str, plot_path: str 
                             check_disk(out_path, rows, ne)
                         writer = io.open_output(out_path, EST_COLUMNS, units,
                                                 {**_meta(case_path, data_path, origin),
-                                                 **({"time_source": wits0.time_source} if wits0 else {})},
+                                                 **({"timesrc": wits0.time_source} if wits0 else {})},
                                                 live=bool(follow))
                     if resumed is not None:  # rows the saved state has seen already
                         new = data[:, src[0]] > resumed
