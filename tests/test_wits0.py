@@ -206,7 +206,7 @@ def test_a_stuck_client_never_blocks_publish_its_frames_are_dropped_and_counted(
     stuck = socket.create_connection(("127.0.0.1", srv.port))               # connects, never reads
     stuck.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
     assert srv.wait_clients(1, 10.0)
-    big = frame(0) * 20                                                        # ~3 kB a frame
+    big = frame(0) * 60                                                        # ~9 kB a frame: 45 MB in all
     done = threading.Event()
 
     def publish():
@@ -216,7 +216,7 @@ def test_a_stuck_client_never_blocks_publish_its_frames_are_dropped_and_counted(
     threading.Thread(target=publish, daemon=True).start()
     assert done.wait(60.0), "publish blocked on a client that does not read"
     s = srv.stats()
-    assert s["published"] == 5000 and s["dropped"] > 4000
+    assert s["published"] == 5000 and s["dropped"] > 2500          # the kernel's buffers hold a few MB at most
     stuck.close()
     srv.close()
 
@@ -253,3 +253,21 @@ def test_clients_that_connect_and_disconnect_in_a_loop():
 def test_the_parser_keeps_no_unbounded_buffer():
     p = FrameParser({"0120"})
     assert p.feed(b"x" * 100_000) == [] and p.counts["garbled"] == 1 and len(p._buf) == 0
+
+
+def test_a_state_file_carries_a_wits0_feed_across_a_restart(tmp_path):
+    frames = [frame(i, rpm=60.0 * min(1.0, i / 20), tq=2.0 + 0.01 * i) for i in range(60)]
+    parts = []
+    for k, chunk in enumerate((frames, frames[:30], frames[30:])):
+        p = tmp_path / f"f{k}.wits0"
+        p.write_bytes(b"".join(chunk))
+        parts.append(p)
+    estimate_file(CASE, str(parts[0]), str(tmp_path / "whole.csv"), wits0=io.Wits0Source(str(parts[0])))
+    state = str(tmp_path / "obs.state")
+    for k in (1, 2):
+        s = estimate_file(CASE, str(parts[k]), str(tmp_path / f"part{k}.csv"), state_path=state,
+                          wits0=io.Wits0Source(str(parts[k])))
+        assert s["rows"] == 30
+    whole = (tmp_path / "whole.csv").read_text().splitlines()
+    a, b = ((tmp_path / f"part{k}.csv").read_text().splitlines() for k in (1, 2))
+    assert a + b[1:] == whole
