@@ -130,7 +130,7 @@ else
   examples += {'wits0_stdin': executable('example_wits0_stdin', 'examples/wits0_stdin.c',
     dependencies: drillcpp_dep, link_args: ['-lm'], c_args: ['-Wall', '-Wextra', '-pedantic'])}
   test('c_example_wits0_stdin', examples['wits0_stdin'], workdir: meson.project_source_root(), suite: 'c',
-    args: ['cases/paper_1750m.toml', 'examples/data/paper_1750m.wits0'])
+    args: ['cases/paper_1750m.toml', 'examples/wits0/paper_1750m.wits0'])
   # A bad case file: exit status 1 and the core's one-line message on stderr.
   test('c_example_observe_bad_case', find_program('tests/cpp/test_bad_case.sh'),
     args: [examples['observe'], 'tests/data/bad_case.toml',

@@ -20,7 +20,7 @@ import drillcpp as dc
 ROOT = Path(__file__).resolve().parents[1]
 CASE = str(ROOT / "cases" / "paper_1750m.toml")
 LOG = ROOT / "examples" / "data" / "paper_1750m_si.csv"
-FRAMES = ROOT / "examples" / "data" / "paper_1750m.wits0"
+FRAMES = ROOT / "examples" / "wits0" / "paper_1750m.wits0"
 CLI = [sys.executable, "-m", "drillcpp"]
 
 

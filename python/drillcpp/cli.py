@@ -1,7 +1,7 @@
 """Command line: drillcpp simulate | estimate | survey | demo | map | replay | rigstate (and
 --version); the WITS0 options in cli_wits0.
 
-With cli_wits0, the only modules that print: the library modules return data and emit
+The only module that prints (cli_wits0's lines too, through say): the library modules return data and emit
 warnings (DrillcppWarning), which this module prints as one
 ``drillcpp: warning:`` line each. Nothing imports this module."""
 from __future__ import annotations
@@ -113,7 +113,7 @@ def cmd_estimate(args: argparse.Namespace) -> int:
         raise InvalidInputError("estimate reads --data LOG or --wits0 SOURCE: give one of them" +
                                 (" (not both)" if args.data else ""))
     if args.wits0 is not None or args.wits0_out is not None:
-        return cli_wits0.estimate(args, Progress("estimating"), estimate_line, printable)
+        return cli_wits0.estimate(args, Progress("estimating"), estimate_line, say)
     check_plot_path(args.plot)
     check_plot_path(args.formation_plot)
     many = os.path.isdir(args.data) or any(c in args.data for c in "*?[") or args.scheduler or args.workers
@@ -234,7 +234,7 @@ def cmd_map(args: argparse.Namespace) -> int:
 
 def cmd_replay(args: argparse.Namespace) -> int:
     if args.wits0_serve is not None:
-        return cli_wits0.replay(args, printable)
+        return cli_wits0.replay(args, say)
     if args.folder is None or args.output is None:
         raise InvalidInputError("replay takes CASE FOLDER -o OUTDIR (the observer over a folder of logs), or LOG "
                                 "--wits0-serve PORT (a log played as a WITS0 source)")
@@ -357,6 +357,11 @@ def printable(text: str) -> str:
     """`text` with every control character escaped as Python writes it ("\\x1b",
     "\\n"): one line that cannot move the cursor, recolour or clear a terminal."""
     return _UNPRINTABLE.sub(lambda m: repr(m.group())[1:-1], text)
+
+
+def say(text: str, err: bool = False) -> None:
+    """One printable line on stdout, or stderr (flushed): cli_wits0's lines."""
+    print(printable(text), file=sys.stderr if err else sys.stdout, flush=True)
 
 
 def _one_line(e: BaseException) -> str:

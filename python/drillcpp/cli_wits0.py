@@ -1,11 +1,11 @@
 """The command line's WITS0 parts (docs/WITS0.md), for cli.py: estimate
 --wits0 SOURCE / --wits0-out URL (estimate), replay LOG --wits0-serve PORT
-(replay) and their options. Like cli.py it prints (its lines and the counts
-of the feed and of the served frames on stderr); nothing else imports it."""
+(replay) and their options. It prints nothing itself: its lines (the counts
+of the feed and of the served frames) go through cli.py's say(text, err);
+nothing else imports it."""
 from __future__ import annotations
 
 import argparse
-import sys
 from collections.abc import Callable
 from typing import Any
 
@@ -16,7 +16,7 @@ from .plotting import check_plot_path
 
 
 def estimate(args: argparse.Namespace, progress: Any, estimate_line: Callable[[dict], str],
-             printable: Callable[[str], str]) -> int:
+             say: Callable[[str, bool], Any]) -> int:
     """estimate --wits0 SOURCE (a live WITS0 feed) and/or --wits0-out URL (the estimates served as frames)."""
     for flag, value in (("--windows", args.windows), ("--broomstick", args.broomstick),
                         ("--scheduler", args.scheduler), ("--workers", args.workers)):
@@ -34,7 +34,7 @@ def estimate(args: argparse.Namespace, progress: Any, estimate_line: Callable[[d
     out = wits0_out.Wits0Out(args.wits0_out, args.case, args.wits0_units,
                              origin=lambda: src.origin if src else None) if args.wits0_out else None
     if out is not None:
-        print(f"drillcpp: wits0-out: serving the estimates on {out.url}", file=sys.stderr, flush=True)
+        say(f"drillcpp: wits0-out: serving the estimates on {out.url}", True)
     stats = None
     try:
         s = estimate_file(args.case, args.wits0 or args.data, args.output, args.plot,
@@ -44,11 +44,11 @@ def estimate(args: argparse.Namespace, progress: Any, estimate_line: Callable[[d
                           state_every=args.state_every, sinks=[out] if out else (), wits0=src)
     finally:
         if src is not None and src.stats:
-            print(printable(f"drillcpp: {src.stats['summary']}"), file=sys.stderr)
+            say(f"drillcpp: {src.stats['summary']}", True)
         if out is not None:
             stats = out.close()
-            print(f"drillcpp: wits0-out {out.url}: {stats['published']} frame(s) to {stats['clients']} client(s), "
-                  f"{stats['dropped']} dropped (slow or gone clients)", file=sys.stderr)
+            say(f"drillcpp: wits0-out {out.url}: {stats['published']} frame(s) to {stats['clients']} client(s), "
+                f"{stats['dropped']} dropped (slow or gone clients)", True)
     line = estimate_line(s)
     if src is not None:
         w = src.stats
@@ -56,11 +56,11 @@ def estimate(args: argparse.Namespace, progress: Any, estimate_line: Callable[[d
                  f"{w['garbled']} garbled lines, {w['unknown']} unknown items, time {w['time_source']}")
     if stats is not None:
         line += f"; wits0-out: {stats['published']} frames, {stats['dropped']} dropped"
-    print(line, file=sys.stderr if args.output == "-" else sys.stdout)
+    say(line, args.output == "-")
     return 0
 
 
-def replay(args: argparse.Namespace, printable: Callable[[str], str]) -> int:
+def replay(args: argparse.Namespace, say: Callable[[str, bool], Any]) -> int:
     """replay LOG --wits0-serve PORT: the log played as a rig's WITS0 source."""
     for flag, value in (("FOLDER", args.folder), ("-o", args.output), ("--scheduler", args.scheduler),
                         ("--workers", args.workers)):
@@ -74,12 +74,11 @@ def replay(args: argparse.Namespace, printable: Callable[[str], str]) -> int:
         raise InvalidInputError(f"--speed {args.speed!r} is not a number: a factor of real time (10: ten times "
                                 f"as fast), or 0 or max (as fast as the client reads)", field="--speed") from None
     s = wits0_out.replay_serve(args.case, args.wits0_serve, speed, args.map, args.wits0_units, args.clients or 1,
-                               warn=lambda m: print(printable(f"drillcpp: warning: {m}"), file=sys.stderr),
-                               ready=lambda url: print(f"drillcpp: replay: serving {args.case} as WITS0 on {url} "
-                                                       f"(waiting for {args.clients or 1} client(s))",
-                                                       file=sys.stderr, flush=True))
-    print(f"replayed {s['frames']} frames of {args.case} to {s['clients']} client(s) on {s['url']} in "
-          f"{s['seconds']:.1f} s; {s['dropped']} dropped")
+                               warn=lambda m: say(f"drillcpp: warning: {m}", True),
+                               ready=lambda url: say(f"drillcpp: replay: serving {args.case} as WITS0 on {url} "
+                                                     f"(waiting for {args.clients or 1} client(s))", True))
+    say(f"replayed {s['frames']} frames of {args.case} to {s['clients']} client(s) on {s['url']} in "
+        f"{s['seconds']:.1f} s; {s['dropped']} dropped")
     return 0
 
 
