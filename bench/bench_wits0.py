@@ -10,6 +10,7 @@ Reports the frames lost on input (must be 0), the estimator's RSS at the
 start and the end, and the latency p50/p99. --quick: 60 s of log (6 s).
 
     .venv/bin/python bench/bench_wits0.py [--quick]"""
+import os
 import re
 import socket
 import subprocess
@@ -35,6 +36,7 @@ class Reader(threading.Thread):
         host, port = url[6:].split(":")
         self.sock = socket.create_connection((host, int(port)))
         self.key, self.arrivals, self.frames = key, {}, 0
+        self.pattern = re.compile(rb"(?:^|\n)" + key.encode() + rb"([^\r\n]*)")
 
     def run(self):
         buf, first = b"", None
@@ -50,14 +52,16 @@ class Reader(threading.Thread):
             *done, buf = buf.split(b"!!\r\n")
             for f in done:
                 self.frames += 1
-                items = {ln[:4]: ln[4:] for ln in f.decode().split("\r\n") if len(ln) > 4 and ln[:4].isdigit()}
+                m = self.pattern.search(f)
+                if m is None:
+                    continue
                 if self.key == "0106":
-                    hms = items["0106"]
+                    hms = m.group(1).decode()
                     t = int(hms[:2]) * 3600 + int(hms[2:4]) * 60 + float(hms[4:])
                     first = t if first is None else first
                     t = round(t - first, 4)
                 else:
-                    t = round(float(items["0150"]), 4)
+                    t = round(float(m.group(1)), 4)
                 self.arrivals.setdefault(t, now)
 
 
@@ -116,12 +120,14 @@ def main(quick=False):
     start = rss[min(2, len(rss) - 1)] if rss else 0   # after start-up (the library loaded, the observer made)
     lost = replayed - got
     print(f"wits0 bench: {duration:.0f} s of a 100 Hz log at {SPEED:g}x ({replayed} frames in, "
-          f"{1e-3 * len(tap.arrivals) / max(1e-9, duration / SPEED):.2f} k frames/s)")
+          f"{1e-3 * len(tap.arrivals) / max(1e-9, duration / SPEED):.2f} k frames/s); load average "
+          f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     print(f"  frames lost on input: {lost} (estimator read {got} of {replayed})")
     print(f"  output clients: {[c.frames for c in clients]} frames; server dropped "
           f"{drop.group(2) if drop else '?'}")
     print(f"  estimator RSS: start {start / 1024:.1f} MiB, end {rss[-1] / 1024 if rss else 0:.1f} MiB, "
-          f"max {max(rss) / 1024 if rss else 0:.1f} MiB")
+          f"max {max(rss) / 1024 if rss else 0:.1f} MiB; by quarter of the run: "
+          f"{', '.join(f'{rss[int(q * (len(rss) - 1))] / 1024:.1f}' for q in (0.25, 0.5, 0.75)) if rss else '-'} MiB")
     if len(lat):
         print(f"  latency per frame (input frame in -> estimate frame out): p50 {np.percentile(lat, 50):.2f} ms, "
               f"p99 {np.percentile(lat, 99):.2f} ms, max {lat.max():.1f} ms ({len(lat)} frames)")
