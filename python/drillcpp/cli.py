@@ -437,7 +437,8 @@ def parser() -> argparse.ArgumentParser:
                    help="[CSV rows] live feed: read the CSV log as it arrives (--data - for standard input, or a file being "
                         "appended to), write and flush one estimate row per sample (-o - for standard output)")
     e.add_argument("--idle-exit", type=float, metavar="S",
-                   help="with --follow on a file: stop after S seconds [s] without a new line (default: never)")
+                   help="with --follow on a file: stop after S seconds [s] without a new line; with --wits0: without a "
+                        "frame, reconnecting included (default: never)")
     e.add_argument("--state", metavar="FILE",
                    help="checkpoint file [binary]: continue from it when it exists (rows up to its last sample "
                         "are skipped), write it after the run, so a restarted process carries on")
