@@ -271,3 +271,11 @@ def test_a_state_file_carries_a_wits0_feed_across_a_restart(tmp_path):
     whole = (tmp_path / "whole.csv").read_text().splitlines()
     a, b = ((tmp_path / f"part{k}.csv").read_text().splitlines() for k in (1, 2))
     assert a + b[1:] == whole
+
+
+def test_a_frame_back_in_time_and_a_frame_of_no_known_item_are_dropped_and_counted(tmp_path):
+    other = b"&&\r\n0105250314\r\n0106080000.3\r\n0201 12\r\n0208 1750\r\n!!\r\n"   # record 02 only
+    data, _, stats, notes = rows(frame(0) + frame(2) + frame(1) + other + frame(3), tmp_path)
+    assert list(data[:, 0]) == pytest.approx([0.0, 0.2, 0.3]) and stats["backwards"] == 1
+    assert stats["empty"] == 1 and stats["unknown"] == 2
+    assert any("before the frame before" in n for n in notes)

@@ -165,3 +165,25 @@ def test_ctrl_c_on_a_feed_that_never_answers_is_interrupted_exit_130(tmp_path):
     p.send_signal(signal.SIGINT)
     err = p.communicate(timeout=60)[1]
     assert p.returncode == 130 and err.strip().endswith("drillcpp: interrupted") and "Traceback" not in err, err
+
+
+def test_sigterm_on_a_live_wits0_feed_saves_the_state_exit_143(tmp_path):
+    srv = socket.create_server(("127.0.0.1", 0))
+    port = srv.getsockname()[1]
+    frames = FRAMES.read_bytes().split(b"!!\r\n")[:50]
+    state = tmp_path / "obs.state"
+    p = subprocess.Popen(CLI + ["estimate", CASE, "--wits0", f"tcp://127.0.0.1:{port}", "-o", "-",
+                                "--state", str(state)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    conn, _ = srv.accept()
+    conn.sendall(b"!!\r\n".join(frames) + b"!!\r\n")
+    lines = [p.stdout.readline() for _ in range(51)]       # the header and a row per frame, flushed
+    assert lines[0].startswith("t_s,") and all(ln.strip() for ln in lines)
+    p.send_signal(signal.SIGTERM)
+    err = p.communicate(timeout=60)[1]
+    conn.close()
+    srv.close()
+    assert p.returncode == 143 and "drillcpp: terminated" in err, err
+    assert state.is_file() and state.stat().st_size > 0
+    with dc.Observer(dc.Case.load(CASE)) as obs:
+        obs.load(state.read_bytes())
+        assert obs.last_time == pytest.approx(4.9)          # the 50th frame's time: saved after its row
