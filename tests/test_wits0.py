@@ -279,3 +279,18 @@ def test_a_frame_back_in_time_and_a_frame_of_no_known_item_are_dropped_and_count
     assert list(data[:, 0]) == pytest.approx([0.0, 0.2, 0.3]) and stats["backwards"] == 1
     assert stats["empty"] == 1 and stats["unknown"] == 2
     assert any("before the frame before" in n for n in notes)
+
+
+@pytest.mark.parametrize("units", ["metric", "imperial"])
+def test_frames_of_a_log_in_either_unit_system_give_the_batch_rows(tmp_path, units):
+    from drillcpp.wits0_out import log_frames
+    log = tmp_path / "log.csv"
+    log.write_text("".join((ROOT / "examples" / "data" / "paper_1750m_si.csv").read_text().splitlines(True)[:301]))
+    estimate_file(CASE, str(log), str(tmp_path / "batch.csv"))
+    with io.open_log(str(log), needs=("time",), channels=io.RIG_CHANNELS) as lg:
+        (tmp_path / "f.wits0").write_bytes(b"".join(f for _, f in log_frames(lg, units, T0)))
+    text = (tmp_path / "f.wits0").read_text()
+    assert ("0118" in text) and (units == "metric") == ("01081750.0000559999999" in text)  # ft when imperial
+    estimate_file(CASE, str(tmp_path / "f.wits0"), str(tmp_path / "live.csv"),
+                  wits0=io.Wits0Source(str(tmp_path / "f.wits0"), units=units))
+    assert (tmp_path / "live.csv").read_text() == (tmp_path / "batch.csv").read_text()
