@@ -393,7 +393,8 @@ def estimate_file(case_path: str, data_path: str, out_path: str, plot_path: str 
                     if progress and not follow:
                         progress(min(log.consumed, log.size), log.size)
                 if writer is None:
-                    raise InvalidInputError(f"log {data_path} has a header but no data rows")
+                    raise InvalidInputError(f"wits0 {data_path}: no frame with a time and an item drillcpp reads "
+                                            f"arrived" if wits0 else f"log {data_path} has a header but no data rows")
                 run.flush()
                 if last is None and resumed is None:
                     raise InvalidInputError(f"log {data_path}: every row was refused (bad times)")
