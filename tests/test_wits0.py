@@ -294,3 +294,27 @@ def test_frames_of_a_log_in_either_unit_system_give_the_batch_rows(tmp_path, uni
     estimate_file(CASE, str(tmp_path / "f.wits0"), str(tmp_path / "live.csv"),
                   wits0=io.Wits0Source(str(tmp_path / "f.wits0"), units=units))
     assert (tmp_path / "live.csv").read_text() == (tmp_path / "batch.csv").read_text()
+
+
+def test_a_serial_device_is_read_as_a_file(tmp_path):
+    import os
+    import pty
+    import tty
+    master, slave = pty.openpty()                     # a character device, as a serial line is
+    tty.setraw(slave)                                 # as `stty raw` sets a rig's line
+    path = f"/proc/self/fd/{slave}"                  # its /dev/pts name may not be mounted here
+    data = b"".join(frame(i) for i in range(20))
+
+    def rig():
+        for k in range(0, len(data), 100):            # bytes trickle in, frames cut across reads
+            os.write(master, data[k:k + 100])
+            time.sleep(0.002)
+        time.sleep(0.3)
+        os.close(master)                              # the line hangs up: the end of the feed
+    src = io.Wits0Source(path, idle_exit_s=5.0)
+    assert src.kind == "file"
+    with io.open_source(src, io.ESTIMATE_NEEDS) as log:
+        threading.Thread(target=rig, daemon=True).start()
+        t = [d[0, 0] for _, d in log.blocks()]
+    os.close(slave)
+    assert t == pytest.approx([0.1 * i for i in range(20)]) and src.stats["cut_short"] == 0

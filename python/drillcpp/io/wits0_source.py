@@ -9,6 +9,7 @@ with ``estimate_file(case, url, out, wits0=Wits0Source(url))``."""
 from __future__ import annotations
 
 import datetime as _dt
+import errno
 import math
 import os
 import select
@@ -301,6 +302,8 @@ class Wits0Log(Log):
             r, _, _ = select.select([self._fd], [], [], timeout)
             return os.read(self._fd, 65536) if r else None
         except OSError as e:
+            if e.errno == errno.EIO:  # a serial line or terminal hung up: the end of the feed
+                return b""
             raise InvalidInputError(f"--wits0 {self.src.url}: cannot read: {e.strerror}") from None
 
     def _disconnect(self) -> None:
