@@ -1,6 +1,7 @@
-"""Command line: drillcpp simulate | estimate | survey | demo (and --version).
+"""Command line: drillcpp simulate | estimate | survey | demo | map | replay | rigstate (and
+--version); the WITS0 options in cli_wits0.
 
-The only module that prints: the library modules return data and emit
+The only module that prints (cli_wits0's lines too, through say): the library modules return data and emit
 warnings (DrillcppWarning), which this module prints as one
 ``drillcpp: warning:`` line each. Nothing imports this module."""
 from __future__ import annotations
@@ -14,7 +15,7 @@ import sys
 import threading
 from typing import Any, NoReturn, TextIO
 
-from . import dashboard, io, rig_log, rigstate, sweeps
+from . import cli_wits0, dashboard, io, rig_log, rigstate, sweeps
 from ._ffi import DrillcppError, InvalidInputError, ffi, lib
 from ._stream import Decimator, check_disk
 from ._table import COLUMNS, Table
@@ -108,6 +109,11 @@ def _print_replay(summaries: list[dict[str, Any]]) -> int:
 
 
 def cmd_estimate(args: argparse.Namespace) -> int:
+    if (args.data is None) == (args.wits0 is None):
+        raise InvalidInputError("estimate reads --data LOG or --wits0 SOURCE: give one of them" +
+                                (" (not both)" if args.data else ""))
+    if args.wits0 is not None or args.wits0_out is not None:
+        return cli_wits0.estimate(args, Progress("estimating"), estimate_line, say)
     check_plot_path(args.plot)
     check_plot_path(args.formation_plot)
     many = os.path.isdir(args.data) or any(c in args.data for c in "*?[") or args.scheduler or args.workers
@@ -227,6 +233,14 @@ def cmd_map(args: argparse.Namespace) -> int:
 
 
 def cmd_replay(args: argparse.Namespace) -> int:
+    if args.wits0_serve is not None:
+        return cli_wits0.replay(args, say)
+    if args.folder is None or args.output is None:
+        raise InvalidInputError("replay takes CASE FOLDER -o OUTDIR (the observer over a folder of logs), or LOG "
+                                "--wits0-serve PORT (a log played as a WITS0 source)")
+    for flag, value in (("--speed", args.speed), ("--clients", args.clients)):
+        if value is not None:
+            raise InvalidInputError(f"{flag} is for replay LOG --wits0-serve PORT")
     return _print_replay(sweeps.replay(Case.load(args.case), args.folder, args.output, scheduler=args.scheduler,
                                        workers=args.workers, progress=Progress("replay"), wait_s=args.task_timeout,
                                        channel_map=args.map, path=args.path))
@@ -351,12 +365,21 @@ def _add_sweep_commands(sub: Any) -> None:
     m.add_argument("--task-timeout", **waits)
     m.add_argument("--no-plot", action="store_true", help="only the CSV files [flag]")
     m.set_defaults(func=cmd_map)
-    r = sub.add_parser("replay", help="run the observer over every log of a folder, in parallel",
-                       description="drillcpp estimate over each FOLDER/*.csv, *.las, *.xml, writing "
-                                   "OUTDIR/NAME_est.csv.")
-    r.add_argument("case", help=CASE_HELP)
-    r.add_argument("folder", help="logs [directory of CSV, LAS or WITSML files, as `drillcpp estimate --data`]")
-    r.add_argument("-o", "--output", required=True, help="estimates [directory: NAME_est.csv per log]")
+    r = sub.add_parser("replay", help="run the observer over every log of a folder, in parallel; or play a log "
+                                      "as a WITS0 source",
+                       usage="drillcpp replay CASE FOLDER -o OUTDIR [--scheduler ...] [--workers N] [--map M]\n"
+                             "       drillcpp replay LOG --wits0-serve PORT [--speed X] [--map M] "
+                             "[--wits0-units U] [--clients N]",
+                       description="Two forms. CASE FOLDER -o OUTDIR: drillcpp estimate over each FOLDER/*.csv, "
+                                   "*.las, *.xml, writing OUTDIR/NAME_est.csv. LOG --wits0-serve PORT: plays one "
+                                   "log as a rig's WITS0 source (record 01 frames, docs/WITS0.md) on "
+                                   "127.0.0.1:PORT, no case needed, for tests and demos.")
+    r.add_argument("case", metavar="CASE|LOG", help=CASE_HELP + "; with --wits0-serve: the log to play [CSV, LAS "
+                                                               "or WITSML file]")
+    r.add_argument("folder", nargs="?", help="logs [directory of CSV, LAS or WITSML files, as `drillcpp estimate "
+                                             "--data`; not with --wits0-serve]")
+    r.add_argument("-o", "--output", help="estimates [directory: NAME_est.csv per log; not with --wits0-serve]")
+    cli_wits0.add_replay_options(r)
     r.add_argument("--scheduler", **where)
     r.add_argument("--workers", type=int, help="local processes [count; default: one per core]")
     r.add_argument("--task-timeout", **waits)
@@ -384,6 +407,11 @@ def printable(text: str) -> str:
     """`text` with every control character escaped as Python writes it ("\\x1b",
     "\\n"): one line that cannot move the cursor, recolour or clear a terminal."""
     return _UNPRINTABLE.sub(lambda m: repr(m.group())[1:-1], text)
+
+
+def say(text: str, err: bool = False) -> None:
+    """One printable line on stdout, or stderr (flushed): cli_wits0's lines."""
+    print(printable(text), file=sys.stderr if err else sys.stdout, flush=True)
 
 
 def _one_line(e: BaseException) -> str:
@@ -445,8 +473,8 @@ def parser() -> argparse.ArgumentParser:
                        epilog=EPILOG_ESTIMATE + "\n\n" + EPILOG_DATA,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     e.add_argument("case", help=CASE_HELP)
-    e.add_argument("--data", required=True,
-                   help="measured log [CSV, LAS 2.0 or WITSML 1.4.1 file: a time, the surface speed and a torque; "
+    e.add_argument("--data",
+                   help="measured log (or --wits0) [CSV, LAS 2.0 or WITSML 1.4.1 file: a time, the surface speed and a torque; "
                         "optional ROP, bit and hole depth, WOB, on bottom; rig names and units or drillcpp's SI "
                         "columns t_s, omega_td_rad_s, tau_top_Nm or tau_motor_Nm, ...]")
     e.add_argument("--map", help=MAP_HELP)
@@ -459,7 +487,8 @@ def parser() -> argparse.ArgumentParser:
                    help="[CSV rows] live feed: read the CSV log as it arrives (--data - for standard input, or a file being "
                         "appended to), write and flush one estimate row per sample (-o - for standard output)")
     e.add_argument("--idle-exit", type=float, metavar="S",
-                   help="with --follow on a file: stop after S seconds [s] without a new line (default: never)")
+                   help="with --follow on a file: stop after S seconds [s] without a new line; with --wits0: without a "
+                        "frame, reconnecting included (default: never)")
     e.add_argument("--state", metavar="FILE",
                    help="checkpoint file [binary]: continue from it when it exists (rows up to its last sample "
                         "are skipped), write it after the run, so a restarted process carries on")
@@ -490,6 +519,7 @@ def parser() -> argparse.ArgumentParser:
     e.add_argument("--broomstick", metavar="PNG",
                    help="operating-point path: a broomstick plot, off-bottom torque and hook load against depth "
                         "with the model's curves for mu = 0.1 ... 0.5 [image file; needs 'drillcpp[plot]']")
+    cli_wits0.add_estimate_options(e)
     e.set_defaults(func=cmd_estimate)
     v = sub.add_parser("survey", help="convert a vendor survey (CSV or LAS) to the core's survey CSV",
                        description="Reads a survey export (columns such as 'MD (ft)', 'Inc', 'Azi'; CSV or LAS) "
