@@ -401,3 +401,39 @@ def test_sigterm_is_terminated_143():
         dash.stop()
     assert dash.p.returncode == 143 and err.strip().splitlines()[-1] == "drillcpp: terminated", err
     assert "Traceback" not in err
+
+
+def test_a_wits0_feed_reaches_the_page(tmp_path):
+    """dashboard --wits0: a log played by `replay --wits0-serve` (a real rig's
+    source, over 127.0.0.1) reaches the page's data as it reached `estimate
+    --wits0`: every row, then the feed ends and the badge says lost."""
+    import re
+    import time as _time
+    from dashboard_run import Dashboard
+    log = tmp_path / "log.csv"
+    log.write_text("".join(LOG.read_text().splitlines(True)[:201]))
+    rep = subprocess.Popen([sys.executable, "-m", "drillcpp", "replay", str(log), "--wits0-serve", "0", "--speed",
+                            "max"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        url = None
+        for _ in range(20):
+            m = re.search(r"as WITS0 on (tcp://[\d.]+:\d+)", rep.stderr.readline())
+            if m:
+                url = m.group(1)
+                break
+        assert url
+        d = Dashboard(str(CASE), "--wits0", url, "--idle-exit", "2", "--lost-after", "1")
+        try:
+            deadline, status = _time.monotonic() + 60, {}
+            while _time.monotonic() < deadline:
+                status = strict_json(get(d.url + "data?since=0")[2])["status"]
+                if status.get("ended"):
+                    break
+                _time.sleep(0.5)
+            assert status.get("ended") and status["rows"] == 200, {k: status.get(k) for k in ("rows", "ended")}
+            assert status["badge"] == "lost" and status["feed"] == "ended"
+        finally:
+            d.stop()
+    finally:
+        rep.kill()
+        rep.wait()

@@ -265,13 +265,18 @@ def cmd_dashboard(args: argparse.Namespace) -> int:
     if args.follow and args.speed != "1":
         raise InvalidInputError("--speed is for --replay: a followed file plays as it grows")
     if args.replay and args.idle_exit is not None:
-        raise InvalidInputError("--idle-exit is for --follow: a replay ends after its log's last line")
+        raise InvalidInputError("--idle-exit is for --follow or --wits0: a replay ends after its log's last line")
+    if args.wits0 and args.speed != "1":
+        raise InvalidInputError("--speed is for --replay: a WITS0 feed plays as it arrives")
+    wits0 = io.Wits0Source(args.wits0, units=args.wits0_units, map_path=args.map, time=args.wits0_time,
+                           idle_exit_s=args.idle_exit) if args.wits0 else None
     try:
         speed = float(args.speed)
     except ValueError:
         raise InvalidInputError(f"--speed {args.speed!r}: the replay's speed is a factor of real time, such as 1 "
                                 f"(real time) or 10") from None
-    dashboard.run(args.case, follow=args.follow, replay=args.replay, speed=speed, channel_map=args.map,
+    dashboard.run(args.case, follow=args.follow, replay=args.replay, wits0=wits0, speed=speed,
+                  channel_map=None if wits0 else args.map,
                   host=args.host, port=args.port, allow_remote=args.allow_remote, lost_after_s=args.lost_after,
                   idle_exit_s=args.idle_exit, out_path=args.output, formation_bin=args.formation_bin, warn=warn,
                   ready=lambda url: print(f"dashboard: {url} (Ctrl-C to stop)", flush=True),
@@ -289,6 +294,13 @@ def _add_dashboard_command(sub: Any) -> None:
     src = g.add_mutually_exclusive_group(required=True)
     src.add_argument("--follow", metavar="FILE", help="live feed [CSV file being appended to, as estimate --follow]")
     src.add_argument("--replay", metavar="LOG", help="play a recorded log [CSV file] at --speed x real time")
+    src.add_argument("--wits0", metavar="SOURCE",
+                     help="live WITS level 0 feed [tcp://HOST:PORT (a client, reconnects), - or a serial device; "
+                          "--map names item codes; docs/WITS0.md]")
+    g.add_argument("--wits0-units", choices=io.wits0.UNIT_SYSTEMS, default="metric",
+                   help="with --wits0: units of the items [default metric]")
+    g.add_argument("--wits0-time", choices=io.WITS0_TIME_MODES, default="auto",
+                   help="with --wits0: time of a row [auto: 0105/0106 when sent, else the arrival clock]")
     g.add_argument("--speed", default="1", help="with --replay: times real time [factor: 10 plays a minute in 6 s] "
                                                 "(default: 1)")
     g.add_argument("--map", help=MAP_HELP)
@@ -302,7 +314,8 @@ def _add_dashboard_command(sub: Any) -> None:
                    help="the feed is marked lost after S seconds [s] without a new row (degraded after S/2; "
                         "default: 10)")
     g.add_argument("--idle-exit", type=float, metavar="S",
-                   help="with --follow: the feed ends after S seconds [s] without a new line (default: never)")
+                   help="with --follow or --wits0: the feed ends after S seconds [s] without a new row (default: "
+                        "never)")
     g.add_argument("-o", "--output", help="also keep the estimates [CSV file, written live]")
     g.add_argument("--formation-bin", metavar="LEN", help="formation log bin [length: 0.5m, 1ft; default 0.5m]")
     g.set_defaults(func=cmd_dashboard)

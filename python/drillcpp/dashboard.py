@@ -203,20 +203,22 @@ def _log_map(case: Case, case_path: str, channel_map: str | None) -> io.ChannelM
     return dataclasses.replace(cmap, entries={k: v for k, v in cmap.entries.items() if k in io.LOG_CHANNELS})
 
 
-def run(case_path: str, *, follow: str | None = None, replay: str | None = None, speed: float = 1.0,
+def run(case_path: str, *, follow: str | None = None, replay: str | None = None, wits0: Any = None,
+        speed: float = 1.0,
         channel_map: str | None = None, host: str = "127.0.0.1", port: int = DEFAULT_PORT,
         allow_remote: bool = False, lost_after_s: float = 10.0, idle_exit_s: float | None = None,
         out_path: str | None = None, formation_bin: str | None = None,
         ready: Callable[[str], Any] = print, warn: Callable[[str], Any] | None = None,
         done: Callable[[dict], Any] | None = None) -> None:
     """Serves the dashboard of the observer over the source (follow: a CSV file being appended to; replay: a
-    CSV log played at speed x real time) until interrupted (KeyboardInterrupt). ready(url) once the page is
-    up; done(summary) when the feed ends (estimate_file's summary; the page stays up)."""
-    if (follow is None) == (replay is None):
-        raise InvalidInputError("dashboard: give one source, --follow FILE or --replay LOG")
-    src = follow if follow is not None else replay
-    flag = "--follow" if follow is not None else "--replay"
-    if not os.path.isfile(src):
+    CSV log played at speed x real time; wits0: a live WITS0 feed, an io.Wits0Source) until interrupted
+    (KeyboardInterrupt). ready(url) once the page is up; done(summary) when the feed ends (estimate_file's
+    summary; the page stays up)."""
+    if sum(x is not None for x in (follow, replay, wits0)) != 1:
+        raise InvalidInputError("dashboard: give one source, --follow FILE, --replay LOG or --wits0 SOURCE")
+    src = follow if follow is not None else replay if replay is not None else wits0.url
+    flag = "--follow" if follow is not None else "--replay" if replay is not None else "--wits0"
+    if wits0 is None and not os.path.isfile(src):
         what = "is a directory: give a log file" if os.path.isdir(src) else "does not exist (a typo, or the " \
             "rig's export not started yet?)"
         raise InvalidInputError(f"{flag} {src}: the file {what}", field=flag[2:])
@@ -247,15 +249,20 @@ def run(case_path: str, *, follow: str | None = None, replay: str | None = None,
                 player.start()
                 data, idle = player.out_path, player.idle_exit_s
             else:
-                data, idle = follow, idle_exit_s
+                data, idle = (follow, idle_exit_s) if wits0 is None else (wits0.url, wits0.idle_exit_s)
             try:
-                summary = estimate_file(case_path, data, out_path or os.devnull, channel_map=channel_map,
-                                        follow=io.Follow(poll_s=0.05, idle_exit_s=idle), sinks=[feed.sink],
-                                        warn=warn)
+                if wits0 is not None:  # the feed's own reader: frames to rows (drillcpp.io.wits0)
+                    summary = estimate_file(case_path, data, out_path or os.devnull, sinks=[feed.sink], warn=warn,
+                                            wits0=wits0)
+                else:
+                    summary = estimate_file(case_path, data, out_path or os.devnull, channel_map=channel_map,
+                                            follow=io.Follow(poll_s=0.05, idle_exit_s=idle), sinks=[feed.sink],
+                                            warn=warn)
             except DrillcppError as e:
                 feed.end(str(e), error=True)
                 raise
-            why = "the replay ended" if player is not None else f"no new line for {idle:g} s"
+            why = ("the replay ended" if player is not None else "the WITS0 feed ended" if wits0 is not None
+                   else f"no new line for {idle:g} s")
             if player is not None and player.error:
                 why = f"the replay stopped: {player.error}"
             feed.end(why)
