@@ -151,6 +151,9 @@ def test_rig_state_is_na_without_its_column_and_shown_with_it():
     feed = DashboardFeed(None)
     feed.sink(e, {**rows_of(e), "rig_state_code": np.array([2.0, 7.0])})
     assert feed.status()["rig_state"] == "7"
+    feed = DashboardFeed(None)  # a WITS0 feed's activity code (item 0107), the rig's own
+    feed.sink(e, {**rows_of(e), "activity_code": np.array([3.0, 2.0])})
+    assert feed.status()["rig_state"] == "2"
 
 
 #: The estimate columns without any interval column (the observer may have some: a1_N_lo, ...).

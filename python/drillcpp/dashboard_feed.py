@@ -52,7 +52,7 @@ SERIES: dict[str, tuple[tuple[str, str], ...]] = {
     "health": (("est", "health"),),
     "phase": (("est", "phase"),),
     "flags": (("est", "flags"),),
-    "rig_state": (("est", "rig_state_code"), ("rows", "rig_state_code")),
+    "rig_state": (("est", "rig_state_code"), ("rows", "rig_state_code"), ("rows", "activity_code")),  # WITS0 0107
 }
 #: Series that may come with an interval: <column>_lo and <column>_hi, looked up by name.
 INTERVALS = ("mu_s", "mu_k", "eps", "tob", "rpm_bit")
