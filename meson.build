@@ -99,7 +99,7 @@ if python_build
           'python/drillcpp/rig_log.py', 'python/drillcpp/_state.py',
           'python/drillcpp/estimate.py', 'python/drillcpp/sweeps.py', 'python/drillcpp/demo.py',
           'python/drillcpp/wits0_out.py', 'python/drillcpp/dashboard_feed.py', 'python/drillcpp/dashboard_replay.py',
-          'python/drillcpp/dashboard.py', 'python/drillcpp/cli_wits0.py',
+          'python/drillcpp/dashboard.py', 'python/drillcpp/cli_wits0.py', 'python/drillcpp/cli_dashboard.py',
           'python/drillcpp/cli.py'),
     subdir: 'drillcpp')
   py.install_sources(

@@ -1,5 +1,7 @@
 """Shared case builders. Every test runs the real library through cffi."""
 
+import signal
+
 import pytest
 
 import drillcpp as dc
@@ -54,3 +56,13 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if item.module is not None and item.module.__name__.rsplit(".", 1)[-1] in PHYSICS_MODULES:
             item.add_marker(pytest.mark.physics)
+
+
+def pytest_configure(config):
+    """The Ctrl-C tests send SIGINT to child processes. A suite started in the
+    background by a shell without job control inherits SIGINT ignored, the
+    children inherit that, and Python then never raises KeyboardInterrupt in
+    them (they hung until the tests' timeouts). A handler, unlike an ignore,
+    is reset to the default at exec, so every child gets Python's own."""
+    if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)

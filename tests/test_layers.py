@@ -46,7 +46,7 @@ LAYERS = [
     ("dashboard",),                  # drillcpp dashboard: the page's server over estimate_file with a sink
     ("sweeps",),
     ("demo",),
-    ("cli_wits0",),                  # the command line's WITS0 parts (for cli)
+    ("cli_wits0", "cli_dashboard"),  # the command line's WITS0 and dashboard parts (for cli)
     ("cli",),
     ("__init__", "__main__"),
 ]

@@ -15,7 +15,7 @@ import sys
 import threading
 from typing import Any, NoReturn, TextIO
 
-from . import cli_wits0, dashboard, io, rig_log, rigstate, sweeps
+from . import cli_dashboard, cli_wits0, io, rig_log, rigstate, sweeps
 from ._ffi import DrillcppError, InvalidInputError, ffi, lib
 from ._stream import Decimator, check_disk
 from ._table import COLUMNS, Table
@@ -260,65 +260,7 @@ def cmd_rigstate(args: argparse.Namespace) -> int:
 
 
 def cmd_dashboard(args: argparse.Namespace) -> int:
-    def warn(m: str) -> None:
-        print(printable(f"drillcpp: warning: {m}"), file=sys.stderr)
-    if args.follow and args.speed != "1":
-        raise InvalidInputError("--speed is for --replay: a followed file plays as it grows")
-    if args.replay and args.idle_exit is not None:
-        raise InvalidInputError("--idle-exit is for --follow or --wits0: a replay ends after its log's last line")
-    if args.wits0 and args.speed != "1":
-        raise InvalidInputError("--speed is for --replay: a WITS0 feed plays as it arrives")
-    wits0 = io.Wits0Source(args.wits0, units=args.wits0_units, map_path=args.map, time=args.wits0_time,
-                           idle_exit_s=args.idle_exit) if args.wits0 else None
-    try:
-        speed = float(args.speed)
-    except ValueError:
-        raise InvalidInputError(f"--speed {args.speed!r}: the replay's speed is a factor of real time, such as 1 "
-                                f"(real time) or 10") from None
-    dashboard.run(args.case, follow=args.follow, replay=args.replay, wits0=wits0, speed=speed,
-                  channel_map=None if wits0 else args.map,
-                  host=args.host, port=args.port, allow_remote=args.allow_remote, lost_after_s=args.lost_after,
-                  idle_exit_s=args.idle_exit, out_path=args.output, formation_bin=args.formation_bin, warn=warn,
-                  ready=lambda url: print(f"dashboard: {url} (Ctrl-C to stop)", flush=True),
-                  done=lambda s: print(estimate_line(s) + "; the page stays up (Ctrl-C to stop)", flush=True))
-    return 0
-
-
-def _add_dashboard_command(sub: Any) -> None:
-    g = sub.add_parser("dashboard", help="a live web page of the observer over a followed or replayed log",
-                       description="Serves a local web page (http://127.0.0.1:PORT/) of the observer running over "
-                                   "a live CSV feed or a replayed log: measured and model surface speed and torque, "
-                                   "bit speed, torque on bit, mu and eps with their intervals, the health badge, "
-                                   "the rig state and the formation log (docs/DASHBOARD.md).")
-    g.add_argument("case", help=CASE_HELP)
-    src = g.add_mutually_exclusive_group(required=True)
-    src.add_argument("--follow", metavar="FILE", help="live feed [CSV file being appended to, as estimate --follow]")
-    src.add_argument("--replay", metavar="LOG", help="play a recorded log [CSV file] at --speed x real time")
-    src.add_argument("--wits0", metavar="SOURCE",
-                     help="live WITS level 0 feed [tcp://HOST:PORT (a client, reconnects), - or a serial device; "
-                          "--map names item codes; docs/WITS0.md]")
-    g.add_argument("--wits0-units", choices=io.wits0.UNIT_SYSTEMS, default="metric",
-                   help="with --wits0: units of the items [default metric]")
-    g.add_argument("--wits0-time", choices=io.WITS0_TIME_MODES, default="auto",
-                   help="with --wits0: time of a row [auto: 0105/0106 when sent, else the arrival clock]")
-    g.add_argument("--speed", default="1", help="with --replay: times real time [factor: 10 plays a minute in 6 s] "
-                                                "(default: 1)")
-    g.add_argument("--map", help=MAP_HELP)
-    g.add_argument("--port", type=int, default=dashboard.DEFAULT_PORT,
-                   help=f"TCP port [number; 0: any free one] (default: {dashboard.DEFAULT_PORT})")
-    g.add_argument("--host", default="127.0.0.1", help="address to listen on [IP or name] (default: 127.0.0.1, "
-                                                       "this machine only; another needs --allow-remote)")
-    g.add_argument("--allow-remote", action="store_true",
-                   help="allow a --host beyond this machine [flag]: the page has no login and no encryption")
-    g.add_argument("--lost-after", type=float, default=10.0, metavar="S",
-                   help="the feed is marked lost after S seconds [s] without a new row (degraded after S/2; "
-                        "default: 10)")
-    g.add_argument("--idle-exit", type=float, metavar="S",
-                   help="with --follow or --wits0: the feed ends after S seconds [s] without a new row (default: "
-                        "never)")
-    g.add_argument("-o", "--output", help="also keep the estimates [CSV file, written live]")
-    g.add_argument("--formation-bin", metavar="LEN", help="formation log bin [length: 0.5m, 1ft; default 0.5m]")
-    g.set_defaults(func=cmd_dashboard)
+    return cli_dashboard.dashboard(args, estimate_line, say)
 
 
 def _add_rigstate_command(sub: Any) -> None:
@@ -423,7 +365,7 @@ def printable(text: str) -> str:
 
 
 def say(text: str, err: bool = False) -> None:
-    """One printable line on stdout, or stderr (flushed): cli_wits0's lines."""
+    """One printable line on stdout, or stderr (flushed): cli_wits0's and cli_dashboard's lines."""
     print(printable(text), file=sys.stderr if err else sys.stdout, flush=True)
 
 
@@ -550,7 +492,7 @@ def parser() -> argparse.ArgumentParser:
     d.set_defaults(func=cmd_demo)
     _add_sweep_commands(sub)
     _add_rigstate_command(sub)
-    _add_dashboard_command(sub)
+    cli_dashboard.add_command(sub, CASE_HELP, MAP_HELP, cmd_dashboard)
     return p
 
 
