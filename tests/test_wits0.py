@@ -318,3 +318,18 @@ def test_a_serial_device_is_read_as_a_file(tmp_path):
         t = [d[0, 0] for _, d in log.blocks()]
     os.close(slave)
     assert t == pytest.approx([0.1 * i for i in range(20)]) and src.stats["cut_short"] == 0
+
+
+def test_one_frame_far_ahead_is_skipped_and_does_not_move_the_clock(tmp_path):
+    ahead = frame(10, dt_s=720.0)                                     # 2 h ahead: a flipped digit in 0106
+    data = b"".join(frame(i) for i in range(10)) + ahead + b"".join(frame(i) for i in range(11, 61))
+    (tmp_path / "f.wits0").write_bytes(data)
+    r = estimate_file(CASE, str(tmp_path / "f.wits0"), str(tmp_path / "e.csv"),
+                      wits0=io.Wits0Source(str(tmp_path / "f.wits0")))
+    assert r["rows"] == 60 and r["wits0"]["jumped"] == 1 and r["wits0"]["backwards"] == 0
+    got, _, stats, notes = rows(data[:len(data) - len(frame(60))] + ahead, tmp_path)  # ends on it
+    assert stats["rows"] == 59 and any("did not follow it: skipped" in n for n in notes)
+    # a real jump (the rig was off 2 h): the next frame confirms it, and both are kept
+    later = b"".join(frame(i).replace(b"0106080", b"0106100") for i in range(20, 25))
+    got, _, stats, _ = rows(b"".join(frame(i) for i in range(5)) + later, tmp_path)
+    assert stats["rows"] == 10 and stats["jumped"] == 0 and got[5, 0] == pytest.approx(7202.0)

@@ -33,6 +33,7 @@ from .wits0 import FAULTS, UNIT_SYSTEMS, WITS0_CHANNELS, FrameParser, ItemMap, f
 TIME_MODES = ("auto", "sent", "arrival")
 NOTES_PER_FAULT = 5      # warnings of each kind of fault before they are only counted
 POLL_S = 0.2             # the longest wait for bytes before the idle and silence checks
+JUMP_S = 60.0            # a frame further ahead than this is held until the next frame confirms the jump
 
 
 def parse_url(url: str, flag: str = "--wits0") -> tuple[str, str, int]:
@@ -124,8 +125,9 @@ class Wits0Log(Log):
         self._null_set = frozenset(float(x) for x in self.nulls.values)
         self.parser = FrameParser(set(self.codes) | ({header[0]} if src.items.time_item else set()), self._note)
         self._notes = dict.fromkeys(FAULTS, 0)
-        self.counts = {"frames": 0, "rows": 0, "reconnects": 0, "backwards": 0}
+        self.counts = {"frames": 0, "rows": 0, "reconnects": 0, "backwards": 0, "jumped": 0}
         self._last_t: float | None = None
+        self._held: tuple[int, np.ndarray] | None = None   # a frame far ahead, until the next confirms it
         self._fd: int | None = None
         self._sock: socket.socket | None = None
         self._mono0: float | None = None
@@ -186,18 +188,40 @@ class Wits0Log(Log):
                 continue
             row = self._row(cells, n)
             t = row[0, ti]
+            if self._held is not None:  # the frame before jumped ahead: this one confirms the jump or not
+                hn, hrow = self._held
+                self._held = None
+                if hrow[0, ti] <= t <= hrow[0, ti] + JUMP_S:
+                    yield from self._take(hn, hrow, ti)
+                else:
+                    self._jumped(hn, hrow[0, ti])
             if self._last_t is not None and t < self._last_t:
                 self.counts["backwards"] += 1
                 if self.counts["backwards"] <= NOTES_PER_FAULT:
                     self.warn(f"{self.where(n)}: its time {self.clock.show(t)} is before the frame before's "
                               f"({self.clock.show(self._last_t)}): dropped")
                 continue
-            if self.src.origin is None:
-                self.src.origin = self.clock.origin
-            self._last_t = t
-            self.counts["rows"] += 1
-            self.consumed = n
-            yield np.asarray([n]), row
+            if self._last_t is not None and t > self._last_t + JUMP_S:
+                self._held = (n, row)   # one frame far ahead does not move the clock: held for the next
+                continue
+            yield from self._take(n, row, ti)
+        if self._held is not None:
+            self._jumped(self._held[0], self._held[1][0, ti])
+            self._held = None
+
+    def _take(self, n: int, row: np.ndarray, ti: int) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+        if self.src.origin is None:
+            self.src.origin = self.clock.origin
+        self._last_t = row[0, ti]
+        self.counts["rows"] += 1
+        self.consumed = n
+        yield np.asarray([n]), row
+
+    def _jumped(self, n: int, t: float) -> None:
+        self.counts["jumped"] += 1
+        if self.counts["jumped"] <= NOTES_PER_FAULT:
+            self.warn(f"{self.where(n)}: its time {self.clock.show(t)} is over {JUMP_S:.0f} s after the frame "
+                      f"before's ({self.clock.show(self._last_t)}) and the next frame did not follow it: skipped")
 
     def _row(self, cells: list[str], n: int) -> np.ndarray:
         """Log._convert for one frame's cells (numbers already checked, "" a null): the
