@@ -164,7 +164,7 @@ def test_one_observer_across_reconnects_equals_an_unbroken_feed(tmp_path):
     want = estimate_file(CASE, str(whole), str(tmp_path / "a.csv"), wits0=io.Wits0Source(str(whole)))
     feed = Feed([b"".join(frames[:25])], [b"".join(frames[25:])])
     got = estimate_file(CASE, "tcp", str(tmp_path / "b.csv"), wits0=feed.source())
-    assert got["rows"] == want["rows"] == 60 and got["wits0"]["reconnects"] >= 0 and feed.accepted == 2
+    assert got["rows"] == want["rows"] == 60 and got["wits0"]["reconnects"] >= 1 and feed.accepted == 2
     assert (tmp_path / "a.csv").read_text() == (tmp_path / "b.csv").read_text()
 
 
@@ -333,3 +333,61 @@ def test_one_frame_far_ahead_is_skipped_and_does_not_move_the_clock(tmp_path):
     later = b"".join(frame(i).replace(b"0106080", b"0106100") for i in range(20, 25))
     got, _, stats, _ = rows(b"".join(frame(i) for i in range(5)) + later, tmp_path)
     assert stats["rows"] == 10 and stats["jumped"] == 0 and got[5, 0] == pytest.approx(7202.0)
+
+
+def _serve(handle):
+    """A server on 127.0.0.1 that runs handle(conn) for every connection, in a thread."""
+    srv = socket.create_server(("127.0.0.1", 0))
+    srv.settimeout(0.2)
+
+    def run():
+        while srv.fileno() >= 0:
+            try:
+                c, _ = srv.accept()
+            except OSError:
+                continue
+            try:
+                handle(c)
+            except OSError:
+                pass
+            c.close()
+    threading.Thread(target=run, daemon=True).start()
+    return srv
+
+
+def test_a_server_that_closes_at_once_backs_off_and_idle_exit_still_ends_the_run():
+    srv = _serve(lambda c: None)
+    notes = []
+    src = io.Wits0Source(f"tcp://127.0.0.1:{srv.getsockname()[1]}", idle_exit_s=1.5, backoff_s=(0.05, 0.4))
+    t0 = time.monotonic()
+    try:
+        with io.open_source(src, io.ESTIMATE_NEEDS, notes.append) as log:
+            assert list(log.blocks()) == []
+    finally:
+        srv.close()
+    assert time.monotonic() - t0 < 4.0
+    assert 2 <= src.stats["reconnects"] <= 15                          # backed off: 0.05, 0.1, 0.2, 0.4 ...
+    assert sum("closed the connection" in n for n in notes) == 1        # the warning rate-limited
+
+
+def test_a_stream_of_garbage_ends_at_idle_exit():
+    def garbage(c):
+        end = time.monotonic() + 6.0
+        while time.monotonic() < end:
+            c.sendall(b"\x00\xff garbage " * 100 + b"\n")
+            time.sleep(0.01)
+    srv = _serve(garbage)
+    src = io.Wits0Source(f"tcp://127.0.0.1:{srv.getsockname()[1]}", idle_exit_s=1.0)
+    t0 = time.monotonic()
+    try:
+        with io.open_source(src, io.ESTIMATE_NEEDS, lambda m: None) as log:
+            assert list(log.blocks()) == []
+    finally:
+        srv.close()
+    assert time.monotonic() - t0 < 3.0 and src.stats["stray"] > 0
+
+
+@pytest.mark.parametrize("bad", [0.0, -1.0, float("nan")])
+def test_idle_exit_must_be_seconds_above_0(bad):
+    with pytest.raises(dc.InvalidInputError, match="--idle-exit"):
+        io.Wits0Source("-", idle_exit_s=bad)

@@ -4,6 +4,7 @@ batch run on the file; --wits0 - (standard input); --wits0-out clients that
 come and go; the C example on the shipped frame file; bad input as one
 line and exit 2; Ctrl-C as exit 130."""
 import re
+import select
 import shutil
 import signal
 import socket
@@ -150,6 +151,9 @@ def test_bad_input_is_one_line_naming_the_field_the_value_and_the_mistake(tmp_pa
     one_error(["replay", CASE, str(tmp_path), "--wits0-serve", "0"], "FOLDER", "CASE FOLDER -o OUTDIR")
     one_error(["replay", CASE, str(tmp_path)], "CASE FOLDER -o OUTDIR")
     one_error(["estimate", CASE, "-o", "-"], "--data LOG or --wits0 SOURCE")
+    for bad in ("nan", "0", "-5"):
+        one_error(["estimate", CASE, "--wits0", "-", "--idle-exit", bad, "-o", "-"], "--idle-exit", "above 0",
+                  stdin=subprocess.DEVNULL)
 
 
 def test_ctrl_c_on_a_feed_that_never_answers_is_interrupted_exit_130(tmp_path):
@@ -159,7 +163,10 @@ def test_ctrl_c_on_a_feed_that_never_answers_is_interrupted_exit_130(tmp_path):
     s.close()                                             # nothing listens there: it keeps reconnecting
     p = subprocess.Popen(CLI + ["estimate", CASE, "--wits0", f"tcp://127.0.0.1:{port}", "-o", str(tmp_path / "e.csv")],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    line = p.stderr.readline()                            # it is up: its first retry warning
+    ready = select.select([p.stderr], [], [], 60)[0]       # no readline that can hang
+    line = p.stderr.readline() if ready else ""            # it is up: its first retry warning
+    if not ready:
+        p.kill()
     assert "cannot connect" in line, line
     time.sleep(0.3)
     p.send_signal(signal.SIGINT)

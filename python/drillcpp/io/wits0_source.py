@@ -92,6 +92,10 @@ class Wits0Source:
         if self.time not in TIME_MODES:
             raise InvalidInputError(f"--wits0-time must be one of {', '.join(TIME_MODES)}, got {self.time!r}",
                                     field="--wits0-time")
+        if self.idle_exit_s is not None and not self.idle_exit_s > 0:
+            raise InvalidInputError(f"--idle-exit {self.idle_exit_s!r}: give seconds above 0 (the run stops after "
+                                    f"that long without a frame), or leave it out to run until the feed ends",
+                                    field="--idle-exit")
         self.items = ItemMap.load(self.map_path, self.units) if self.map_path else ItemMap.default(self.units)
 
 
@@ -129,6 +133,7 @@ class Wits0Log(Log):
         self._last_t: float | None = None
         self._held: tuple[int, np.ndarray] | None = None   # a frame far ahead, until the next confirms it
         self._fd: int | None = None
+        self._attempts = self._failed = 0   # connection attempts; failed ones in a row
         self._sock: socket.socket | None = None
         self._mono0: float | None = None
         self._epoch0 = 0.0
@@ -245,7 +250,17 @@ class Wits0Log(Log):
         last = time.monotonic()
         silent_warned = False
         delay = src.backoff_s[0]
+        framed = True           # the connection gave a frame (else its close backs off)
+        closes, warned_at = 0, -math.inf
         while True:
+            now = time.monotonic()
+            if src.idle_exit_s is not None and now - last >= src.idle_exit_s:
+                self.parser.reset()
+                return
+            if not silent_warned and now - last >= src.silence_warn_s:
+                silent_warned = True
+                self.warn(f"wits0 {src.url}: no frame for {now - last:.0f} s (the estimate waits; a row "
+                          f"after a gap of over a minute reads lost and the observer starts again)")
             if not self._connected():
                 if src.kind != "tcp":
                     if self._fd is None:
@@ -253,32 +268,35 @@ class Wits0Log(Log):
                     else:
                         return
                 elif not self._connect():
-                    if src.idle_exit_s is not None and time.monotonic() - last >= src.idle_exit_s:
-                        return
-                    time.sleep(min(delay, src.idle_exit_s or delay))
+                    self._back_off(delay, last)
                     delay = min(2 * delay, src.backoff_s[1])
                     continue
+                framed = False
             data = self._read(POLL_S)
             now = time.monotonic()
             if data is None:  # nothing yet
-                if src.idle_exit_s is not None and now - last >= src.idle_exit_s:
-                    self.parser.reset()
-                    return
-                if not silent_warned and now - last >= src.silence_warn_s:
-                    silent_warned = True
-                    self.warn(f"wits0 {src.url}: no frame for {now - last:.0f} s (the estimate waits; a row "
-                              f"after a gap of over a minute reads lost and the observer starts again)")
                 continue
             if data == b"":  # the source closed
                 self.parser.reset()
                 self._disconnect()
                 if src.kind == "tcp":
-                    self.warn(f"wits0 {src.url}: the source closed the connection after frame "
-                              f"{self.parser.frames}: reconnecting")
+                    closes += 1
+                    if now - warned_at >= 10.0:
+                        warned_at = now
+                        self.warn(f"wits0 {src.url}: the source closed the connection after frame "
+                                  f"{self.parser.frames}: reconnecting" + (f" ({closes} closes so far)"
+                                                                          if closes > 1 else ""))
+                    if not framed:  # closed without a frame: back off before the next attempt
+                        self._back_off(delay, last)
+                        delay = min(2 * delay, src.backoff_s[1])
                 continue
             for frame in self.parser.feed(data):
-                last, silent_warned, delay = now, False, src.backoff_s[0]
+                last, silent_warned, delay, framed = now, False, src.backoff_s[0], True
                 yield frame, self._arrival(now)
+
+    def _back_off(self, delay: float, last: float) -> None:
+        left = math.inf if self.src.idle_exit_s is None else self.src.idle_exit_s - (time.monotonic() - last)
+        time.sleep(max(0.0, min(delay, left)))
 
     def _arrival(self, mono: float) -> float:
         if self._mono0 is None:
@@ -303,13 +321,19 @@ class Wits0Log(Log):
             self._sock = socket.create_connection((src.host or "127.0.0.1", src.port), timeout=src.connect_timeout_s)
         except OSError as e:
             self._sock = None
-            if self.counts["reconnects"] % 20 == 0:
+            if self._failed % 20 == 0:
                 self.warn(f"wits0 {src.url}: cannot connect ({e.strerror or e}): retrying")
-            self.counts["reconnects"] += 1
+            self._failed += 1
+            self.counts["reconnects"] += self._attempts > 0
+            self._attempts += 1
             return False
         self._sock.setblocking(False)
-        if self.counts["frames"] or self.counts["reconnects"]:
-            self.warn(f"wits0 {src.url}: connected")
+        if self._attempts:
+            self.counts["reconnects"] += 1
+            if self._failed or self.counts["frames"]:
+                self.warn(f"wits0 {src.url}: connected")
+        self._attempts += 1
+        self._failed = 0
         return True
 
     def _read(self, timeout: float) -> bytes | None:
