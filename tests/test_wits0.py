@@ -391,3 +391,107 @@ def test_a_stream_of_garbage_ends_at_idle_exit():
 def test_idle_exit_must_be_seconds_above_0(bad):
     with pytest.raises(dc.InvalidInputError, match="--idle-exit"):
         io.Wits0Source("-", idle_exit_s=bad)
+
+
+def _reader(sock, got):
+    def run():
+        while True:
+            try:
+                b = sock.recv(65536)
+            except OSError:
+                return
+            if not b:
+                return
+            got.append(b)
+    t = threading.Thread(target=run, daemon=True)
+    t.start()
+    return t
+
+
+def test_block_mode_keeps_a_client_whose_queue_was_empty_for_longer_than_the_stall_time():
+    srv = FrameServer("127.0.0.1", 0, block=True, stall_s=0.5)
+    c = socket.create_connection(("127.0.0.1", srv.port))
+    got = []
+    _reader(c, got)
+    assert srv.wait_clients(1, 10.0)
+    srv.publish(frame(0))
+    srv.drain()
+    time.sleep(1.2)                                      # a gap in the log, or --speed 0.1: nothing to send
+    srv.publish(frame(1))
+    srv.drain()
+    time.sleep(0.7)
+    s = srv.stats()
+    srv.close()
+    c.close()
+    assert s["disconnected"] == 0 and s["connected"] == 1
+    assert b"".join(got).count(b"!!") == 2
+
+
+def test_block_mode_a_stalled_client_dropped_mid_publish_costs_the_others_no_frame():
+    srv = FrameServer("127.0.0.1", 0, block=True, stall_s=0.5, queue_frames=1)
+    stuck = socket.socket()
+    stuck.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+    stuck.connect(("127.0.0.1", srv.port))                               # first in the list, never reads
+    assert srv.wait_clients(1, 10.0)
+    readers, got = [], [[], []]
+    for g in got:
+        readers.append(socket.create_connection(("127.0.0.1", srv.port)))
+        _reader(readers[-1], g)
+    assert srv.wait_clients(3, 10.0)
+    big = frame(0) * 400                                                  # ~60 kB a frame
+    for _ in range(200):
+        srv.publish(big)
+    srv.drain()
+    time.sleep(0.5)
+    s = srv.stats()
+    srv.close()
+    for r in readers + [stuck]:
+        r.close()
+    assert s["disconnected"] == 1                                         # the stuck one, let go
+    assert [len(b"".join(g)) for g in got] == [200 * len(big)] * 2
+
+
+def test_connections_beyond_max_clients_are_refused_and_counted():
+    srv = FrameServer("127.0.0.1", 0, max_clients=3)
+    socks = [socket.create_connection(("127.0.0.1", srv.port)) for _ in range(5)]
+    assert srv.wait_clients(3, 10.0)
+    end = time.monotonic() + 10.0
+    while srv.stats()["refused"] < 2 and time.monotonic() < end:
+        time.sleep(0.02)
+    s = srv.stats()
+    closed = []
+    for k in socks[3:]:
+        k.settimeout(5.0)
+        closed.append(k.recv(10) == b"")                          # refused: closed at once
+    srv.close()
+    for k in socks:
+        k.close()
+    assert s["refused"] == 2 and s["connected"] == 3 and closed == [True, True]
+
+
+def test_out_of_file_descriptors_the_server_thread_does_not_spin():
+    code = """if 1:
+        import os, resource, socket, time
+        from drillcpp.io.wits0_server import FrameServer
+        resource.setrlimit(resource.RLIMIT_NOFILE, (128, resource.getrlimit(resource.RLIMIT_NOFILE)[1]))
+        srv = FrameServer("127.0.0.1", 0)
+        first = socket.create_connection(("127.0.0.1", srv.port))
+        assert srv.wait_clients(1, 10.0)                       # its thread is up, its selector made
+        c = socket.socket()
+        held = []
+        try:
+            while True:
+                held.append(os.open("/dev/null", os.O_RDONLY))
+        except OSError:
+            pass
+        c.connect(("127.0.0.1", srv.port))                      # accept() now fails: EMFILE
+        time.sleep(0.3)
+        cpu = time.process_time()
+        time.sleep(1.0)
+        print(time.process_time() - cpu)
+    """
+    import subprocess
+    import sys
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert float(r.stdout) < 0.3, r.stdout                        # a spinning thread takes a whole core

@@ -1,5 +1,5 @@
-"""A WITS0 frame server (FrameServer): one thread accepts any number of
-clients and writes to them; publish(frame) queues a frame for every client
+"""A WITS0 frame server (FrameServer): one thread accepts up to MAX_CLIENTS
+clients (more are refused: closed at once, counted) and writes to them; publish(frame) queues a frame for every client
 and never blocks on one (a client's queue is bounded: when it is full the
 frame is dropped for that client and counted), unless the server was made
 with block=True (replay: the player waits for the slowest client)."""
@@ -16,6 +16,9 @@ from .._ffi import InvalidInputError
 
 #: Frames queued per client before its new frames are dropped (about 10 s at 100 Hz).
 QUEUE_FRAMES = 1000
+#: Clients served at once; a connection beyond them is closed at once and counted (refused).
+MAX_CLIENTS = 64
+ACCEPT_PAUSE_S = 0.05    # after accept() fails (EMFILE: out of file descriptors): not a busy loop
 
 
 def parse_listen(url: str, flag: str) -> tuple[str, int]:
@@ -48,11 +51,13 @@ class FrameServer:
     """Serves frames on host:port (bind errors: InvalidInputError naming flag).
     publish() from any thread; close() stops the thread and the clients.
     Counts: published, clients (served in all), dropped (frames not sent to a
-    slow client, summed over clients), disconnected."""
+    slow client, summed over clients), disconnected, refused (connections
+    beyond max_clients)."""
 
     def __init__(self, host: str, port: int, flag: str = "--wits0-out", queue_frames: int = QUEUE_FRAMES,
-                 block: bool = False, stall_s: float = 10.0):
+                 block: bool = False, stall_s: float = 10.0, max_clients: int = MAX_CLIENTS):
         self.flag, self.queue_frames, self.block, self.stall_s = flag, queue_frames, block, stall_s
+        self.max_clients = max_clients
         self.lsock = socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET, socket.SOCK_STREAM)
         self.lsock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
@@ -67,7 +72,7 @@ class FrameServer:
         self.host, self.port = host, self.lsock.getsockname()[1]
         self.clients: list[_Client] = []
         self.lock = threading.Condition()
-        self.published = self.served = self.dropped = self.disconnected = 0
+        self.published = self.served = self.dropped = self.disconnected = self.refused = 0
         self._stop = False
         self._wake_r, self._wake_w = socket.socketpair()
         self._wake_r.setblocking(False)
@@ -80,7 +85,7 @@ class FrameServer:
         """Queues frame for every client connected (dropped for a client whose queue is full)."""
         with self.lock:
             self.published += 1
-            for c in self.clients:
+            for c in list(self.clients):  # lock.wait() below lets _drop change the list
                 if self.block:
                     while len(c.queue) >= self.queue_frames and c in self.clients and not self._stop:
                         self.lock.wait(0.1)
@@ -88,6 +93,8 @@ class FrameServer:
                     c.dropped += 1
                     self.dropped += 1
                 else:
+                    if not c.queue and not c.out:  # data pending from now: the stall clock starts here
+                        c.last_progress = time.monotonic()
                     c.queue.append(frame)
         self._wake()
 
@@ -112,7 +119,7 @@ class FrameServer:
     def stats(self) -> dict[str, int]:
         with self.lock:
             return {"published": self.published, "clients": self.served, "connected": len(self.clients),
-                    "dropped": self.dropped, "disconnected": self.disconnected}
+                    "dropped": self.dropped, "disconnected": self.disconnected, "refused": self.refused}
 
     def close(self) -> None:
         with self.lock:
@@ -177,8 +184,14 @@ class FrameServer:
                 sock, addr = self.lsock.accept()
             except (BlockingIOError, InterruptedError):
                 return
-            except OSError:
+            except OSError:      # out of file descriptors, say: the listener stays readable
+                time.sleep(ACCEPT_PAUSE_S)
                 return
+            with self.lock:
+                if len(self.clients) >= self.max_clients:
+                    self.refused += 1
+                    sock.close()
+                    continue
             sock.setblocking(False)
             with self.lock:
                 self.clients.append(_Client(sock, addr))
