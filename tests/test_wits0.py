@@ -495,3 +495,27 @@ def test_out_of_file_descriptors_the_server_thread_does_not_spin():
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stderr
     assert float(r.stdout) < 0.3, r.stdout                        # a spinning thread takes a whole core
+
+
+@pytest.mark.parametrize("cut", [None, 20, 300, 310])
+def test_the_rest_of_a_line_too_long_is_never_read_as_a_line_of_its_own(cut):
+    data = b"&&\n0105250314\n0106080000\n" + b"x" * 300 + b"0120 999\n0118 5\n!!\n"
+    head = len(b"&&\n0105250314\n0106080000\n")
+    parts = [data] if cut is None else [data[:head + cut], data[head + cut:]]
+    p = FrameParser({"0120", "0118"})
+    got = [f for part in parts for f in p.feed(part)]
+    assert got == [{"0105": "250314", "0106": "080000", "0118": "5"}]   # never 0120 = 999
+    assert p.counts["garbled"] == 1
+
+
+def test_nan_inf_1e400_and_digit_separators_are_not_numbers_and_a_null_time_drops_the_frame(tmp_path):
+    m = tmp_path / "m.toml"
+    m.write_text('time = {column = "0150", unit = "s"}\n')
+    f = b"".join(b"&&\r\n0120 %s\r\n0118 5\r\n0150 %s\r\n!!\r\n" % (rpm, t) for rpm, t in
+                 ((b"60", b"0.5"), (b"nan", b"0.6"), (b"1_5", b"0.7"), (b"1e400", b"0.8"), (b"60", b"nan"),
+                  (b"60", b"inf"), (b"-inf", b"0.9"), (b"60", b"1.0")))
+    data, names, stats, _ = rows(f, tmp_path, map_path=str(m))
+    assert list(data[:, 0]) == pytest.approx([0.5, 0.6, 0.7, 0.8, 0.9, 1.0])
+    rpm = data[:, names.index("omega_td_rad_s")] / dc.RPM
+    assert rpm[0] == pytest.approx(60.0) and np.isnan(rpm[1:5]).all() and rpm[5] == pytest.approx(60.0)
+    assert stats["not_number"] == 6 and stats["no_time"] == 2

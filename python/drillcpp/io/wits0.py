@@ -16,6 +16,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from .._ffi import InvalidInputError
+from .log import _is_number as _is_float
 from .channels import RIG_CHANNELS, Channel, _channel, parse_map
 
 #: Unit systems of a WITS0 feed (--wits0-units).
@@ -165,6 +166,7 @@ class FrameParser:
         self.frames = 0
         self.note = note or (lambda kind, text: None)
         self._buf = b""
+        self._skip = False          # the rest of a line over MAX_LINE, to its \n
         self._frame: dict[str, str] | None = None
         self._seen = 0
 
@@ -173,10 +175,15 @@ class FrameParser:
         self.note(kind, text)
 
     def feed(self, data: bytes) -> list[dict[str, str]]:
+        if self._skip:  # the rest of a line already counted garbled: never read as a line of its own
+            end = data.find(b"\n")
+            if end < 0:
+                return []
+            data, self._skip = data[end + 1:], False
         *lines, self._buf = (self._buf + data).split(b"\n")
         if len(self._buf) > MAX_LINE:
             self._fault("garbled", f"a line of over {MAX_LINE} bytes")
-            self._buf = b""
+            self._buf, self._skip = b"", True
         out = []
         for raw in lines:
             frame = self.line(raw.decode("ascii", errors="replace").strip())
@@ -188,7 +195,7 @@ class FrameParser:
         """The connection dropped: a frame begun is lost (counted), the buffer cleared."""
         if self._frame is not None or self._buf.strip():
             self._fault("partial", "the frame in progress when the feed dropped")
-        self._frame, self._buf = None, b""
+        self._frame, self._buf, self._skip = None, b"", False
 
     def line(self, s: str) -> dict[str, str] | None:
         if s == "&&":
@@ -232,11 +239,9 @@ class FrameParser:
 
 
 def _is_number(s: str) -> bool:
-    try:
-        float(s)
-        return True
-    except ValueError:
-        return False
+    """A finite number as a CSV log's cell reads (io/log.py), without Python's digit separators:
+    nan, inf, 1e400 and 1_5 are not numbers (their item null; a null time drops the frame)."""
+    return "_" not in s and _is_float(s) and math.isfinite(float(s))
 
 
 def frame_time(frame: Mapping[str, str]) -> _dt.datetime | None:
