@@ -13,13 +13,18 @@
  * 0110 hole depth [m], 0116 WOB [kdaN = 10 kN]. -999.25, an empty value or one
  * that is not a number is a null (a dropout for speed and torque). A frame cut
  * short (a "&&" before its "!!") is dropped, a line that is no item ignored;
- * a frame without a time is dropped; the counts go to stderr at the end.
+ * a frame without a time (or with a date or time of day that is none, such
+ * as month 13 or hour 99) is dropped; a line over MAX_LINE bytes is skipped
+ * to its end and counted garbled; the counts go to stderr at the end. Exit
+ * status: 0 at the end of the feed, 1 when the library fails or the feed
+ * cannot be read, 2 when FRAMES cannot be opened.
  * Output: t_s,omega_bit_rad_s,tau_bit_Nm,mu_static,mu_kinetic,a1_N,a2_Nm,
  * health,flags (as examples/stream.c).
  *
  * Build: cc wits0_stdin.c $(pkg-config --cflags --libs drillcpp) -lm */
 #include <ctype.h>
 #include <drillcpp.h>
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -52,24 +57,39 @@ static double value(const char* s) {
   return v;
 }
 
-/* Seconds since 1970 of 0105 YYMMDD and 0106 HHMMSS[.f]; NAN when either is missing. */
+/* Seconds since 1970 of 0105 YYMMDD and 0106 HHMMSS[.f]; NAN when either is
+ * missing, not finite, out of range (checked before any cast: a double beyond
+ * a long is undefined behaviour) or no date or time of day. */
 static double frame_time(double date, double hms) {
-  long d, t, yy;
-  if (isnan(date) || isnan(hms) || date < 0 || hms < 0) return NAN;
+  static const int mdays[12] = {31, 29, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+  long d, t, yy, y, mo, dd, hh, mi, ss;
+  if (!isfinite(date) || !isfinite(hms) || date < 0 || hms < 0 || date >= 1e6 || hms >= 1e6) return NAN;
   d = (long)date;
   t = (long)hms;
   yy = d / 10000;
-  return (double)days_from_civil(yy < 70 ? 2000 + yy : 1900 + yy, d / 100 % 100, d % 100) * 86400.0 +
-         (double)(t / 10000 * 3600 + t / 100 % 100 * 60 + t % 100) + (hms - (double)t);
+  y = yy < 70 ? 2000 + yy : 1900 + yy;
+  mo = d / 100 % 100;
+  dd = d % 100;
+  hh = t / 10000;
+  mi = t / 100 % 100;
+  ss = t % 100;
+  if (mo < 1 || mo > 12 || dd < 1 || dd > mdays[mo - 1] ||
+      (mo == 2 && dd == 29 && !(y % 4 == 0 && (y % 100 != 0 || y % 400 == 0))) || hh > 23 || mi > 59 || ss > 59)
+    return NAN;
+  return (double)days_from_civil(y, mo, dd) * 86400.0 + (double)(hh * 3600 + mi * 60 + ss) + (hms - (double)t);
 }
 
 int main(int argc, char** argv) {
   const char* path = argc > 1 ? argv[1] : DEFAULT_CASE;
   FILE* in = stdin;
   char line[MAX_LINE];
-  int in_frame = 0, st;
+  int in_frame = 0, st, rc = 0, ch;
   long frames = 0, cut_short = 0, garbled = 0, no_time = 0, refused = 0;
   double meas[DRILLCPP_MEAS_COLUMNS], est[DRILLCPP_EST_COLUMNS], date = NAN, hms = NAN, t0 = NAN;
+  /* Ownership: c (the case) and o (the observer) are ours, made by drillcpp_case_load_file and
+   * drillcpp_obs_create and freed by their *_destroy (NULL accepted) before every return once made;
+   * c outlives o. The strings of drillcpp_case_errmsg(c) and drillcpp_obs_errmsg(o) belong to their
+   * handle, valid until the next call on it: printed at once, never kept or freed. */
   drillcpp_case* c = NULL;
   drillcpp_obs* o = NULL;
 
@@ -97,6 +117,12 @@ int main(int argc, char** argv) {
   while (fgets(line, sizeof line, in)) {
     char* s = line;
     int k, code;
+    if (!strchr(s, '\n') && strlen(s) == sizeof line - 1) { /* a line too long: skip the rest of it */
+      while ((ch = getc(in)) != EOF && ch != '\n') {
+      }
+      ++garbled;
+      continue;
+    }
     s[strcspn(s, "\r\n")] = '\0';
     while (isspace((unsigned char)*s)) ++s;
     if (strcmp(s, "&&") == 0) {
@@ -125,13 +151,19 @@ int main(int argc, char** argv) {
       }
       if (st != DRILLCPP_OK) {
         fprintf(stderr, "wits0_stdin: frame %ld: %s\n", frames, drillcpp_obs_errmsg(o));
+        rc = 1;
         break;
       }
       printf("%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%d\n", est[DRILLCPP_EST_TIME], est[DRILLCPP_EST_OMEGA_BIT],
              est[DRILLCPP_EST_TAU_BIT], est[DRILLCPP_EST_MU_STATIC], est[DRILLCPP_EST_MU_KINETIC],
              est[DRILLCPP_EST_A1], est[DRILLCPP_EST_A2], (int)est[DRILLCPP_EST_HEALTH], (int)est[DRILLCPP_EST_FLAGS]);
       fflush(stdout);
-      drillcpp_obs_prepare(o); /* the rest of the string, while the next frame is on its way */
+      /* the rest of the string, while the next frame is on its way */
+      if (drillcpp_obs_prepare(o) != DRILLCPP_OK) {
+        fprintf(stderr, "wits0_stdin: frame %ld: %s\n", frames, drillcpp_obs_errmsg(o));
+        rc = 1;
+        break;
+      }
       continue;
     }
     for (k = 0; k < 4; ++k)
@@ -154,11 +186,15 @@ int main(int argc, char** argv) {
       default: break; /* an item this example does not read */
     }
   }
+  if (rc == 0 && ferror(in)) { /* a read error (or FRAMES a directory): not the end of the feed */
+    fprintf(stderr, "wits0_stdin: cannot read %s: %s\n", argc > 2 ? argv[2] : "standard input", strerror(errno));
+    rc = 1;
+  }
   cut_short += in_frame;
   fprintf(stderr, "wits0_stdin: %ld frames; %ld cut short, %ld garbled lines, %ld without a time, %ld refused\n",
           frames, cut_short, garbled, no_time, refused);
   if (in != stdin) fclose(in);
   drillcpp_obs_destroy(o);
   drillcpp_case_destroy(c);
-  return 0;
+  return rc;
 }

@@ -76,7 +76,8 @@ def test_standard_input_and_the_shipped_frame_file(tmp_path):
     assert b"t_s = 0 at 2025-03-14T08:00:00.000Z" in r.stderr
 
 
-def test_the_c_example_on_the_shipped_frames_equals_python(tmp_path):
+def c_example(tmp_path):
+    """examples/wits0_stdin.c built against the installed library (warnings are errors)."""
     cc = shutil.which("cc") or shutil.which("gcc")
     pkg = Path(dc.__file__).parent
     exe = tmp_path / "wits0_stdin"
@@ -84,6 +85,11 @@ def test_the_c_example_on_the_shipped_frames_equals_python(tmp_path):
     subprocess.run([cc, "-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror", f"-I{pkg}",
                     str(ROOT / "examples" / "wits0_stdin.c"), str(lib), f"-Wl,-rpath,{pkg}", "-lm", "-o", str(exe)],
                    check=True)
+    return exe
+
+
+def test_the_c_example_on_the_shipped_frames_equals_python(tmp_path):
+    exe = c_example(tmp_path)
     with open(FRAMES, "rb") as f:
         r = subprocess.run([str(exe), CASE], stdin=f, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0 and "300 frames; 0 cut short" in r.stderr, r.stderr
@@ -92,6 +98,24 @@ def test_the_c_example_on_the_shipped_frames_equals_python(tmp_path):
     cols = ("t_s", "omega_bit_rad_s", "tau_bit_Nm", "mu_static", "mu_kinetic", "a1_N", "a2_Nm")
     want = [",".join("%.9g" % row[c] for c in cols) + ",%d,%d" % (row["health"], row["flags"]) for row in est]
     assert len(got) == 301 and got[1:] == want
+
+
+def test_the_c_example_refuses_a_directory_bad_dates_and_the_rest_of_a_long_line(tmp_path):
+    exe = c_example(tmp_path)
+    r = subprocess.run([str(exe), CASE, str(tmp_path)], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 1 and "cannot read" in r.stderr, r.stderr        # a directory is no feed of 0 frames
+    good = FRAMES.read_bytes().split(b"!!\r\n")[:3]
+    bad = [good[1].replace(b"0105250314", b"0105251314"),                    # month 13
+           good[1].replace(b"0106080000", b"0106990000"),                    # hour 99
+           good[1].replace(b"0105250314", b"01051e20"),                      # a date beyond a long
+           good[1].replace(b"0105250314", b"0105inf"),
+           good[1].replace(b"0106080000", b"x" * 511 + b"0106080000")]   # the time only at the end of a long line
+    feed = b"!!\r\n".join(good + bad) + b"!!\r\n"
+    assert feed.count(b"0106") == 8, "the shipped frames changed: fix the replacements"
+    r = subprocess.run([str(exe), CASE], input=feed, capture_output=True, timeout=60)
+    err = r.stderr.decode()
+    assert r.returncode == 0 and "8 frames; 0 cut short, 1 garbled lines, 5 without a time" in err, err
+    assert len(r.stdout.splitlines()) == 4                                   # the header and the 3 good frames
 
 
 def test_estimates_out_to_clients_that_come_and_go(tmp_path):
