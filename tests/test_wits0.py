@@ -519,3 +519,19 @@ def test_nan_inf_1e400_and_digit_separators_are_not_numbers_and_a_null_time_drop
     rpm = data[:, names.index("omega_td_rad_s")] / dc.RPM
     assert rpm[0] == pytest.approx(60.0) and np.isnan(rpm[1:5]).all() and rpm[5] == pytest.approx(60.0)
     assert stats["not_number"] == 6 and stats["no_time"] == 2
+
+
+def test_one_url_parser_refuses_unicode_digits_and_ports_out_of_range_naming_the_flag():
+    from drillcpp.io.wits0_server import parse_tcp
+    assert parse_tcp("tcp://rig:5000", "--wits0") == ("rig", 5000)
+    assert parse_tcp("tcp://[::1]:5000/", "--wits0") == ("::1", 5000)
+    assert io.Wits0Source("tcp://:5000").host == ""                             # loopback at connect
+    for url in ("tcp://h:\u00b2", "tcp://h:\u0665", "tcp://h:0", "tcp://h:65536", "tcp://h", "tcp://h:-1"):
+        with pytest.raises(dc.InvalidInputError, match="--wits0 .*port") as e:
+            io.Wits0Source(url)
+        assert e.value.field == "--wits0"
+    for url in ("tcp://:\u00b2", "\u00b2", "65536", "tcp://:5_0"):
+        with pytest.raises(dc.InvalidInputError, match="--wits0-out .*port"):
+            parse_listen(url, "--wits0-out")
+    with pytest.raises(dc.InvalidInputError, match="only tcp://"):
+        parse_listen("udp://:5000", "--wits0-out")

@@ -175,6 +175,9 @@ def test_bad_input_is_one_line_naming_the_field_the_value_and_the_mistake(tmp_pa
     one_error(["replay", CASE, str(tmp_path), "--wits0-serve", "0"], "FOLDER", "CASE FOLDER -o OUTDIR")
     one_error(["replay", CASE, str(tmp_path)], "CASE FOLDER -o OUTDIR")
     one_error(["estimate", CASE, "-o", "-"], "--data LOG or --wits0 SOURCE")
+    one_error(["estimate", CASE, "--wits0", "tcp://no-such-rig.invalid:5000", "-o", "-"], "--wits0",
+              "'no-such-rig.invalid' does not resolve")
+    one_error(["estimate", CASE, "--wits0", "tcp://127.0.0.1:\u00b2", "-o", "-"], "--wits0", "no port")
     for bad in ("nan", "0", "-5"):
         one_error(["estimate", CASE, "--wits0", "-", "--idle-exit", bad, "-o", "-"], "--idle-exit", "above 0",
                   stdin=subprocess.DEVNULL)

@@ -42,6 +42,10 @@ def estimate(args: argparse.Namespace, progress: Any, estimate_line: Callable[[d
                           state_path=args.state, follow=follow, formation_path=args.formation_log,
                           formation_bin=args.formation_bin, formation_plot=args.formation_plot,
                           state_every=args.state_every, sinks=[out] if out else (), wits0=src)
+    except InvalidInputError:
+        if src is not None and src.stats and not src.stats["frames"]:
+            src.stats = {}  # refused before its first frame (a host that does not resolve): the error line alone
+        raise
     finally:
         if src is not None and src.stats:
             say(f"drillcpp: {src.stats['summary']}", True)

@@ -6,6 +6,7 @@ with block=True (replay: the player waits for the slowest client)."""
 from __future__ import annotations
 
 import collections
+import re
 import selectors
 import socket
 import threading
@@ -21,20 +22,30 @@ MAX_CLIENTS = 64
 ACCEPT_PAUSE_S = 0.05    # after accept() fails (EMFILE: out of file descriptors): not a busy loop
 
 
-def parse_listen(url: str, flag: str) -> tuple[str, int]:
-    """(host, port) of tcp://:PORT, tcp://HOST:PORT or PORT; the host is loopback unless given."""
+def parse_tcp(url: str, flag: str, listen: bool = False) -> tuple[str, int]:
+    """(host, port) of tcp://HOST:PORT, the one parser of --wits0 (a client: port 1..65535, the host as
+    given) and of the servers' flags (listen: also tcp://:PORT or a bare PORT, port 0 a free one, the host
+    loopback unless given). InvalidInputError naming flag otherwise."""
     s = str(url).strip()
-    rest = s.split("://", 1)[1] if "://" in s else s
-    if "://" in s and s.split("://", 1)[0].lower() != "tcp":
-        raise InvalidInputError(f"{flag} {url!r}: only tcp:// is served (tcp://:PORT or tcp://HOST:PORT)",
-                                field=flag)
-    host, sep, port = rest.rstrip("/").rpartition(":")
-    if not sep:
-        host, port = "", rest
-    if not port.isdigit() or not 0 <= int(port) < 65536:
+    scheme, sep, rest = s.partition("://")
+    if sep and scheme.lower() != "tcp":
+        raise InvalidInputError(f"{flag} {url!r}: only tcp:// is served (tcp://:PORT or tcp://HOST:PORT)" if listen
+                                else f"{flag} {url!r}: scheme {scheme!r} is not served: tcp://HOST:PORT, '-' "
+                                f"(standard input) or a serial device path", field=flag)
+    host, colon, port = (rest if sep else s).rstrip("/").rpartition(":")   # no colon: all of it the port
+    low = 0 if listen else 1
+    if not (colon or listen) or not re.fullmatch(r"[0-9]+", port) or not low <= int(port) <= 65535:
         raise InvalidInputError(f"{flag} {url!r}: the port must be a number in 0..65535 (tcp://:5001 serves on "
-                                f"127.0.0.1 port 5001; tcp://0.0.0.0:5001 on every interface)", field=flag)
-    return host.strip("[]") or "127.0.0.1", int(port)
+                                f"127.0.0.1 port 5001; tcp://0.0.0.0:5001 on every interface)" if listen
+                                else f"{flag} {url!r}: no port, or not one in 1..65535 (tcp://HOST:PORT, e.g. "
+                                f"tcp://127.0.0.1:5000)", field=flag)
+    host = host.strip("[]")
+    return (host or "127.0.0.1") if listen else host, int(port)
+
+
+def parse_listen(url: str, flag: str) -> tuple[str, int]:
+    """(host, port) to serve on: parse_tcp(url, flag, listen=True)."""
+    return parse_tcp(url, flag, listen=True)
 
 
 class _Client:

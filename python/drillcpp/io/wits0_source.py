@@ -27,6 +27,7 @@ from .._ffi import InvalidInputError
 from .channels import Channel, ChannelMap, LOG_CHANNELS
 from .log import Log, _warn
 from .wits0 import FAULTS, UNIT_SYSTEMS, WITS0_CHANNELS, FrameParser, ItemMap, frame_time
+from .wits0_server import parse_tcp
 
 #: How the time of a row is found (--wits0-time): auto (0105/0106 when the first frame has them, else the
 #: arrival clock), sent (0105/0106, or the map's time item; frames without one dropped), arrival.
@@ -41,15 +42,7 @@ def parse_url(url: str, flag: str = "--wits0") -> tuple[str, str, int]:
     if url == "-":
         return "stdin", "", 0
     if "://" in url:
-        scheme, rest = url.split("://", 1)
-        if scheme.lower() != "tcp":
-            raise InvalidInputError(f"{flag} {url!r}: scheme {scheme!r} is not served: tcp://HOST:PORT, '-' "
-                                    f"(standard input) or a serial device path", field=flag)
-        host, sep, port = rest.rstrip("/").rpartition(":")
-        if not sep or not port.isdigit() or not 0 < int(port) < 65536:
-            raise InvalidInputError(f"{flag} {url!r}: no port, or not one in 1..65535 (tcp://HOST:PORT, e.g. "
-                                    f"tcp://127.0.0.1:5000)", field=flag)
-        return "tcp", host.strip("[]"), int(port)
+        return ("tcp", *parse_tcp(url, flag))
     try:
         st = os.stat(url)
     except OSError as e:
@@ -321,6 +314,10 @@ class Wits0Log(Log):
             self._sock = socket.create_connection((src.host or "127.0.0.1", src.port), timeout=src.connect_timeout_s)
         except OSError as e:
             self._sock = None
+            if isinstance(e, socket.gaierror) and not self._attempts:  # a name that does not resolve
+                raise InvalidInputError(f"--wits0 {src.url}: the host {src.host!r} does not resolve "
+                                        f"({e.strerror or e}): check its name, or give its address",
+                                        field="--wits0") from None
             if self._failed % 20 == 0:
                 self.warn(f"wits0 {src.url}: cannot connect ({e.strerror or e}): retrying")
             self._failed += 1
