@@ -355,14 +355,26 @@ def _serve(handle):
     return srv
 
 
+def _read_all(src, warn, timeout):
+    """The rows of src, read in a thread: a run that never ends fails the test instead of hanging it."""
+    got, done = [], threading.Event()
+
+    def run():
+        with io.open_source(src, io.ESTIMATE_NEEDS, warn) as log:
+            got.extend(d for _, d in log.blocks())
+        done.set()
+    threading.Thread(target=run, daemon=True).start()
+    assert done.wait(timeout), "the run did not end at idle_exit"
+    return got
+
+
 def test_a_server_that_closes_at_once_backs_off_and_idle_exit_still_ends_the_run():
     srv = _serve(lambda c: None)
     notes = []
     src = io.Wits0Source(f"tcp://127.0.0.1:{srv.getsockname()[1]}", idle_exit_s=1.5, backoff_s=(0.05, 0.4))
     t0 = time.monotonic()
     try:
-        with io.open_source(src, io.ESTIMATE_NEEDS, notes.append) as log:
-            assert list(log.blocks()) == []
+        assert _read_all(src, notes.append, 10.0) == []
     finally:
         srv.close()
     assert time.monotonic() - t0 < 4.0
@@ -380,8 +392,7 @@ def test_a_stream_of_garbage_ends_at_idle_exit():
     src = io.Wits0Source(f"tcp://127.0.0.1:{srv.getsockname()[1]}", idle_exit_s=1.0)
     t0 = time.monotonic()
     try:
-        with io.open_source(src, io.ESTIMATE_NEEDS, lambda m: None) as log:
-            assert list(log.blocks()) == []
+        assert _read_all(src, lambda m: None, 10.0) == []
     finally:
         srv.close()
     assert time.monotonic() - t0 < 3.0 and src.stats["stray"] > 0
