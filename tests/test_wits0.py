@@ -164,7 +164,7 @@ def test_one_observer_across_reconnects_equals_an_unbroken_feed(tmp_path):
     want = estimate_file(CASE, str(whole), str(tmp_path / "a.csv"), wits0=io.Wits0Source(str(whole)))
     feed = Feed([b"".join(frames[:25])], [b"".join(frames[25:])])
     got = estimate_file(CASE, "tcp", str(tmp_path / "b.csv"), wits0=feed.source())
-    assert got["rows"] == want["rows"] == 60 and got["wits0"]["reconnects"] >= 0 and feed.accepted == 2
+    assert got["rows"] == want["rows"] == 60 and got["wits0"]["reconnects"] >= 1 and feed.accepted == 2
     assert (tmp_path / "a.csv").read_text() == (tmp_path / "b.csv").read_text()
 
 
@@ -318,3 +318,231 @@ def test_a_serial_device_is_read_as_a_file(tmp_path):
         t = [d[0, 0] for _, d in log.blocks()]
     os.close(slave)
     assert t == pytest.approx([0.1 * i for i in range(20)]) and src.stats["cut_short"] == 0
+
+
+def test_one_frame_far_ahead_is_skipped_and_does_not_move_the_clock(tmp_path):
+    ahead = frame(10, dt_s=720.0)                                     # 2 h ahead: a flipped digit in 0106
+    data = b"".join(frame(i) for i in range(10)) + ahead + b"".join(frame(i) for i in range(11, 61))
+    (tmp_path / "f.wits0").write_bytes(data)
+    r = estimate_file(CASE, str(tmp_path / "f.wits0"), str(tmp_path / "e.csv"),
+                      wits0=io.Wits0Source(str(tmp_path / "f.wits0")))
+    assert r["rows"] == 60 and r["wits0"]["jumped"] == 1 and r["wits0"]["backwards"] == 0
+    got, _, stats, notes = rows(data[:len(data) - len(frame(60))] + ahead, tmp_path)  # ends on it
+    assert stats["rows"] == 59 and any("did not follow it: skipped" in n for n in notes)
+    # a real jump (the rig was off 2 h): the next frame confirms it, and both are kept
+    later = b"".join(frame(i).replace(b"0106080", b"0106100") for i in range(20, 25))
+    got, _, stats, _ = rows(b"".join(frame(i) for i in range(5)) + later, tmp_path)
+    assert stats["rows"] == 10 and stats["jumped"] == 0 and got[5, 0] == pytest.approx(7202.0)
+
+
+def _serve(handle):
+    """A server on 127.0.0.1 that runs handle(conn) for every connection, in a thread."""
+    srv = socket.create_server(("127.0.0.1", 0))
+    srv.settimeout(0.2)
+
+    def run():
+        while srv.fileno() >= 0:
+            try:
+                c, _ = srv.accept()
+            except OSError:
+                continue
+            try:
+                handle(c)
+            except OSError:
+                pass
+            c.close()
+    threading.Thread(target=run, daemon=True).start()
+    return srv
+
+
+def _read_all(src, warn, timeout):
+    """The rows of src, read in a thread: a run that never ends fails the test instead of hanging it."""
+    got, done = [], threading.Event()
+
+    def run():
+        with io.open_source(src, io.ESTIMATE_NEEDS, warn) as log:
+            got.extend(d for _, d in log.blocks())
+        done.set()
+    threading.Thread(target=run, daemon=True).start()
+    assert done.wait(timeout), "the run did not end at idle_exit"
+    return got
+
+
+def test_a_server_that_closes_at_once_backs_off_and_idle_exit_still_ends_the_run():
+    srv = _serve(lambda c: None)
+    notes = []
+    src = io.Wits0Source(f"tcp://127.0.0.1:{srv.getsockname()[1]}", idle_exit_s=1.5, backoff_s=(0.05, 0.4))
+    t0 = time.monotonic()
+    try:
+        assert _read_all(src, notes.append, 10.0) == []
+    finally:
+        srv.close()
+    assert time.monotonic() - t0 < 4.0
+    assert 2 <= src.stats["reconnects"] <= 15                          # backed off: 0.05, 0.1, 0.2, 0.4 ...
+    assert sum("closed the connection" in n for n in notes) == 1        # the warning rate-limited
+
+
+def test_a_stream_of_garbage_ends_at_idle_exit():
+    def garbage(c):
+        end = time.monotonic() + 6.0
+        while time.monotonic() < end:
+            c.sendall(b"\x00\xff garbage " * 100 + b"\n")
+            time.sleep(0.01)
+    srv = _serve(garbage)
+    src = io.Wits0Source(f"tcp://127.0.0.1:{srv.getsockname()[1]}", idle_exit_s=1.0)
+    t0 = time.monotonic()
+    try:
+        assert _read_all(src, lambda m: None, 10.0) == []
+    finally:
+        srv.close()
+    assert time.monotonic() - t0 < 3.0 and src.stats["stray"] > 0
+
+
+@pytest.mark.parametrize("bad", [0.0, -1.0, float("nan")])
+def test_idle_exit_must_be_seconds_above_0(bad):
+    with pytest.raises(dc.InvalidInputError, match="--idle-exit"):
+        io.Wits0Source("-", idle_exit_s=bad)
+
+
+def _reader(sock, got):
+    def run():
+        while True:
+            try:
+                b = sock.recv(65536)
+            except OSError:
+                return
+            if not b:
+                return
+            got.append(b)
+    t = threading.Thread(target=run, daemon=True)
+    t.start()
+    return t
+
+
+def test_block_mode_keeps_a_client_whose_queue_was_empty_for_longer_than_the_stall_time():
+    srv = FrameServer("127.0.0.1", 0, block=True, stall_s=0.5)
+    c = socket.create_connection(("127.0.0.1", srv.port))
+    got = []
+    _reader(c, got)
+    assert srv.wait_clients(1, 10.0)
+    srv.publish(frame(0))
+    srv.drain()
+    time.sleep(1.2)                                      # a gap in the log, or --speed 0.1: nothing to send
+    srv.publish(frame(1))
+    srv.drain()
+    time.sleep(0.7)
+    s = srv.stats()
+    srv.close()
+    c.close()
+    assert s["disconnected"] == 0 and s["connected"] == 1
+    assert b"".join(got).count(b"!!") == 2
+
+
+def test_block_mode_a_stalled_client_dropped_mid_publish_costs_the_others_no_frame():
+    srv = FrameServer("127.0.0.1", 0, block=True, stall_s=0.5, queue_frames=1)
+    stuck = socket.socket()
+    stuck.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+    stuck.connect(("127.0.0.1", srv.port))                               # first in the list, never reads
+    assert srv.wait_clients(1, 10.0)
+    readers, got = [], [[], []]
+    for g in got:
+        readers.append(socket.create_connection(("127.0.0.1", srv.port)))
+        _reader(readers[-1], g)
+    assert srv.wait_clients(3, 10.0)
+    big = frame(0) * 400                                                  # ~60 kB a frame
+    for _ in range(200):
+        srv.publish(big)
+    srv.drain()
+    time.sleep(0.5)
+    s = srv.stats()
+    srv.close()
+    for r in readers + [stuck]:
+        r.close()
+    assert s["disconnected"] == 1                                         # the stuck one, let go
+    assert [len(b"".join(g)) for g in got] == [200 * len(big)] * 2
+
+
+def test_connections_beyond_max_clients_are_refused_and_counted():
+    srv = FrameServer("127.0.0.1", 0, max_clients=3)
+    socks = [socket.create_connection(("127.0.0.1", srv.port)) for _ in range(5)]
+    assert srv.wait_clients(3, 10.0)
+    end = time.monotonic() + 10.0
+    while srv.stats()["refused"] < 2 and time.monotonic() < end:
+        time.sleep(0.02)
+    s = srv.stats()
+    closed = []
+    for k in socks[3:]:
+        k.settimeout(5.0)
+        closed.append(k.recv(10) == b"")                          # refused: closed at once
+    srv.close()
+    for k in socks:
+        k.close()
+    assert s["refused"] == 2 and s["connected"] == 3 and closed == [True, True]
+
+
+def test_out_of_file_descriptors_the_server_thread_does_not_spin():
+    code = """if 1:
+        import os, resource, socket, time
+        from drillcpp.io.wits0_server import FrameServer
+        resource.setrlimit(resource.RLIMIT_NOFILE, (128, resource.getrlimit(resource.RLIMIT_NOFILE)[1]))
+        srv = FrameServer("127.0.0.1", 0)
+        first = socket.create_connection(("127.0.0.1", srv.port))
+        assert srv.wait_clients(1, 10.0)                       # its thread is up, its selector made
+        c = socket.socket()
+        held = []
+        try:
+            while True:
+                held.append(os.open("/dev/null", os.O_RDONLY))
+        except OSError:
+            pass
+        c.connect(("127.0.0.1", srv.port))                      # accept() now fails: EMFILE
+        time.sleep(0.3)
+        cpu = time.process_time()
+        time.sleep(1.0)
+        print(time.process_time() - cpu)
+    """
+    import subprocess
+    import sys
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert float(r.stdout) < 0.3, r.stdout                        # a spinning thread takes a whole core
+
+
+@pytest.mark.parametrize("cut", [None, 20, 300, 310])
+def test_the_rest_of_a_line_too_long_is_never_read_as_a_line_of_its_own(cut):
+    data = b"&&\n0105250314\n0106080000\n" + b"x" * 300 + b"0120 999\n0118 5\n!!\n"
+    head = len(b"&&\n0105250314\n0106080000\n")
+    parts = [data] if cut is None else [data[:head + cut], data[head + cut:]]
+    p = FrameParser({"0120", "0118"})
+    got = [f for part in parts for f in p.feed(part)]
+    assert got == [{"0105": "250314", "0106": "080000", "0118": "5"}]   # never 0120 = 999
+    assert p.counts["garbled"] == 1
+
+
+def test_nan_inf_1e400_and_digit_separators_are_not_numbers_and_a_null_time_drops_the_frame(tmp_path):
+    m = tmp_path / "m.toml"
+    m.write_text('time = {column = "0150", unit = "s"}\n')
+    f = b"".join(b"&&\r\n0120 %s\r\n0118 5\r\n0150 %s\r\n!!\r\n" % (rpm, t) for rpm, t in
+                 ((b"60", b"0.5"), (b"nan", b"0.6"), (b"1_5", b"0.7"), (b"1e400", b"0.8"), (b"60", b"nan"),
+                  (b"60", b"inf"), (b"-inf", b"0.9"), (b"60", b"1.0")))
+    data, names, stats, _ = rows(f, tmp_path, map_path=str(m))
+    assert list(data[:, 0]) == pytest.approx([0.5, 0.6, 0.7, 0.8, 0.9, 1.0])
+    rpm = data[:, names.index("omega_td_rad_s")] / dc.RPM
+    assert rpm[0] == pytest.approx(60.0) and np.isnan(rpm[1:5]).all() and rpm[5] == pytest.approx(60.0)
+    assert stats["not_number"] == 6 and stats["no_time"] == 2
+
+
+def test_one_url_parser_refuses_unicode_digits_and_ports_out_of_range_naming_the_flag():
+    from drillcpp.io.wits0_server import parse_tcp
+    assert parse_tcp("tcp://rig:5000", "--wits0") == ("rig", 5000)
+    assert parse_tcp("tcp://[::1]:5000/", "--wits0") == ("::1", 5000)
+    assert io.Wits0Source("tcp://:5000").host == ""                             # loopback at connect
+    for url in ("tcp://h:\u00b2", "tcp://h:\u0665", "tcp://h:0", "tcp://h:65536", "tcp://h", "tcp://h:-1"):
+        with pytest.raises(dc.InvalidInputError, match="--wits0 .*port") as e:
+            io.Wits0Source(url)
+        assert e.value.field == "--wits0"
+    for url in ("tcp://:\u00b2", "\u00b2", "65536", "tcp://:5_0"):
+        with pytest.raises(dc.InvalidInputError, match="--wits0-out .*port"):
+            parse_listen(url, "--wits0-out")
+    with pytest.raises(dc.InvalidInputError, match="only tcp://"):
+        parse_listen("udp://:5000", "--wits0-out")

@@ -27,12 +27,14 @@ from .._ffi import InvalidInputError
 from .channels import Channel, ChannelMap, LOG_CHANNELS
 from .log import Log, _warn
 from .wits0 import FAULTS, UNIT_SYSTEMS, WITS0_CHANNELS, FrameParser, ItemMap, frame_time
+from .wits0_server import parse_tcp
 
 #: How the time of a row is found (--wits0-time): auto (0105/0106 when the first frame has them, else the
 #: arrival clock), sent (0105/0106, or the map's time item; frames without one dropped), arrival.
 TIME_MODES = ("auto", "sent", "arrival")
 NOTES_PER_FAULT = 5      # warnings of each kind of fault before they are only counted
 POLL_S = 0.2             # the longest wait for bytes before the idle and silence checks
+JUMP_S = 60.0            # a frame further ahead than this is held until the next frame confirms the jump
 
 
 def parse_url(url: str, flag: str = "--wits0") -> tuple[str, str, int]:
@@ -40,15 +42,7 @@ def parse_url(url: str, flag: str = "--wits0") -> tuple[str, str, int]:
     if url == "-":
         return "stdin", "", 0
     if "://" in url:
-        scheme, rest = url.split("://", 1)
-        if scheme.lower() != "tcp":
-            raise InvalidInputError(f"{flag} {url!r}: scheme {scheme!r} is not served: tcp://HOST:PORT, '-' "
-                                    f"(standard input) or a serial device path", field=flag)
-        host, sep, port = rest.rstrip("/").rpartition(":")
-        if not sep or not port.isdigit() or not 0 < int(port) < 65536:
-            raise InvalidInputError(f"{flag} {url!r}: no port, or not one in 1..65535 (tcp://HOST:PORT, e.g. "
-                                    f"tcp://127.0.0.1:5000)", field=flag)
-        return "tcp", host.strip("[]"), int(port)
+        return ("tcp", *parse_tcp(url, flag))
     try:
         st = os.stat(url)
     except OSError as e:
@@ -91,6 +85,10 @@ class Wits0Source:
         if self.time not in TIME_MODES:
             raise InvalidInputError(f"--wits0-time must be one of {', '.join(TIME_MODES)}, got {self.time!r}",
                                     field="--wits0-time")
+        if self.idle_exit_s is not None and not self.idle_exit_s > 0:
+            raise InvalidInputError(f"--idle-exit {self.idle_exit_s!r}: give seconds above 0 (the run stops after "
+                                    f"that long without a frame), or leave it out to run until the feed ends",
+                                    field="--idle-exit")
         self.items = ItemMap.load(self.map_path, self.units) if self.map_path else ItemMap.default(self.units)
 
 
@@ -124,9 +122,11 @@ class Wits0Log(Log):
         self._null_set = frozenset(float(x) for x in self.nulls.values)
         self.parser = FrameParser(set(self.codes) | ({header[0]} if src.items.time_item else set()), self._note)
         self._notes = dict.fromkeys(FAULTS, 0)
-        self.counts = {"frames": 0, "rows": 0, "reconnects": 0, "backwards": 0}
+        self.counts = {"frames": 0, "rows": 0, "reconnects": 0, "backwards": 0, "jumped": 0}
         self._last_t: float | None = None
+        self._held: tuple[int, np.ndarray] | None = None   # a frame far ahead, until the next confirms it
         self._fd: int | None = None
+        self._attempts = self._failed = 0   # connection attempts; failed ones in a row
         self._sock: socket.socket | None = None
         self._mono0: float | None = None
         self._epoch0 = 0.0
@@ -186,18 +186,40 @@ class Wits0Log(Log):
                 continue
             row = self._row(cells, n)
             t = row[0, ti]
+            if self._held is not None:  # the frame before jumped ahead: this one confirms the jump or not
+                hn, hrow = self._held
+                self._held = None
+                if hrow[0, ti] <= t <= hrow[0, ti] + JUMP_S:
+                    yield from self._take(hn, hrow, ti)
+                else:
+                    self._jumped(hn, hrow[0, ti])
             if self._last_t is not None and t < self._last_t:
                 self.counts["backwards"] += 1
                 if self.counts["backwards"] <= NOTES_PER_FAULT:
                     self.warn(f"{self.where(n)}: its time {self.clock.show(t)} is before the frame before's "
                               f"({self.clock.show(self._last_t)}): dropped")
                 continue
-            if self.src.origin is None:
-                self.src.origin = self.clock.origin
-            self._last_t = t
-            self.counts["rows"] += 1
-            self.consumed = n
-            yield np.asarray([n]), row
+            if self._last_t is not None and t > self._last_t + JUMP_S:
+                self._held = (n, row)   # one frame far ahead does not move the clock: held for the next
+                continue
+            yield from self._take(n, row, ti)
+        if self._held is not None:
+            self._jumped(self._held[0], self._held[1][0, ti])
+            self._held = None
+
+    def _take(self, n: int, row: np.ndarray, ti: int) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+        if self.src.origin is None:
+            self.src.origin = self.clock.origin
+        self._last_t = row[0, ti]
+        self.counts["rows"] += 1
+        self.consumed = n
+        yield np.asarray([n]), row
+
+    def _jumped(self, n: int, t: float) -> None:
+        self.counts["jumped"] += 1
+        if self.counts["jumped"] <= NOTES_PER_FAULT:
+            self.warn(f"{self.where(n)}: its time {self.clock.show(t)} is over {JUMP_S:.0f} s after the frame "
+                      f"before's ({self.clock.show(self._last_t)}) and the next frame did not follow it: skipped")
 
     def _row(self, cells: list[str], n: int) -> np.ndarray:
         """Log._convert for one frame's cells (numbers already checked, "" a null): the
@@ -221,7 +243,17 @@ class Wits0Log(Log):
         last = time.monotonic()
         silent_warned = False
         delay = src.backoff_s[0]
+        framed = True           # the connection gave a frame (else its close backs off)
+        closes, warned_at = 0, -math.inf
         while True:
+            now = time.monotonic()
+            if src.idle_exit_s is not None and now - last >= src.idle_exit_s:
+                self.parser.reset()
+                return
+            if not silent_warned and now - last >= src.silence_warn_s:
+                silent_warned = True
+                self.warn(f"wits0 {src.url}: no frame for {now - last:.0f} s (the estimate waits; a row "
+                          f"after a gap of over a minute reads lost and the observer starts again)")
             if not self._connected():
                 if src.kind != "tcp":
                     if self._fd is None:
@@ -229,32 +261,35 @@ class Wits0Log(Log):
                     else:
                         return
                 elif not self._connect():
-                    if src.idle_exit_s is not None and time.monotonic() - last >= src.idle_exit_s:
-                        return
-                    time.sleep(min(delay, src.idle_exit_s or delay))
+                    self._back_off(delay, last)
                     delay = min(2 * delay, src.backoff_s[1])
                     continue
+                framed = False
             data = self._read(POLL_S)
             now = time.monotonic()
             if data is None:  # nothing yet
-                if src.idle_exit_s is not None and now - last >= src.idle_exit_s:
-                    self.parser.reset()
-                    return
-                if not silent_warned and now - last >= src.silence_warn_s:
-                    silent_warned = True
-                    self.warn(f"wits0 {src.url}: no frame for {now - last:.0f} s (the estimate waits; a row "
-                              f"after a gap of over a minute reads lost and the observer starts again)")
                 continue
             if data == b"":  # the source closed
                 self.parser.reset()
                 self._disconnect()
                 if src.kind == "tcp":
-                    self.warn(f"wits0 {src.url}: the source closed the connection after frame "
-                              f"{self.parser.frames}: reconnecting")
+                    closes += 1
+                    if now - warned_at >= 10.0:
+                        warned_at = now
+                        self.warn(f"wits0 {src.url}: the source closed the connection after frame "
+                                  f"{self.parser.frames}: reconnecting" + (f" ({closes} closes so far)"
+                                                                          if closes > 1 else ""))
+                    if not framed:  # closed without a frame: back off before the next attempt
+                        self._back_off(delay, last)
+                        delay = min(2 * delay, src.backoff_s[1])
                 continue
             for frame in self.parser.feed(data):
-                last, silent_warned, delay = now, False, src.backoff_s[0]
+                last, silent_warned, delay, framed = now, False, src.backoff_s[0], True
                 yield frame, self._arrival(now)
+
+    def _back_off(self, delay: float, last: float) -> None:
+        left = math.inf if self.src.idle_exit_s is None else self.src.idle_exit_s - (time.monotonic() - last)
+        time.sleep(max(0.0, min(delay, left)))
 
     def _arrival(self, mono: float) -> float:
         if self._mono0 is None:
@@ -279,13 +314,23 @@ class Wits0Log(Log):
             self._sock = socket.create_connection((src.host or "127.0.0.1", src.port), timeout=src.connect_timeout_s)
         except OSError as e:
             self._sock = None
-            if self.counts["reconnects"] % 20 == 0:
+            if isinstance(e, socket.gaierror) and not self._attempts:  # a name that does not resolve
+                raise InvalidInputError(f"--wits0 {src.url}: the host {src.host!r} does not resolve "
+                                        f"({e.strerror or e}): check its name, or give its address",
+                                        field="--wits0") from None
+            if self._failed % 20 == 0:
                 self.warn(f"wits0 {src.url}: cannot connect ({e.strerror or e}): retrying")
-            self.counts["reconnects"] += 1
+            self._failed += 1
+            self.counts["reconnects"] += self._attempts > 0
+            self._attempts += 1
             return False
         self._sock.setblocking(False)
-        if self.counts["frames"] or self.counts["reconnects"]:
-            self.warn(f"wits0 {src.url}: connected")
+        if self._attempts:
+            self.counts["reconnects"] += 1
+            if self._failed or self.counts["frames"]:
+                self.warn(f"wits0 {src.url}: connected")
+        self._attempts += 1
+        self._failed = 0
         return True
 
     def _read(self, timeout: float) -> bytes | None:
