@@ -425,7 +425,7 @@ def test_a_wits0_feed_reaches_the_page(tmp_path):
                 url = m.group(1)
                 break
         assert url
-        d = Dashboard(str(CASE), "--wits0", url, "--idle-exit", "2", "--lost-after", "1")
+        d = Dashboard(str(CASE), "--wits0", url, "--idle-exit", "10", "--lost-after", "1")
         try:
             deadline, status = _time.monotonic() + 60, {}
             while _time.monotonic() < deadline:

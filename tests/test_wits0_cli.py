@@ -58,7 +58,9 @@ def test_replay_over_wits0_gives_the_batch_rows(tmp_path):
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     url = url_from(rep, "as WITS0 on")
     out = tmp_path / "live.csv"
-    r = subprocess.run(CLI + ["estimate", CASE, "--wits0", url, "-o", str(out), "--idle-exit", "2"],
+    # --idle-exit 10, not 2: on a loaded machine (a clean-clone make test beside it) a 2 s pause between
+    # frames ended the feed early once, with fewer rows than the batch
+    r = subprocess.run(CLI + ["estimate", CASE, "--wits0", url, "-o", str(out), "--idle-exit", "10"],
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     assert rep.wait(timeout=60) == 0 and "replayed 300 frames" in rep.stdout.read()
@@ -124,7 +126,7 @@ def test_estimates_out_to_clients_that_come_and_go(tmp_path):
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     feed = url_from(rep, "as WITS0 on")
     est = subprocess.Popen(CLI + ["estimate", CASE, "--wits0", feed, "-o", str(tmp_path / "e.csv"),
-                                  "--idle-exit", "2", "--wits0-out", "tcp://:0"],
+                                  "--idle-exit", "10", "--wits0-out", "tcp://:0"],
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     host, port = url_from(est, "serving the estimates on")[6:].split(":")
     for i in range(100):                                    # connect and disconnect in a loop
