@@ -1,5 +1,5 @@
 project('drillcpp', ['c', 'cpp'],
-  version: '1.9.0',  # the one version source: header macros, drillcpp_version_*(), wheel, soname
+  version: '1.10.0',  # the one version source: header macros, drillcpp_version_*(), wheel, soname
   license: 'MIT',
   meson_version: '>=1.1',
   default_options: ['cpp_std=c++17', 'c_std=c99', 'buildtype=release', 'warning_level=2', 'b_ndebug=if-release'])

@@ -1086,12 +1086,13 @@ int drillcpp_obs_load(drillcpp_obs* o, const void* buf, size_t size) {
     if (size < sizeof h) throw InputError("load: " + std::to_string(size) + " bytes is not a drillcpp checkpoint");
     std::memcpy(&h, buf, sizeof h);
     if (std::memcmp(h.magic, mine.magic, sizeof h.magic) != 0) throw InputError("load: not a drillcpp checkpoint");
-    if (h.format == 1 || h.format == 2)
+    if (h.format >= 1 && h.format <= 3)
       throw InputError("load: checkpoint format " + std::to_string(h.format) +
-                       (h.format == 1 ? " (drillcpp 1.5 or older, no checksum)"
-                                      : " (drillcpp 1.6.0 to 1.7.0, the observer's state in one list)") +
+                       (h.format == 1   ? " (drillcpp 1.5 or older, no checksum)"
+                        : h.format == 2 ? " (drillcpp 1.6.0 to 1.7.0, the observer's state in one list)"
+                                        : " (drillcpp 1.7.1 to 1.9.0, operating points without formations)") +
                        "; this library reads format " + std::to_string(mine.format) +
-                       " (the state piece by piece): start the observer afresh (replay the log, or let it "
+                       " (the state piece by piece, operating points by formation): start the observer afresh (replay the log, or let it "
                        "re-converge) and save a new checkpoint");
     if (h.format != mine.format || h.double_size != mine.double_size || h.endian != mine.endian)
       throw InputError("load: checkpoint format " + std::to_string(h.format) +
@@ -1186,6 +1187,7 @@ double* op_param(OperatingPointParams& p, int id) {
     case DRILLCPP_OP_P_BIT_RADIUS: return &p.bit_radius;
     case DRILLCPP_OP_P_CONFIDENCE: return &p.confidence;
     case DRILLCPP_OP_P_TORQUE_CV_MAX: return &p.torque_cv_max;
+    case DRILLCPP_OP_P_CHANGE_REL: return &p.change_rel;
     default: return nullptr;
   }
 }
@@ -1199,6 +1201,10 @@ int drillcpp_opfit_set(drillcpp_opfit* f, int param, double value) {
       if (!(value >= 2 && value <= 64) || value != std::floor(value))
         throw InputError("operating_points.min_levels = " + fmt_num(value) + " must be a whole number in [2, 64]");
       p.min_levels = static_cast<int>(value);
+    } else if (param == DRILLCPP_OP_P_CHANGE_POINTS) {
+      if (!(value >= 1 && value <= 64) || value != std::floor(value))
+        throw InputError("operating_points.change_points = " + fmt_num(value) + " must be a whole number in [1, 64]");
+      p.change_points = static_cast<int>(value);
     } else if (double* slot = op_param(p, param)) {
       *slot = value;
     } else {
@@ -1217,6 +1223,7 @@ int drillcpp_opfit_get(const drillcpp_opfit* f, int param, double* value) {
     if (!value) return fail(f->err, DRILLCPP_ERR_NULL, "opfit_get: value pointer is NULL");
     OperatingPointParams p = f->fit.params();
     if (param == DRILLCPP_OP_P_MIN_LEVELS) *value = p.min_levels;
+    else if (param == DRILLCPP_OP_P_CHANGE_POINTS) *value = p.change_points;
     else if (double* slot = op_param(p, param)) *value = *slot;
     else return fail(f->err, DRILLCPP_ERR_INVALID, "opfit_get: unknown operating-point parameter id " + std::to_string(param));
     return DRILLCPP_OK;
@@ -1256,15 +1263,40 @@ int drillcpp_opfit_run(drillcpp_opfit* f, size_t n, const double* rows, size_t c
   });
 }
 
+namespace {
+void put_fit(const OperatingFit& r, double* out, size_t cols) {
+  const double row[DRILLCPP_OP_OUT_COLUMNS] = {static_cast<double>(r.status), static_cast<double>(r.points),
+                                               static_cast<double>(r.levels), r.span, r.a1, r.a1_lo, r.a1_hi,
+                                               r.a2, r.a2_lo, r.a2_hi, r.eps, r.eps_lo, r.eps_hi,
+                                               static_cast<double>(r.formation), r.top, r.top_lo, r.top_hi};
+  put_row(row, DRILLCPP_OP_OUT_COLUMNS, out, cols);
+}
+}  // namespace
+
 int drillcpp_opfit_result(const drillcpp_opfit* f, double* out, size_t cols) {
   if (!f) return kNullHandle;
   return guarded(&f->err, [&] {
     if (!out) return fail(f->err, DRILLCPP_ERR_NULL, "opfit_result: out is NULL");
-    const OperatingFit r = f->fit.fit();
-    const double row[DRILLCPP_OP_OUT_COLUMNS] = {static_cast<double>(r.status), static_cast<double>(r.points),
-                                                 static_cast<double>(r.levels), r.span, r.a1, r.a1_lo, r.a1_hi,
-                                                 r.a2, r.a2_lo, r.a2_hi, r.eps, r.eps_lo, r.eps_hi};
-    put_row(row, DRILLCPP_OP_OUT_COLUMNS, out, cols);
+    put_fit(f->fit.fit(), out, cols);
+    return DRILLCPP_OK;
+  });
+}
+
+int drillcpp_opfit_formation_count(const drillcpp_opfit* f, size_t* n) {
+  if (!f) return kNullHandle;
+  if (!n) return fail(f->err, DRILLCPP_ERR_NULL, "opfit_formation_count: n is NULL");
+  *n = static_cast<size_t>(f->fit.formation_count());
+  return DRILLCPP_OK;
+}
+
+int drillcpp_opfit_formation(const drillcpp_opfit* f, size_t i, double* out, size_t cols) {
+  if (!f) return kNullHandle;
+  return guarded(&f->err, [&] {
+    if (!out) return fail(f->err, DRILLCPP_ERR_NULL, "opfit_formation: out is NULL");
+    if (i >= static_cast<size_t>(f->fit.formation_count()))
+      return fail(f->err, DRILLCPP_ERR_INVALID, "opfit_formation: index " + std::to_string(i) + " of " +
+                                                    std::to_string(f->fit.formation_count()) + " formations");
+    put_fit(f->fit.formation_fit(static_cast<int>(i)), out, cols);
     return DRILLCPP_OK;
   });
 }
@@ -1286,7 +1318,8 @@ int drillcpp_opfit_point(const drillcpp_opfit* f, size_t i, double* out, size_t 
       return fail(f->err, DRILLCPP_ERR_INVALID, "opfit_point: index " + std::to_string(i) + " of " +
                                                     std::to_string(f->fit.point_count()) + " points");
     const OperatingPoint& p = f->fit.point(static_cast<int>(i));
-    const double row[DRILLCPP_OP_PT_COLUMNS] = {p.x, p.tau, p.depth, p.wob, p.t};
+    const double row[DRILLCPP_OP_PT_COLUMNS] = {p.x, p.tau, p.depth, p.wob, p.t, p.d0, p.d1, p.dev,
+                                               p.outlier ? 1.0 : 0.0};
     put_row(row, DRILLCPP_OP_PT_COLUMNS, out, cols);
     return DRILLCPP_OK;
   });

@@ -103,10 +103,11 @@ class Archive {
 // The header every checkpoint starts with.
 struct CheckpointHeader {  // 56 bytes, no padding
   char magic[8] = {'D', 'R', 'I', 'L', 'L', 'C', 'K', 'P'};
-  // This layout. 3: the observer's state piece by piece (docs/ABI.md
-  // "Checkpoints"); 2 (drillcpp 1.6, 1.7.0): the same header, the state in
-  // one list; 1 (drillcpp <= 1.5): no checksum.
-  std::uint32_t format = 3;
+  // This layout. 4: the observer's state piece by piece (docs/ABI.md
+  // "Checkpoints"), its operating points by formation; 3 (drillcpp 1.7.1 to
+  // 1.9.0): operating points without formations; 2 (drillcpp 1.6, 1.7.0):
+  // the same header, the state in one list; 1 (drillcpp <= 1.5): no checksum.
+  std::uint32_t format = 4;
   std::uint32_t abi_major = 0, abi_minor = 0;  // the library that wrote it
   std::uint32_t double_size = sizeof(double), endian = 0x01020304, reserved = 0;  // no padding bytes
   std::uint64_t fingerprint = 0;             // of the case and observer settings

@@ -63,6 +63,12 @@ void OperatingPoints::validate(const OperatingPointParams& p) {
   pos("operating_points.min_span", p.min_span);
   pos("operating_points.depth_span_m", p.depth_span_m);
   pos("operating_points.torque_cv_max", p.torque_cv_max);
+  if (!(p.change_rel >= 0) || !(p.change_rel <= 10))
+    throw InputError("operating_points.change_rel = " + fmt_num(p.change_rel) +
+                     " must be in [0, 10] (a share of the torque on bit, 0.15 is 15 %; 0: no formation changes)");
+  if (p.change_points < 1 || p.change_points > 64)
+    throw InputError("operating_points.change_points = " + std::to_string(p.change_points) +
+                     " must be in [1, 64] (departing windows in a row that make a new formation)");
   if (!(p.bit_radius >= 0) || !std::isfinite(p.bit_radius) || p.bit_radius > 1.0)
     throw InputError("operating_points.bit_radius = " + fmt_num(p.bit_radius) +
                      " m must be in [0, 1] (0: no eps); a diameter in inches?");
@@ -77,6 +83,9 @@ void OperatingPoints::reset() {
   open_ = false;
   count_ = 0;
   stick_slip_ = 0;
+  tops_.fill(FormationTop{});
+  changes_ = 0;
+  pend_ = -1, pend_n_ = 0, pend_sign_ = 0;
 }
 
 const OperatingPoint& OperatingPoints::point(int i) const {
@@ -98,6 +107,7 @@ bool OperatingPoints::update(double t, double v, double omega, double tau_bit, b
     half_[0] = half_[1] = Half{};
     st_ = sq_ = sd_ = 0;
     nd_ = 0;
+    d0_ = d1_ = NAN;
   }
   tlast_ = t;
   Half& h = half_[t - t0_ < 0.5 * p_.window_s ? 0 : 1];
@@ -106,7 +116,11 @@ bool OperatingPoints::update(double t, double v, double omega, double tau_bit, b
   if (std::isfinite(wob)) h.wob += wob, ++h.nwob;
   st_ += tau_bit;
   sq_ += tau_bit * tau_bit;
-  if (std::isfinite(depth)) sd_ += depth, ++nd_;
+  if (std::isfinite(depth)) {
+    sd_ += depth, ++nd_;
+    if (!std::isfinite(d0_)) d0_ = depth;
+    d1_ = depth;
+  }
   if (t - t0_ < p_.window_s) return false;
   const int before = count_;
   close_window();
@@ -134,25 +148,95 @@ void OperatingPoints::close_window() {
     return;
   }
   OperatingPoint& pt = pts_[static_cast<std::size_t>(count_ % kMaxPoints)];
-  pt = {mv / mw, tau, nd_ > 0 ? sd_ / static_cast<double>(nd_) : NAN, wob, tlast_};
+  pt = {mv / mw, tau, nd_ > 0 ? sd_ / static_cast<double>(nd_) : NAN, wob, tlast_, d0_, d1_, NAN, false};
   ++count_;
+  detect_change();
+}
+
+void OperatingPoints::detect_change() {
+  if (!(p_.change_rel > 0)) return;
+  const int newest = count_ - 1;
+  const int first = std::max(top_of(changes_).first, oldest());
+  const int upto = pend_ >= 0 ? pend_ : newest;  // the formation's points that follow its law
+  const OperatingPoint& q = at(newest);
+  const OperatingFit f = fit_range(first, upto);
+  double pred = NAN;
+  if (f.status == OpStatus::Ok) {
+    pred = f.a2 + f.a1 * q.x;
+  } else {  // no line (or one not trusted): the mean of the points at the new point's level
+    double s = 0;
+    int n = 0;
+    for (int k = first; k < upto; ++k)
+      if (!at(k).outlier && std::abs(at(k).x - q.x) <= p_.level_rel * q.x) s += at(k).tau, ++n;
+    if (n > 0) pred = s / n;
+  }
+  if (!std::isfinite(pred)) {  // nothing to tell it by: a waiting run joins the fit
+    pend_ = -1, pend_n_ = 0;
+    return;
+  }
+  // A run starts beyond change_rel and goes on beyond half of it, on its side
+  // (hysteresis: a change that shows 15 % in one window may show 12 % in the next).
+  const double r = (q.tau - pred) / std::abs(pred);
+  at(newest).dev = r;
+  const int side = r > 0 ? 1 : -1;
+  const bool goes_on = pend_ >= 0 && side == pend_sign_ && std::abs(r) > 0.5 * p_.change_rel;
+  if (!goes_on && !(std::abs(r) > p_.change_rel)) {  // follows the law: a waiting run was an outlier
+    for (int k = std::max(pend_, first); pend_ >= 0 && k < newest; ++k) at(k).outlier = true;
+    pend_ = -1, pend_n_ = 0;
+    return;
+  }
+  if (!goes_on) pend_ = newest, pend_n_ = 0, pend_sign_ = side;
+  if (++pend_n_ < p_.change_points) return;
+  // The new formation began where the departure did: the windows just before
+  // the run that departed on its side by more than half of change_rel (a
+  // change too small at their level to start a run) belong to it.
+  while (pend_ - 1 > first && at(pend_ - 1).dev * pend_sign_ > 0.5 * p_.change_rel) --pend_;
+  FormationTop top;
+  top.first = pend_;
+  top.top_hi = at(pend_).d0;
+  top.top_lo = pend_ - 1 >= first ? at(pend_ - 1).d1 : top.top_hi;
+  if (!std::isfinite(top.top_lo)) top.top_lo = top.top_hi;
+  top.top = 0.5 * (top.top_lo + top.top_hi);
+  ++changes_;
+  tops_[static_cast<std::size_t>(changes_ % kMaxFormations)] = top;
+  pend_ = -1, pend_n_ = 0;
 }
 
 OperatingFit OperatingPoints::fit() const {
+  OperatingFit f = fit_range(top_of(changes_).first, pend_ >= 0 ? pend_ : count_);
+  if (f.status == OpStatus::NoPoints && stick_slip_ > 0 && point_count() == 0) f.status = OpStatus::StickSlip;
+  return f;
+}
+
+OperatingFit OperatingPoints::formation_fit(int i) const {
+  const int k = changes_ + 1 - formation_count() + i;  // the formation's number
+  if (i < 0 || i >= formation_count()) return OperatingFit{};
+  if (k == changes_) return fit();
+  return fit_range(top_of(k).first, top_of(k + 1).first);
+}
+
+OperatingFit OperatingPoints::fit_range(int first, int last) const {
   OperatingFit f;
-  const int np = point_count();
-  if (np == 0) {
-    if (stick_slip_ > 0) f.status = OpStatus::StickSlip;
-    return f;
-  }
+  // which formation: the newest whose first point is at or before `first`
+  for (int k = changes_; k >= 0 && k > changes_ - kMaxFormations; --k)
+    if (top_of(k).first <= first) {
+      f.formation = k;
+      f.top = top_of(k).top, f.top_lo = top_of(k).top_lo, f.top_hi = top_of(k).top_hi;
+      break;
+    }
+  first = std::max(first, oldest());
+  last = std::min(last, count_);
+  if (last <= first) return f;
   // The points of the recent depth interval, in order of V/omega, grouped into levels.
-  const double newest = point(np - 1).depth;
+  const double newest = at(last - 1).depth;
   std::array<int, kMaxPoints> idx{};
   int m = 0;
-  for (int i = 0; i < np; ++i) {
-    const double d = point(i).depth;
-    if (!std::isfinite(newest) || !std::isfinite(d) || std::abs(newest - d) <= p_.depth_span_m) idx[m++] = i;
+  for (int k = first; k < last; ++k) {
+    const double d = at(k).depth;
+    if (!at(k).outlier && (!std::isfinite(newest) || !std::isfinite(d) || std::abs(newest - d) <= p_.depth_span_m))
+      idx[m++] = k;
   }
+  auto point = [this](int k) -> const OperatingPoint& { return at(k); };
   std::sort(idx.begin(), idx.begin() + m, [&](int a, int b) { return point(a).x < point(b).x; });
   std::array<double, kMaxPoints> lx{}, ly{};
   std::array<int, kMaxPoints> ln{};
@@ -213,7 +297,7 @@ OperatingFit OperatingPoints::fit() const {
 // A member added to OperatingPoints must be listed in serialize() (or be a
 // setting in OperatingPointParams); then update this size
 // (tests/cpp/test_checkpoint.cpp checks that a restored copy continues bit for bit).
-static_assert(sizeof(OperatingPoints) == sizeof(OperatingPointParams) + 10392,
+static_assert(sizeof(OperatingPoints) == sizeof(OperatingPointParams) + 19640,
               "OperatingPoints changed: list the new member in serialize(), then update this size");
 
 }  // namespace drillcpp

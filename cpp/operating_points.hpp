@@ -33,6 +33,24 @@
 // (with the reason) with fewer than `min_levels` levels of V/omega or when
 // they span less than `min_span` of their mean.
 //
+// Formations (docs/OPERATING_POINTS.md "Formation boundaries"): each new
+// point is checked against what the current formation's points predict for
+// its V/omega (the fit's line when it holds, status Ok, else the mean of the
+// points at its level). A point whose torque departs from that by more than
+// `change_rel` of it waits; `change_points` departing points in a row, on
+// the same side (the later ones by more than half of change_rel), are a new
+// formation (with the windows just before them that departed on the same
+// side by more than half of change_rel: a change too small to start a run at
+// their level): from its first point on, the fit uses
+// only the new formation's points, and its top lies between the last
+// window that followed the old law and the first that did not (the first
+// window's first depth and the one before's last). A departing point waits
+// outside the fit until it is confirmed or a point follows the law again
+// (then it was an outlier and stays out of every fit); a point at a level
+// the formation cannot predict (no line yet, a new level) cannot tell, and
+// a waiting run then joins the fit. The fits of earlier formations stay readable
+// (formation_fit) while their points are kept.
+//
 // Owns: its settings (immutable) apart from its run state (the current
 // window's sums, the ring of points and their count), which serialize()
 // lists (the observer's pieces' convention, docs/OBSERVER.md "Pieces"): no
@@ -56,6 +74,8 @@ struct OperatingPointParams {
   double bit_radius = 0.0;      // m: for eps = a1 / (pi a^2); 0: eps not given
   double confidence = 0.90;     // of the intervals (0.90, 0.95 or 0.99)
   double torque_cv_max = 0.3;   // max std / mean of the torque on bit within a window: beyond, stick-slip
+  double change_rel = 0.10;     // a point's torque departing by more than this share of the predicted starts a change (0: off)
+  int change_points = 2;        // departing points in a row that make a new formation
 };
 
 enum class OpStatus {
@@ -72,7 +92,18 @@ const char* op_status_text(OpStatus s);
 double t_quantile(double confidence, int dof);
 
 struct OperatingPoint {
-  double x = 0, tau = 0, depth = 0, wob = 0, t = 0;  // V/omega, mean torque on bit, mid depth, mean WOB, end time
+  double x = 0, tau = 0, depth = 0, wob = 0, t = 0;  // V/omega, mean torque on bit, mean depth, mean WOB, end time
+  double d0 = NAN, d1 = NAN;                          // first and last depth of the window (NaN: unknown)
+  double dev = NAN;  // its torque's departure from its formation's law when it came, a share (NaN: not told)
+  bool outlier = false;  // departed alone (no change followed): left out of every fit
+};
+
+// Where a formation starts: its first point (an index among every point
+// ever made) and its top (m), the midpoint of [top_lo, top_hi] (NaN for the
+// first formation, or without depths).
+struct FormationTop {
+  int first = 0;
+  double top = NAN, top_lo = NAN, top_hi = NAN;
 };
 
 struct OperatingFit {
@@ -83,11 +114,14 @@ struct OperatingFit {
   // (Unphysical: the numbers are given for diagnosis, the status says why not trusted).
   double a1 = NAN, a1_lo = NAN, a1_hi = NAN, a2 = NAN, a2_lo = NAN, a2_hi = NAN;  // N, N m
   double eps = NAN, eps_lo = NAN, eps_hi = NAN;                                    // Pa (NaN without a bit radius)
+  int formation = 0;                                  // which formation (0 the first; changes since the start)
+  double top = NAN, top_lo = NAN, top_hi = NAN;       // m, its top (NaN for the first)
 };
 
 class OperatingPoints {
  public:
-  static constexpr int kMaxPoints = 256;  // newest kept; older fall out of the fit
+  static constexpr int kMaxPoints = 256;     // newest kept; older fall out of the fit
+  static constexpr int kMaxFormations = 32;  // newest formation tops kept
   explicit OperatingPoints(const OperatingPointParams& p = {});
   // Checks the settings; throws InputError naming the field.
   static void validate(const OperatingPointParams& p);
@@ -96,7 +130,13 @@ class OperatingPoints {
   // bottom (0/1), bit depth (m; NaN: unknown), WOB (N; NaN: not logged).
   // Returns true when the sample closed a window into a new point.
   bool update(double t, double v, double omega, double tau_bit, bool on_bottom, double depth, double wob);
+  // The current formation's fit (without points waiting to confirm a change).
   OperatingFit fit() const;
+  // Formations kept, oldest first (1 + changes, at most kMaxFormations), and
+  // the fit of formation i over its points still kept (the last: fit()).
+  int formation_count() const { return changes_ + 1 < kMaxFormations ? changes_ + 1 : kMaxFormations; }
+  OperatingFit formation_fit(int i) const;
+  int changes() const { return changes_; }
   int point_count() const { return count_ < kMaxPoints ? count_ : kMaxPoints; }
   std::int64_t stick_slip_windows() const { return stick_slip_; }
   const OperatingPoint& point(int i) const;  // i in [0, point_count()), oldest first
@@ -107,14 +147,24 @@ class OperatingPoints {
   void serialize(A& a) {
     a.io(t0_), a.io(tlast_);
     for (Half& h : half_) a.io(h.n), a.io(h.nwob), a.io(h.v), a.io(h.w), a.io(h.wob);
-    a.io(st_), a.io(sq_), a.io(sd_), a.io(nd_), a.io(open_);
+    a.io(st_), a.io(sq_), a.io(sd_), a.io(nd_), a.io(d0_), a.io(d1_), a.io(open_);
     a.io_in(stick_slip_, std::int64_t(0), std::numeric_limits<std::int64_t>::max(), "stick_slip_");
-    for (OperatingPoint& q : pts_) a.io(q.x), a.io(q.tau), a.io(q.depth), a.io(q.wob), a.io(q.t);
+    for (OperatingPoint& q : pts_) a.io(q.x), a.io(q.tau), a.io(q.depth), a.io(q.wob), a.io(q.t), a.io(q.d0), a.io(q.d1), a.io(q.dev), a.io(q.outlier);
     a.io_in(count_, 0, std::numeric_limits<int>::max(), "count_");
+    for (FormationTop& f : tops_) a.io_in(f.first, 0, count_, "tops_.first"), a.io(f.top), a.io(f.top_lo), a.io(f.top_hi);
+    a.io_in(changes_, 0, count_, "changes_");
+    a.io_in(pend_, -1, count_, "pend_"), a.io_in(pend_n_, 0, count_, "pend_n_"), a.io_in(pend_sign_, -1, 1, "pend_sign_");
   }
 
  private:
   void close_window();
+  void detect_change();  // the newest point against its formation's law
+  // The fit over the points with index (among all ever made) in [first, last) still kept.
+  OperatingFit fit_range(int first, int last) const;
+  const OperatingPoint& at(int k) const { return pts_[static_cast<std::size_t>(k % kMaxPoints)]; }
+  OperatingPoint& at(int k) { return pts_[static_cast<std::size_t>(k % kMaxPoints)]; }
+  int oldest() const { return count_ - point_count(); }  // index of the oldest point kept
+  const FormationTop& top_of(int formation) const { return tops_[static_cast<std::size_t>(formation % kMaxFormations)]; }
   OperatingPointParams p_;
   // the current window: per half (0, 1) the sample count and the sums of V,
   // omega and WOB; over the whole window torque and depth
@@ -125,11 +175,15 @@ class OperatingPoints {
   double t0_ = 0, tlast_ = 0;
   Half half_[2];
   double st_ = 0, sq_ = 0, sd_ = 0;  // sums of the torque, its square and the depth
+  double d0_ = NAN, d1_ = NAN;        // the window's first and last finite depth
   std::int64_t stick_slip_ = 0;       // windows left out for stick-slip
   std::int64_t nd_ = 0;
   bool open_ = false;
   std::array<OperatingPoint, kMaxPoints> pts_{};
   int count_ = 0;  // points ever made (the ring's write position is count_ % kMaxPoints)
+  std::array<FormationTop, kMaxFormations> tops_{};  // formation k's top at k % kMaxFormations
+  int changes_ = 0;                                  // formation changes so far (the current formation's number)
+  int pend_ = -1, pend_n_ = 0, pend_sign_ = 0;       // the run of departing points: first, length, side
 };
 
 }  // namespace drillcpp

@@ -599,7 +599,9 @@ typedef struct drillcpp_opfit drillcpp_opfit;
 #define DRILLCPP_OP_P_BIT_RADIUS 7    /* m, for eps = a1 / (pi a^2) (0: eps NaN) */
 #define DRILLCPP_OP_P_CONFIDENCE 8    /* of the intervals: 0.90, 0.95 or 0.99 (0.90) */
 #define DRILLCPP_OP_P_TORQUE_CV_MAX 9 /* max std / mean of the torque on bit in a window; beyond it the window is stick-slip, no point (0.3; ABI 1.9) */
-#define DRILLCPP_OP_P_COUNT 10
+#define DRILLCPP_OP_P_CHANGE_REL 10   /* a window whose torque on bit departs from its formation's law by more than this share starts a change, later ones beyond half of it go on (0.10; 0: no formation changes; ABI 1.10) */
+#define DRILLCPP_OP_P_CHANGE_POINTS 11 /* departing windows in a row, on one side, that make a new formation (2; ABI 1.10) */
+#define DRILLCPP_OP_P_COUNT 12
 /* Input columns of drillcpp_opfit_run (one row per sample) */
 #define DRILLCPP_OP_IN_TIME 0      /* s, increasing */
 #define DRILLCPP_OP_IN_ROP 1       /* m/s, block velocity */
@@ -623,7 +625,11 @@ typedef struct drillcpp_opfit drillcpp_opfit;
 #define DRILLCPP_OP_OUT_EPS 10     /* Pa, a1 / (pi a^2) */
 #define DRILLCPP_OP_OUT_EPS_LO 11
 #define DRILLCPP_OP_OUT_EPS_HI 12
-#define DRILLCPP_OP_OUT_COLUMNS 13
+#define DRILLCPP_OP_OUT_FORMATION 13 /* which formation the fit is of: 0 the first, +1 at each change (ABI 1.10; docs/OPERATING_POINTS.md "Formation boundaries") */
+#define DRILLCPP_OP_OUT_TOP 14       /* m, that formation's top (NaN for the first), within _TOP_LO, _TOP_HI */
+#define DRILLCPP_OP_OUT_TOP_LO 15
+#define DRILLCPP_OP_OUT_TOP_HI 16
+#define DRILLCPP_OP_OUT_COLUMNS 17
 #define DRILLCPP_OP_OK 0
 #define DRILLCPP_OP_NO_POINTS 1
 #define DRILLCPP_OP_ONE_LEVEL 2
@@ -636,7 +642,11 @@ typedef struct drillcpp_opfit drillcpp_opfit;
 #define DRILLCPP_OP_PT_DEPTH 2     /* m */
 #define DRILLCPP_OP_PT_WOB 3       /* N */
 #define DRILLCPP_OP_PT_TIME 4      /* s, end of the window */
-#define DRILLCPP_OP_PT_COLUMNS 5
+#define DRILLCPP_OP_PT_DEPTH_FIRST 5 /* m, the window's first and last depth (ABI 1.10) */
+#define DRILLCPP_OP_PT_DEPTH_LAST 6
+#define DRILLCPP_OP_PT_DEPARTURE 7   /* its torque's departure from its formation's law when it came, a share (NaN: not told; ABI 1.10) */
+#define DRILLCPP_OP_PT_OUTLIER 8     /* 1: it departed alone, no change followed: left out of every fit (ABI 1.10) */
+#define DRILLCPP_OP_PT_COLUMNS 9
 /* Creates a fit with the default settings (allocates). */
 DRILLCPP_API int drillcpp_opfit_create(drillcpp_opfit** out);
 DRILLCPP_API void drillcpp_opfit_destroy(drillcpp_opfit* f);
@@ -653,6 +663,11 @@ DRILLCPP_API int drillcpp_opfit_result(const drillcpp_opfit* f, double* out, siz
 DRILLCPP_API int drillcpp_opfit_point_count(const drillcpp_opfit* f, size_t* n);
 DRILLCPP_API int drillcpp_opfit_point(const drillcpp_opfit* f, size_t i, double* out, size_t cols);
 DRILLCPP_API int drillcpp_opfit_reset(drillcpp_opfit* f);
+/* Formations found so far and kept (1 + changes, the newest 32), and the fit of
+ * formation i, oldest first, over its points still kept, into cols values
+ * (DRILLCPP_OP_OUT_*; the last is drillcpp_opfit_result's). No allocation. (ABI 1.10) */
+DRILLCPP_API int drillcpp_opfit_formation_count(const drillcpp_opfit* f, size_t* n);
+DRILLCPP_API int drillcpp_opfit_formation(const drillcpp_opfit* f, size_t i, double* out, size_t cols);
 /* Static text of a DRILLCPP_OP_OUT_STATUS value (NULL for an unknown one). */
 DRILLCPP_API const char* drillcpp_opfit_status_text(int status);
 /* ---- Rig state and depth tracking (ABI 1.7; docs/RIGSTATE.md) ---- */

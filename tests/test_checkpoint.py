@@ -80,8 +80,9 @@ def test_checkpoint_of_another_case_is_refused_and_changes_nothing(scenario):
     (lambda s: s[:3], "not a drillcpp checkpoint"),
     (lambda s: s[:12] + struct.pack("<I", 9) + s[16:], r"written by drillcpp ABI 9\."),  # abi_major
     (lambda s: s[:8] + struct.pack("<I", 7) + s[12:], "format 7 from another build"),
-    (lambda s: s[:8] + struct.pack("<I", 2) + s[12:], r"format 2 \(drillcpp 1\.6\.0 to 1\.7\.0.*reads format 3.*afresh"),
-    (lambda s: s[:8] + struct.pack("<I", 1) + s[12:], r"format 1 \(drillcpp 1\.5 or older.*reads format 3"),
+    (lambda s: s[:8] + struct.pack("<I", 3) + s[12:], r"format 3 \(drillcpp 1\.7\.1 to 1\.9\.0.*reads format 4.*afresh"),
+    (lambda s: s[:8] + struct.pack("<I", 2) + s[12:], r"format 2 \(drillcpp 1\.6\.0 to 1\.7\.0.*reads format 4.*afresh"),
+    (lambda s: s[:8] + struct.pack("<I", 1) + s[12:], r"format 1 \(drillcpp 1\.5 or older.*reads format 4"),
 ])
 def test_damaged_or_foreign_checkpoints_are_refused(scenario, damage, needle):
     case, meas = scenario

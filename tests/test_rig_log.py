@@ -126,7 +126,7 @@ def test_the_shipped_real_log_end_to_end():
     assert np.all(lo < mu) and np.all(mu < hi)
     on = np.asarray(rows["on_bottom"]) == 1
     assert on.mean() > 0.5 and np.isfinite(np.asarray(rows["tau_bit_Nm"])[on]).all()
-    ok = np.isfinite(np.asarray(rows["a1_N"]))
+    ok = np.isfinite(np.asarray(rows["a1_N_lo"]))  # NaN where no interval can be given (two single windows)
     assert np.all(np.asarray(rows["a1_N_lo"])[ok] <= np.asarray(rows["a1_N"])[ok])
     assert res.summary["identifiable"] or res.summary["reason"]
 

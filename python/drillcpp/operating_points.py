@@ -16,17 +16,19 @@ from ._handle import StandaloneHandle
 from ._table import Table
 
 #: Settings by name (DRILLCPP_OP_P_*): window, steady_rel, wob_drift_rel,
-#: level_rel, min_levels, min_span, depth_span, bit_radius, confidence, torque_cv_max.
+#: level_rel, min_levels, min_span, depth_span, bit_radius, confidence, torque_cv_max,
+#: change_rel, change_points.
 SETTINGS = {k.lower(): v for k, v in constants("OP_P").items() if k != "COUNT"}
 #: Result keys, SI units in the names (DRILLCPP_OP_OUT_*).
 RESULT_KEYS = ["status", "points", "levels", "span", "a1_N", "a1_N_lo", "a1_N_hi", "a2_Nm", "a2_Nm_lo", "a2_Nm_hi",
-               "eps_Pa", "eps_Pa_lo", "eps_Pa_hi"]
+               "eps_Pa", "eps_Pa_lo", "eps_Pa_hi", "formation", "top_m", "top_m_lo", "top_m_hi"]
 #: Fit statuses by name (DRILLCPP_OP_OK, ..._NO_POINTS, ..._ONE_LEVEL, ..._NARROW_SPAN, ..._UNPHYSICAL,
 #: ..._STICK_SLIP).
 STATUS = {name: getattr(lib, f"DRILLCPP_OP_{name.upper()}") for name in
           ("ok", "no_points", "one_level", "narrow_span", "unphysical", "stick_slip")}
 #: Columns of `points()` (DRILLCPP_OP_PT_*).
-POINT_COLUMNS = ["v_over_omega_m_rad", "tau_bit_Nm", "depth_m", "wob_N", "t_s"]
+POINT_COLUMNS = ["v_over_omega_m_rad", "tau_bit_Nm", "depth_m", "wob_N", "t_s", "depth_first_m", "depth_last_m", "departure",
+                 "outlier"]
 assert len(RESULT_KEYS) == lib.DRILLCPP_OP_OUT_COLUMNS and len(POINT_COLUMNS) == lib.DRILLCPP_OP_PT_COLUMNS
 
 
@@ -54,6 +56,15 @@ def off_bottom_mu(observer: Any, off_bottom_torque: float, wob: float = 0.0) -> 
     torque [N m] (the string turning, not drilling, hanging with `wob` N on
     nothing: 0): mu_k = torque / int r_o F_N dx."""
     return float(off_bottom_torque) / observer.string_torque(wob)
+
+
+def _result(out: np.ndarray) -> dict[str, Any]:
+    r: dict[str, Any] = dict(zip(RESULT_KEYS, (float(v) for v in out)))
+    for key in ("status", "points", "levels", "formation"):
+        r[key] = int(r[key])
+    r["identifiable"] = r["status"] == lib.DRILLCPP_OP_OK
+    r["reason"] = status_text(r["status"])
+    return r
 
 
 class OperatingPointFit(StandaloneHandle):
@@ -107,16 +118,26 @@ class OperatingPointFit(StandaloneHandle):
             self._call("run", n, as_double_ptr(rows), lib.DRILLCPP_OP_IN_COLUMNS)
 
     def result(self) -> dict[str, Any]:
-        """The fit now: RESULT_KEYS (NaN intervals where none can be given),
-        plus "identifiable" (bool) and "reason" (the status in words)."""
+        """The fit now, of the current formation: RESULT_KEYS (NaN intervals
+        where none can be given), plus "identifiable" (bool) and "reason"
+        (the status in words)."""
         out = np.empty(lib.DRILLCPP_OP_OUT_COLUMNS)
         self._call("result", as_double_ptr(out), out.size)
-        r: dict[str, Any] = dict(zip(RESULT_KEYS, (float(v) for v in out)))
-        r["status"] = int(out[0])
-        r["points"], r["levels"] = int(out[1]), int(out[2])
-        r["identifiable"] = r["status"] == lib.DRILLCPP_OP_OK
-        r["reason"] = status_text(r["status"])
-        return r
+        return _result(out)
+
+    def formations(self) -> list[dict[str, Any]]:
+        """Every formation found and kept (the newest 32), oldest first: the
+        fit of each over its own points (as result(); the last is result())
+        with its top [m] (NaN for the first) between top_m_lo and top_m_hi
+        (docs/OPERATING_POINTS.md "Formation boundaries")."""
+        n = ffi.new("size_t *")
+        self._call("formation_count", n)
+        found = []
+        for i in range(int(n[0])):
+            out = np.empty(lib.DRILLCPP_OP_OUT_COLUMNS)
+            self._call("formation", i, as_double_ptr(out), out.size)
+            found.append(_result(out))
+        return found
 
     def points(self) -> Table:
         """The steady windows kept (the newest 256), oldest first: a Table of POINT_COLUMNS."""

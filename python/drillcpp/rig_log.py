@@ -46,6 +46,13 @@ ROW_COLUMNS = ["t_s", "rig_state", "rig_state_code", "bit_depth_m", "hole_depth_
                "mu_kinetic", "mu_kinetic_lo", "mu_kinetic_hi", "wob_N", "tau_bit_Nm",
                "a1_N", "a1_N_lo", "a1_N_hi", "a2_Nm", "a2_Nm_lo", "a2_Nm_hi", "eps_Pa", "eps_Pa_lo", "eps_Pa_hi",
                "fit_status"]
+#: Columns of SensingResult.formations (SI): one row per formation the fit found
+#: (docs/OPERATING_POINTS.md "Formation boundaries"), its top (NaN for the first)
+#: between top_lo_m and top_hi_m, and the fit over its own windows.
+FORMATIONS_COLUMNS = ["formation", "top_m", "top_lo_m", "top_hi_m", "points", "levels",
+                      "a1_N", "a1_N_lo", "a1_N_hi", "a2_Nm", "a2_Nm_lo", "a2_Nm_hi",
+                      "eps_Pa", "eps_lo_Pa", "eps_hi_Pa", "contact_N_m", "contact_lo_N_m", "contact_hi_N_m",
+                      "fit_status"]
 #: Columns of SensingResult.formation (SI): one row per depth bin with points.
 FORMATION_COLUMNS = ["depth_top_m", "depth_bottom_m", "points", "levels", "eps_Pa", "eps_lo_Pa", "eps_hi_Pa",
                      "contact_N_m", "contact_lo_N_m", "contact_hi_N_m", "mse_Pa", "mse_samples", "fit_status"]
@@ -66,6 +73,7 @@ class SensingResult:
     formation: Table
     summary: dict[str, Any] = field(default_factory=dict)
     states: Any = None  # the rig states (drillcpp.rig_states' Table) the rows were decided from
+    formations: Table | None = None  # one row per formation found (FORMATIONS_COLUMNS)
 
 
 def _ffill(x: np.ndarray) -> np.ndarray:
@@ -208,11 +216,23 @@ def sense(log: Mapping[str, Any], case: Any, *, states: Mapping[str, Any] | None
             if on[a:b].any():
                 formation.append((bins[a], a, b, r))
         last = r
+        found = op.formations()
     formation_tab = _formation_table(formation, bin_m, radius, t, rop, w, tq - tare_row, wob, on, depth)
     summary.update({"identifiable": last["identifiable"], "reason": last["reason"], "a1_N": last["a1_N"],
                     "a2_Nm": last["a2_Nm"], "eps_Pa": last["eps_Pa"], "tare_periods": len(tare["tare_Nm"]),
-                    "rows": n, "wits_codes": sorted(set(WITS.values()))})
-    return SensingResult(Table(rows, ROW_COLUMNS), windows, tare, formation_tab, summary, states)
+                    "rows": n, "wits_codes": sorted(set(WITS.values())), "formations": len(found),
+                    "tops_m": [f["top_m"] for f in found[1:]]})
+    return SensingResult(Table(rows, ROW_COLUMNS), windows, tare, formation_tab, summary, states,
+                         _formations_table(found, radius))
+
+
+def _formations_table(found: list[dict[str, Any]], radius: float) -> Table:
+    """OperatingPointFit.formations() as a Table of FORMATIONS_COLUMNS."""
+    keys = ["formation", "top_m", "top_m_lo", "top_m_hi", "points", "levels", "a1_N", "a1_N_lo", "a1_N_hi",
+            "a2_Nm", "a2_Nm_lo", "a2_Nm_hi", "eps_Pa", "eps_Pa_lo", "eps_Pa_hi"]
+    out = [[f[k] for k in keys] + [f[k] / radius ** 2 if radius > 0 else math.nan
+                                   for k in ("a2_Nm", "a2_Nm_lo", "a2_Nm_hi")] + [f["status"]] for f in found]
+    return Table(np.array(out, dtype=float).reshape(-1, len(FORMATIONS_COLUMNS)), FORMATIONS_COLUMNS)
 
 
 def _formation_table(found, bin_m, radius, t, rop, w, tq, wob, on, depth) -> Table:

@@ -1,4 +1,4 @@
-// Checkpoints (drillcpp_obs_load, format 3): a checkpoint resumes exactly or
+// Checkpoints (drillcpp_obs_load, format 4): a checkpoint resumes exactly or
 // is refused with a message, never crashes and never resumes a changed state
 // silently.
 // 0. Each piece of the observer (cpp/obs_*.hpp) restored alone: an observer
@@ -450,14 +450,14 @@ int main() {
 
   // Format 1 (drillcpp 1.5 and older) and 2 (1.6.0 to 1.7.0) are refused,
   // naming theirs and this library's, and what to do.
-  REQUIRE(good[offsetof(CheckpointHeader, format)] == 3);
-  for (const std::uint32_t format : {1u, 2u}) {
+  REQUIRE(good[offsetof(CheckpointHeader, format)] == 4);
+  for (const std::uint32_t format : {1u, 2u, 3u}) {
     std::vector<unsigned char> old = good;
     std::memcpy(old.data() + offsetof(CheckpointHeader, format), &format, 4);
     REQUIRE(drillcpp_obs_load(o, old.data(), old.size()) == DRILLCPP_ERR_INVALID);
     const std::string msg = drillcpp_obs_errmsg(o);
     REQUIRE(msg.find("checkpoint format " + std::to_string(format)) != std::string::npos);
-    REQUIRE(msg.find("reads format 3") != std::string::npos && msg.find("start the observer afresh") != std::string::npos);
+    REQUIRE(msg.find("reads format 4") != std::string::npos && msg.find("start the observer afresh") != std::string::npos);
   }
 
   drillcpp_obs_destroy(o);
