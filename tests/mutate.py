@@ -272,7 +272,7 @@ MUTANTS = [
     Mutant("cpp/operating_points.cpp", "const double var = L > 2 ? lack / (L - 2) : m > L ? within / (m - L) / nh : 0.0;",
            "const double var = L > 2 ? lack / L : m > L ? within / (m - L) / nh : 0.0;",
            "operating points: residual variance without the two fitted parameters' degrees of freedom"),
-    Mutant("cpp/operating_points.cpp", "pt = {mv / mw, st_ / n,", "pt = {mv / mw, st_ / (n + 1),",
+    Mutant("cpp/operating_points.cpp", "const double tau = st_ / n,", "const double tau = st_ / (n + 1),",
            "operating points: a window's mean torque one sample short"),
     # -- the string at depth, side friction along a log, the fit's trust (issue 19)
     Mutant("cpp/string_at_depth.cpp", "specs.front().length = bit_depth - md_top_ - below_top_;",
@@ -300,6 +300,17 @@ MUTANTS = [
     Mutant("cpp/obs_friction.cpp", "mu_[static_cast<std::size_t>(count_ % kMaxWindows)] = (m - s_.drag * w) / s_.contact;",
            "mu_[static_cast<std::size_t>(count_ % kMaxWindows)] = m / s_.contact;",
            "mu_k's windows: the viscous drag counted as side friction"),
+    # -- formation boundaries in the operating-point fit (ABI 1.10)
+    Mutant("cpp/operating_points.cpp", "std::abs(r) > 0.5 * p_.change_rel;", "std::abs(r) > p_.change_rel;",
+           "formations: no hysteresis (a run must stay beyond change_rel)"),
+    Mutant("cpp/operating_points.cpp",
+           "while (pend_ - 1 > first && at(pend_ - 1).dev * pend_sign_ > 0.5 * p_.change_rel) --pend_;",
+           "while (false) --pend_;", "formations: no look-back (the top where the run began)"),
+    Mutant("cpp/operating_points.cpp",
+           "for (int k = std::max(pend_, first); pend_ >= 0 && k < newest; ++k) at(k).outlier = true;",
+           "(void)newest;", "formations: a lone departing window joins the fit"),
+    Mutant("cpp/operating_points.cpp", "OperatingFit f = fit_range(top_of(changes_).first,",
+           "OperatingFit f = fit_range(0,", "formations: the fit mixes every formation's windows"),
 ]
 
 
