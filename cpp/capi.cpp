@@ -1273,6 +1273,34 @@ void put_fit(const OperatingFit& r, double* out, size_t cols) {
 }
 }  // namespace
 
+namespace {
+// The windows and formations of an OperatingPoints accumulator (a drillcpp_opfit's
+// or the observer's split piece's), for the four pairs of calls below.
+int op_count(HandleError& err, const char* what, size_t* n, size_t count) {
+  if (!n) return fail(err, DRILLCPP_ERR_NULL, std::string(what) + ": n is NULL");
+  *n = count;
+  return DRILLCPP_OK;
+}
+int op_point(HandleError& err, const char* what, const OperatingPoints& ops, size_t i, double* out, size_t cols) {
+  if (!out) return fail(err, DRILLCPP_ERR_NULL, std::string(what) + ": out is NULL");
+  if (i >= static_cast<size_t>(ops.point_count()))
+    return fail(err, DRILLCPP_ERR_INVALID, std::string(what) + ": index " + std::to_string(i) + " of " +
+                                               std::to_string(ops.point_count()) + " points");
+  const OperatingPoint& p = ops.point(static_cast<int>(i));
+  const double row[DRILLCPP_OP_PT_COLUMNS] = {p.x, p.tau, p.depth, p.wob, p.t, p.d0, p.d1, p.dev, p.outlier ? 1.0 : 0.0};
+  put_row(row, DRILLCPP_OP_PT_COLUMNS, out, cols);
+  return DRILLCPP_OK;
+}
+int op_formation(HandleError& err, const char* what, const OperatingPoints& ops, size_t i, double* out, size_t cols) {
+  if (!out) return fail(err, DRILLCPP_ERR_NULL, std::string(what) + ": out is NULL");
+  if (i >= static_cast<size_t>(ops.formation_count()))
+    return fail(err, DRILLCPP_ERR_INVALID, std::string(what) + ": index " + std::to_string(i) + " of " +
+                                               std::to_string(ops.formation_count()) + " formations");
+  put_fit(ops.formation_fit(static_cast<int>(i)), out, cols);
+  return DRILLCPP_OK;
+}
+}  // namespace
+
 int drillcpp_opfit_result(const drillcpp_opfit* f, double* out, size_t cols) {
   if (!f) return kNullHandle;
   return guarded(&f->err, [&] {
@@ -1284,44 +1312,45 @@ int drillcpp_opfit_result(const drillcpp_opfit* f, double* out, size_t cols) {
 
 int drillcpp_opfit_formation_count(const drillcpp_opfit* f, size_t* n) {
   if (!f) return kNullHandle;
-  if (!n) return fail(f->err, DRILLCPP_ERR_NULL, "opfit_formation_count: n is NULL");
-  *n = static_cast<size_t>(f->fit.formation_count());
-  return DRILLCPP_OK;
+  return op_count(f->err, "opfit_formation_count", n, static_cast<size_t>(f->fit.formation_count()));
 }
 
 int drillcpp_opfit_formation(const drillcpp_opfit* f, size_t i, double* out, size_t cols) {
   if (!f) return kNullHandle;
-  return guarded(&f->err, [&] {
-    if (!out) return fail(f->err, DRILLCPP_ERR_NULL, "opfit_formation: out is NULL");
-    if (i >= static_cast<size_t>(f->fit.formation_count()))
-      return fail(f->err, DRILLCPP_ERR_INVALID, "opfit_formation: index " + std::to_string(i) + " of " +
-                                                    std::to_string(f->fit.formation_count()) + " formations");
-    put_fit(f->fit.formation_fit(static_cast<int>(i)), out, cols);
-    return DRILLCPP_OK;
-  });
+  return guarded(&f->err, [&] { return op_formation(f->err, "opfit_formation", f->fit, i, out, cols); });
 }
+
 
 int drillcpp_opfit_point_count(const drillcpp_opfit* f, size_t* n) {
   if (!f) return kNullHandle;
-  return guarded(&f->err, [&] {
-    if (!n) return fail(f->err, DRILLCPP_ERR_NULL, "opfit_point_count: n is NULL");
-    *n = static_cast<size_t>(f->fit.point_count());
-    return DRILLCPP_OK;
-  });
+  return op_count(f->err, "opfit_point_count", n, static_cast<size_t>(f->fit.point_count()));
 }
 
 int drillcpp_opfit_point(const drillcpp_opfit* f, size_t i, double* out, size_t cols) {
   if (!f) return kNullHandle;
-  return guarded(&f->err, [&] {
-    if (!out) return fail(f->err, DRILLCPP_ERR_NULL, "opfit_point: out is NULL");
-    if (i >= static_cast<size_t>(f->fit.point_count()))
-      return fail(f->err, DRILLCPP_ERR_INVALID, "opfit_point: index " + std::to_string(i) + " of " +
-                                                    std::to_string(f->fit.point_count()) + " points");
-    const OperatingPoint& p = f->fit.point(static_cast<int>(i));
-    const double row[DRILLCPP_OP_PT_COLUMNS] = {p.x, p.tau, p.depth, p.wob, p.t, p.d0, p.d1, p.dev,
-                                               p.outlier ? 1.0 : 0.0};
-    put_row(row, DRILLCPP_OP_PT_COLUMNS, out, cols);
-    return DRILLCPP_OK;
+  return guarded(&f->err, [&] { return op_point(f->err, "opfit_point", f->fit, i, out, cols); });
+}
+
+int drillcpp_obs_split_point_count(const drillcpp_obs* o, size_t* n) {
+  if (!o) return kNullHandle;
+  return op_count(o->err, "obs_split_point_count", n, static_cast<size_t>(o->obs.split().accumulator().point_count()));
+}
+
+int drillcpp_obs_split_point(const drillcpp_obs* o, size_t i, double* out, size_t cols) {
+  if (!o) return kNullHandle;
+  return guarded(&o->err, [&] { return op_point(o->err, "obs_split_point", o->obs.split().accumulator(), i, out, cols); });
+}
+
+int drillcpp_obs_split_formation_count(const drillcpp_obs* o, size_t* n) {
+  if (!o) return kNullHandle;
+  return op_count(o->err, "obs_split_formation_count", n,
+                  static_cast<size_t>(o->obs.split().accumulator().formation_count()));
+}
+
+int drillcpp_obs_split_formation(const drillcpp_obs* o, size_t i, double* out, size_t cols) {
+  if (!o) return kNullHandle;
+  return guarded(&o->err, [&] {
+    return op_formation(o->err, "obs_split_formation", o->obs.split().accumulator(), i, out, cols);
   });
 }
 

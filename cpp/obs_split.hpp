@@ -66,6 +66,7 @@ class SplitFromFit {
   }
   const OperatingFit& fit() const { return fit_; }
   int points() const { return points_.point_count(); }
+  const OperatingPoints& accumulator() const { return points_; }  // its windows and formations
 
   template <class A>
   void serialize(A& a) {

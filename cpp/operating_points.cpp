@@ -189,8 +189,19 @@ void OperatingPoints::detect_change() {
   if (++pend_n_ < p_.change_points) return;
   // The new formation began where the departure did: the windows just before
   // the run that departed on its side by more than half of change_rel (a
-  // change too small at their level to start a run) belong to it.
-  while (pend_ - 1 > first && at(pend_ - 1).dev * pend_sign_ > 0.5 * p_.change_rel) --pend_;
+  // change too small at their level to start a run) belong to it: by their
+  // departure when they came, or by the one against the old formation's law
+  // without the last kLookBack windows before the run, where that law holds
+  // (windows of the new rock already in the old fit pull it their way).
+  const int c0 = std::max(first + 1, pend_ - kLookBack);
+  const OperatingFit old = fit_range(first, c0);
+  const auto departs = [&](int k) {
+    const OperatingPoint& w = at(k);
+    const double pred = old.a2 + old.a1 * w.x;
+    const double again = old.status == OpStatus::Ok ? (w.tau - pred) / std::abs(pred) : NAN;
+    return w.dev * pend_sign_ > 0.5 * p_.change_rel || again * pend_sign_ > 0.5 * p_.change_rel;
+  };
+  while (pend_ - 1 >= c0 && departs(pend_ - 1)) --pend_;
   FormationTop top;
   top.first = pend_;
   top.top_hi = at(pend_).d0;

@@ -73,7 +73,7 @@ struct OperatingPointParams {
   double depth_span_m = 1e9;    // only points within this depth of the newest
   double bit_radius = 0.0;      // m: for eps = a1 / (pi a^2); 0: eps not given
   double confidence = 0.90;     // of the intervals (0.90, 0.95 or 0.99)
-  double torque_cv_max = 0.3;   // max std / mean of the torque on bit within a window: beyond, stick-slip
+  double torque_cv_max = 0.4;   // max std / mean of the torque on bit within a window: beyond, stick-slip
   double change_rel = 0.10;     // a point's torque departing by more than this share of the predicted starts a change (0: off)
   int change_points = 2;        // departing points in a row that make a new formation
 };
@@ -122,6 +122,7 @@ class OperatingPoints {
  public:
   static constexpr int kMaxPoints = 256;     // newest kept; older fall out of the fit
   static constexpr int kMaxFormations = 32;  // newest formation tops kept
+  static constexpr int kLookBack = 8;        // windows before a change's run that may belong to it
   explicit OperatingPoints(const OperatingPointParams& p = {});
   // Checks the settings; throws InputError naming the field.
   static void validate(const OperatingPointParams& p);

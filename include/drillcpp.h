@@ -582,6 +582,16 @@ DRILLCPP_API int drillcpp_obs_load(drillcpp_obs* o, const void* buf, size_t size
  * tau_surface - mu_k * this (docs/OPERATING_POINTS.md). wob in N, in
  * [0, the string's weight in mud]. No allocation. */
 DRILLCPP_API int drillcpp_obs_string_torque(const drillcpp_obs* o, double wob, double* per_mu);
+/* The observer's own operating points (observer.split = fit, docs/OBSERVER.md
+ * "The split from operating points"; ABI 1.10): its steady windows, oldest
+ * first, in DRILLCPP_OP_PT_* columns, and the formations its fit found, in
+ * DRILLCPP_OP_OUT_* columns, as drillcpp_opfit_point(_count) and
+ * drillcpp_opfit_formation(_count) give them for a drillcpp_opfit (a count of
+ * 0 windows and 1 formation with observer.split = gradient). No allocation. */
+DRILLCPP_API int drillcpp_obs_split_point_count(const drillcpp_obs* o, size_t* n);
+DRILLCPP_API int drillcpp_obs_split_point(const drillcpp_obs* o, size_t i, double* out, size_t cols);
+DRILLCPP_API int drillcpp_obs_split_formation_count(const drillcpp_obs* o, size_t* n);
+DRILLCPP_API int drillcpp_obs_split_formation(const drillcpp_obs* o, size_t i, double* out, size_t cols);
 
 /* ---- Operating points: the bit-rock law across operating levels (ABI 1.7) ----
  * tau_b = a2 + a1 V / omega fitted on the means of steady on-bottom windows
@@ -598,7 +608,7 @@ typedef struct drillcpp_opfit drillcpp_opfit;
 #define DRILLCPP_OP_P_DEPTH_SPAN 6    /* m, only windows this close to the newest one's depth (1e9) */
 #define DRILLCPP_OP_P_BIT_RADIUS 7    /* m, for eps = a1 / (pi a^2) (0: eps NaN) */
 #define DRILLCPP_OP_P_CONFIDENCE 8    /* of the intervals: 0.90, 0.95 or 0.99 (0.90) */
-#define DRILLCPP_OP_P_TORQUE_CV_MAX 9 /* max std / mean of the torque on bit in a window; beyond it the window is stick-slip, no point (0.3; ABI 1.9) */
+#define DRILLCPP_OP_P_TORQUE_CV_MAX 9 /* max std / mean of the torque on bit in a window; beyond it the window is stick-slip, no point (0.4; 0.3 in ABI 1.9) */
 #define DRILLCPP_OP_P_CHANGE_REL 10   /* a window whose torque on bit departs from its formation's law by more than this share starts a change, later ones beyond half of it go on (0.10; 0: no formation changes; ABI 1.10) */
 #define DRILLCPP_OP_P_CHANGE_POINTS 11 /* departing windows in a row, on one side, that make a new formation (2; ABI 1.10) */
 #define DRILLCPP_OP_P_COUNT 12

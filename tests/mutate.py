@@ -304,7 +304,7 @@ MUTANTS = [
     Mutant("cpp/operating_points.cpp", "std::abs(r) > 0.5 * p_.change_rel;", "std::abs(r) > p_.change_rel;",
            "formations: no hysteresis (a run must stay beyond change_rel)"),
     Mutant("cpp/operating_points.cpp",
-           "while (pend_ - 1 > first && at(pend_ - 1).dev * pend_sign_ > 0.5 * p_.change_rel) --pend_;",
+           "while (pend_ - 1 >= c0 && departs(pend_ - 1)) --pend_;",
            "while (false) --pend_;", "formations: no look-back (the top where the run began)"),
     Mutant("cpp/operating_points.cpp",
            "for (int k = std::max(pend_, first); pend_ >= 0 && k < newest; ++k) at(k).outlier = true;",

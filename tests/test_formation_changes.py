@@ -211,12 +211,15 @@ def coupled_two_rocks(eps_b):
     case.drilling.rop_m_h, case.top_drive.setpoint_rpm = rop, rpm
     top = 1750.05 + (80 * (20 + 30 + 40) + 80 * 30 + 45 * 30) / 3600.0
     case.bit.formations = [[top, eps_b, 60e6]]
-    return case, top, np.asarray(dc.simulate(case, t))
+    with dc.Simulator(case) as sim:
+        truth = sim.run_for(t)
+        return case, top, truth, sim.info("static_hook_load")
 
 
 @pytest.fixture(scope="module", params=[40e6, 90e6], ids=["softer", "harder"])
 def two_rocks(request):
-    return request.param, *coupled_two_rocks(request.param)
+    case, top, truth, hook0 = coupled_two_rocks(request.param)
+    return request.param, case, top, np.asarray(truth), truth, hook0
 
 
 def test_coupled_truth_two_formations_from_rig_channels(two_rocks):
@@ -229,7 +232,7 @@ def test_coupled_truth_two_formations_from_rig_channels(two_rocks):
     turns with omega swinging by half its mean, and the truth's own mean
     torques fall below a2 + a1 V/omega (the fit on its downhole torque gives
     -7 %; docs/OPERATING_POINTS.md "Formation boundaries")."""
-    eps_b, case, top, out = two_rocks
+    eps_b, case, top, out, _, _ = two_rocks
     c = dc.COLUMNS.index
     k = 100
     n = len(out) // k * k
@@ -250,3 +253,39 @@ def test_coupled_truth_two_formations_from_rig_channels(two_rocks):
     # each row carries its own formation's fit: the last rows are the lower rock's
     last = dict(zip(res.rows.columns, np.asarray(res.rows[-1])))
     assert last["eps_Pa"] == pytest.approx(f["eps_Pa"][1], rel=1e-12)
+
+
+def test_coupled_truth_two_formations_in_the_high_rate_observer(two_rocks):
+    """The high-rate observer at 100 Hz (2.5 m cells, observer.split = fit)
+    on the same truth from the rig's channels with 1 % noise (the demo's
+    rig_channels: the WOB from the hook load, the bit depth from the block):
+    its own operating-point fit finds the two formations
+    (Observer.formations()); the top within 1 m (measured 0.29 m deep in
+    both: the block's depth runs ahead of the bit's by the string's
+    compression, about WOB / k = 0.25 m), each eps within 10 % with the truth
+    inside its interval (measured -1.2 % above; -3.5 % softer, -4.1 % harder
+    below), and the last row's a1 pinned to the lower rock's fit."""
+    from drillcpp import demo
+    eps_b, case, top, _, truth, hook0 = two_rocks
+    data = demo.rig_channels(truth, hook0, case.drilling.bit_depth_m, case.drilling.hole_depth_m,
+                             np.random.default_rng(1))
+    oc = demo.observer_case(case)
+    oc.numerics.cell_size_m = 2.5
+    a1, a2 = dc.bit_coefficients(0.108, 60e6, 0.6, 0.011, 60e6)
+    oc.observer = dc.ObserverSettings(mu_static=demo.INITIAL["mu_static"], mu_kinetic=demo.INITIAL["mu_kinetic"],
+                                      a1_N=demo.INITIAL["a1_fraction"] * a1, a2_Nm=demo.INITIAL["a2_fraction"] * a2,
+                                      input="surface-torque", split="fit")
+    meas, oc = demo.measurement_matrix(oc, data)
+    area = np.pi * 0.108 ** 2
+    with dc.Observer(oc) as obs:
+        est = obs.run(meas)
+        found = obs.formations()
+        pts = obs.split_points()
+    assert len(found) == 2, found
+    assert abs(found[1]["top_m"] - top) < 1.0 and found[1]["top_m_lo"] <= found[1]["top_m"] <= found[1]["top_m_hi"]
+    for f, eps in zip(found, (60e6, eps_b)):
+        assert f["identifiable"], f
+        assert f["a1_N"] / area == pytest.approx(eps, rel=0.10), f
+        assert f["a1_N_lo"] / area < eps < f["a1_N_hi"] / area, f
+    assert est["a1_N"][-1] == pytest.approx(found[1]["a1_N"], rel=1e-12) and est["split"][-1] == STATUS["ok"]
+    assert len(pts["t_s"]) == found[0]["points"] + found[1]["points"] + int(np.sum(pts["outlier"]))

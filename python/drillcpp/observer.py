@@ -3,13 +3,14 @@ measurement rows (MEAS_COLUMNS) in, estimate rows (a drillcpp.Table of
 EST_COLUMNS, SI units in the names) out."""
 from __future__ import annotations
 
-from typing import overload
+from typing import Any, overload
 
 import numpy as np
 
 from ._ffi import InvalidInputError, as_double_ptr, constants, ffi, lib, lookup
 from ._handle import Handle, Out, out_array
 from ._table import EST_COLUMNS, MEAS_COLUMNS, Table
+from .operating_points import read_formations, read_points
 
 assert len(MEAS_COLUMNS) == lib.DRILLCPP_MEAS_COLUMNS and len(EST_COLUMNS) == lib.DRILLCPP_EST_COLUMNS
 #: Names of the health column's values (DRILLCPP_HEALTH_*), by value.
@@ -126,6 +127,18 @@ class Observer(Handle):
         v = ffi.new("double *")
         self._call("string_torque", float(wob), v)
         return v[0]
+
+    def split_points(self) -> Table:
+        """The observer's own operating points (observer.split = fit): its
+        steady windows on bottom, oldest first (the newest 256), as
+        OperatingPointFit.points() gives them; none with split = gradient."""
+        return read_points(self._call, "split_point")
+
+    def formations(self) -> list[dict[str, Any]]:
+        """The formations the observer's own operating-point fit found, oldest
+        first, each as OperatingPointFit.result() gives it (its top, a1, a2,
+        eps with their intervals; docs/OPERATING_POINTS.md "Formation boundaries")."""
+        return read_formations(self._call, "split_formation")
 
     def load(self, checkpoint: bytes) -> None:
         """Restores a checkpoint from `save` of an observer of the same case and

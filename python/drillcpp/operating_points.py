@@ -6,6 +6,7 @@ identifiable" and why. Independent of the observer: give it torque on bit
 from any source (the observer's estimate, a downhole tool, a simulation)."""
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -56,6 +57,31 @@ def off_bottom_mu(observer: Any, off_bottom_torque: float, wob: float = 0.0) -> 
     torque [N m] (the string turning, not drilling, hanging with `wob` N on
     nothing: 0): mu_k = torque / int r_o F_N dx."""
     return float(off_bottom_torque) / observer.string_torque(wob)
+
+
+def read_points(call: Callable[..., None], name: str) -> Table:
+    """The windows of an operating-point accumulator through `call` (a
+    handle's _call) of `<name>_count` and `<name>`: a Table of POINT_COLUMNS."""
+    n = ffi.new("size_t *")
+    call(name + "_count", n)
+    out = np.empty((int(n[0]), lib.DRILLCPP_OP_PT_COLUMNS))
+    for i in range(out.shape[0]):
+        row = out[i]
+        call(name, i, ffi.cast("double *", ffi.from_buffer(row)), row.size)
+    return Table(out, POINT_COLUMNS)
+
+
+def read_formations(call: Callable[..., None], name: str) -> list[dict[str, Any]]:
+    """The formations of an operating-point accumulator through `call` of
+    `<name>_count` and `<name>`, oldest first, each as result() gives it."""
+    n = ffi.new("size_t *")
+    call(name + "_count", n)
+    found = []
+    for i in range(int(n[0])):
+        out = np.empty(lib.DRILLCPP_OP_OUT_COLUMNS)
+        call(name, i, as_double_ptr(out), out.size)
+        found.append(_result(out))
+    return found
 
 
 def _result(out: np.ndarray) -> dict[str, Any]:
@@ -130,24 +156,11 @@ class OperatingPointFit(StandaloneHandle):
         fit of each over its own points (as result(); the last is result())
         with its top [m] (NaN for the first) between top_m_lo and top_m_hi
         (docs/OPERATING_POINTS.md "Formation boundaries")."""
-        n = ffi.new("size_t *")
-        self._call("formation_count", n)
-        found = []
-        for i in range(int(n[0])):
-            out = np.empty(lib.DRILLCPP_OP_OUT_COLUMNS)
-            self._call("formation", i, as_double_ptr(out), out.size)
-            found.append(_result(out))
-        return found
+        return read_formations(self._call, "formation")
 
     def points(self) -> Table:
         """The steady windows kept (the newest 256), oldest first: a Table of POINT_COLUMNS."""
-        n = ffi.new("size_t *")
-        self._call("point_count", n)
-        out = np.empty((int(n[0]), lib.DRILLCPP_OP_PT_COLUMNS))
-        for i in range(out.shape[0]):
-            row = out[i]
-            self._call("point", i, ffi.cast("double *", ffi.from_buffer(row)), row.size)
-        return Table(out, POINT_COLUMNS)
+        return read_points(self._call, "point")
 
     def reset(self) -> None:
         """Forgets every window and point; the settings stay."""
