@@ -136,7 +136,10 @@ struct drillcpp_case {
 
 struct drillcpp_obs {
   drillcpp_obs(const CaseSpec& s, const ObserverParams& p)
-      : obs(s, p), restoring(obs), fn_scratch(Eigen::ArrayXd::Zero(obs.model().grid.nodes)) {}
+      : spec(s), now(s), params(p), obs(s, p), restoring(obs), fn_scratch(Eigen::ArrayXd::Zero(obs.model().grid.nodes)) {}
+  CaseSpec spec;          // the case it was built from (drillcpp_obs_set_bit_depth moves its bit from there)
+  CaseSpec now;           // the case of its string now (spec, or spec at the last drillcpp_obs_set_bit_depth)
+  ObserverParams params;
   Observer obs;
   // drillcpp_obs_load reads into this copy and only then copies it over obs
   // (a refused checkpoint leaves obs as it was); both have the same sizes,
@@ -896,6 +899,22 @@ const char* drillcpp_obs_errmsg(const drillcpp_obs* o) { return o ? o->err.c_str
 
 const char* drillcpp_obs_warnings(const drillcpp_obs* o) { return o ? o->obs.model().grid.warnings.c_str() : ""; }
 
+int drillcpp_obs_set_bit_depth(drillcpp_obs* o, double bit_depth) {
+  if (!o) return kNullHandle;
+  return guarded(&o->err, [&] {
+    CaseSpec now = spec_at_depth(o->spec, bit_depth);  // a refused depth leaves the observer as it was
+    Observer fresh(now, o->params);
+    fresh.adopt(o->obs);
+    Eigen::ArrayXd scratch = Eigen::ArrayXd::Zero(fresh.model().grid.nodes);
+    Observer spare = fresh;
+    o->restoring = std::move(spare);
+    o->obs = std::move(fresh);
+    o->fn_scratch = std::move(scratch);
+    o->now = std::move(now);
+    return DRILLCPP_OK;
+  });
+}
+
 int drillcpp_obs_reset(drillcpp_obs* o) {
   if (!o) return kNullHandle;
   return guarded(&o->err, [&] {
@@ -1145,6 +1164,8 @@ int drillcpp_obs_info(const drillcpp_obs* o, int which, double* v) {
       case DRILLCPP_OBS_INFO_STARTED: *v = o->obs.started() ? 1.0 : 0.0; break;
       case DRILLCPP_OBS_INFO_LAST_TIME: *v = o->obs.started() ? o->obs.last_time() : NAN; break;
       case DRILLCPP_OBS_INFO_DT: *v = o->obs.model().grid.dt; break;
+      case DRILLCPP_OBS_INFO_BIT_DEPTH: *v = o->now.initial_bit_depth(); break;
+      case DRILLCPP_OBS_INFO_STRING_LENGTH: *v = o->now.string_length(); break;
       default: return fail(o->err, DRILLCPP_ERR_INVALID, "obs_info: unknown info id " + std::to_string(which));
     }
     return DRILLCPP_OK;

@@ -43,6 +43,17 @@ void AdaptiveLaws::set_bit_level(double tau_bit, double omega, double rop, doubl
   if (a2_ == 0 && !a1_pinned_) a1_ = std::clamp(tau_bit / phi, 0.0, kA1Max);
 }
 
+void AdaptiveLaws::adopt(const AdaptiveLaws& old, bool recover) {
+  mu_s_ = old.mu_s_, mu_k_ = old.mu_k_, a1_ = old.a1_, a2_ = old.a2_;
+  frozen_[0] = old.frozen_[0], frozen_[1] = old.frozen_[1];
+  mu_excited_ = old.mu_excited_, mu_s_excited_ = old.mu_s_excited_, mu_s_seen_ = old.mu_s_seen_;
+  unstuck_steps_ = old.unstuck_steps_;
+  recovering_steps_ = recover ? s_.recovery_steps : 0;
+  clear_regressor();  // its ring is as long as the new string's travel time
+  a1_pinned_ = old.a1_pinned_;
+  level_pending_ = old.level_pending_, level_t_ = old.level_t_, level_tau_ = old.level_tau_, level_w_ = old.level_w_;
+}
+
 void AdaptiveLaws::pin_a1(double a1, double a2_fit) {
   if (frozen_[kGroupBit] || !std::isfinite(a1) || !std::isfinite(a2_fit)) return;
   const double a1_new = std::clamp(a1, 0.0, kA1Max);

@@ -77,6 +77,13 @@ class AdaptiveLaws {
   // fit's); from then on only the level adapts (through a2). Not while the bit
   // group is frozen. reset() releases it.
   void pin_a1(double a1, double a2_fit);
+  // The estimates and their flags of `old` (laws of another string length,
+  // after a connection): mu_s, mu_k, a1, a2, frozen, pinned, the mu
+  // excitation flags and a pending level; the delayed regressor (one value
+  // per internal step over the new string's travel time) and its statistics
+  // start afresh, and (`recover`: the old laws had run) adaptation waits
+  // recovery_steps as after a dropout.
+  void adopt(const AdaptiveLaws& old, bool recover);
   bool a1_pinned() const { return a1_pinned_; }
   // After a join on bottom: integrates the measured top torque and speed;
   // true once kLevelTime is averaged (their means in tau_mean, w_mean): the

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "../include/drillcpp.h"
 #include "checkpoint.hpp"
@@ -137,6 +138,35 @@ Observer::Observer(const CaseSpec& spec, const ObserverParams& p)
   p_.validate();  // after the model's checks, as their messages come first
   scratch_.setZero(model_->grid.nodes);
   reset();
+}
+
+namespace {
+// One piece's run state from `from` into `to` through its serialize() list
+// (the checkpoint's: the same code measures, writes and reads).
+template <class P>
+void copy_run_state(const P& from, P& to) {
+  P& src = const_cast<P&>(from);  // serialize() is not const; measuring and writing only read
+  Archive measure(Archive::kMeasure, nullptr, 0);
+  src.serialize(measure);
+  std::vector<unsigned char> buf(measure.used());
+  Archive write(Archive::kWrite, buf.data(), buf.size());
+  src.serialize(write);
+  Archive read(Archive::kRead, buf.data(), buf.size());
+  to.serialize(read);
+}
+}  // namespace
+
+void Observer::adopt(const Observer& old) {
+  copy_run_state(old.input_, input_);
+  copy_run_state(old.health_, health_);
+  copy_run_state(old.supervisor_, supervisor_);
+  copy_run_state(old.split_, split_);
+  copy_run_state(old.friction_, friction_);
+  laws_.adopt(old.laws_, old.started_);
+  held_ = old.held_;
+  started_ = old.started_, t_last_ = old.t_last_, rejoin_ = old.rejoin_;
+  need_init_ = true;
+  phase_changed();
 }
 
 void Observer::reset() {

@@ -46,6 +46,14 @@ class Observer {
  public:
   Observer(const CaseSpec& spec, const ObserverParams& p);
   void reset();
+  // Carries the run state of `old`, an observer of the same case and
+  // settings on another string length (after a connection:
+  // drillcpp_obs_set_bit_depth), into this one: the input filters, health,
+  // the phase, the estimates (AdaptiveLaws::adopt), the operating points and
+  // their formations, the mu_k windows, the held fit and the clock. The
+  // string itself starts afresh: the next sample warm-starts it. Allocates
+  // (a buffer per piece): not for the step loop.
+  void adopt(const Observer& old);
   // One measurement sample (kMeasColumns values) in, kEstColumns out. Throws
   // InputError only for a refused time (check_time), before any state changes.
   // Work per call is bounded: a gap longer than dropout_gap_s runs at most

@@ -31,7 +31,7 @@ StringAtDepth::StringAtDepth(const CaseSpec& spec)
       case_bit_depth_(spec.initial_bit_depth()),
       cell_m_(kCellM) {}
 
-StringLoads StringAtDepth::at(double bit_depth, double wob, double mu_axial) const {
+void StringAtDepth::check_depth(double bit_depth) const {
   if (!std::isfinite(bit_depth) || bit_depth <= min_bit_depth())
     throw InputError("string at depth: bit_depth = " + fmt_num(bit_depth) + " m leaves no room for the top section " +
                      "(the sections below it reach " + fmt_num(below_top_) + " m below the top at MD " +
@@ -39,6 +39,20 @@ StringLoads StringAtDepth::at(double bit_depth, double wob, double mu_axial) con
   if (bit_depth > survey_.md_last() + 1e-6 * std::max(1.0, bit_depth))
     throw InputError("string at depth: bit_depth = " + fmt_num(bit_depth) + " m is beyond the survey's last station (" +
                      fmt_num(survey_.md_last()) + " m MD)", "bit_depth");
+}
+
+CaseSpec spec_at_depth(const CaseSpec& spec, double bit_depth) {
+  StringAtDepth(spec).check_depth(bit_depth);
+  CaseSpec out = spec;
+  out.sections.front().length += bit_depth - spec.initial_bit_depth();
+  out.bit_depth = bit_depth;
+  if (std::isfinite(out.hole_depth)) out.hole_depth = std::max(out.hole_depth, bit_depth);
+  out.validate();
+  return out;
+}
+
+StringLoads StringAtDepth::at(double bit_depth, double wob, double mu_axial) const {
+  check_depth(bit_depth);
   if (!std::isfinite(wob) || wob < 0) throw InputError("string at depth: wob = " + fmt_num(wob) + " N must be >= 0", "wob");
   if (!std::isfinite(mu_axial) || mu_axial < 0 || mu_axial > 1)
     throw InputError("string at depth: mu_axial = " + fmt_num(mu_axial) + " must be in [0, 1]", "mu_axial");

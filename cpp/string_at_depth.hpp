@@ -29,6 +29,12 @@ struct StringLoads {
   double slack_off = 0;        // N: the same moving down
 };
 
+// The case with its bit at `bit_depth` m MD: the top section lengthened or
+// shortened by as much (the string the observer models after a connection,
+// drillcpp_obs_set_bit_depth), the hole bottom no shallower than the bit.
+// InputError (field "bit_depth") as StringAtDepth::at refuses a depth.
+CaseSpec spec_at_depth(const CaseSpec& spec, double bit_depth);
+
 class StringAtDepth {
  public:
   // Validates the case as the simulator does (InputError naming the field).
@@ -40,6 +46,8 @@ class StringAtDepth {
   StringLoads at(double bit_depth, double wob, double mu_axial) const;
   double case_bit_depth() const { return case_bit_depth_; }
   double min_bit_depth() const { return md_top_ + below_top_; }  // the top section at zero length
+  // Refuses a bit depth that leaves no room for the top section or lies beyond the survey.
+  void check_depth(double bit_depth) const;
 
  private:
   std::vector<SectionSpec> specs_;

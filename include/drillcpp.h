@@ -518,6 +518,18 @@ DRILLCPP_API const char* drillcpp_obs_errmsg(const drillcpp_obs* o);
 DRILLCPP_API const char* drillcpp_obs_errfield(const drillcpp_obs* h); /* ABI 1.8 */
 /* Back to rest with the initial estimates; freezes are kept. */
 DRILLCPP_API int drillcpp_obs_reset(drillcpp_obs* o);
+/* The string follows the depth (ABI 1.10; docs/OBSERVER.md "The string follows
+ * the depth"): rebuilds the observer's string with its bit at bit_depth m MD,
+ * the case's top section lengthened or shortened by as much (a stand added
+ * at a connection), the BHA and the sections below unchanged, the grid built
+ * anew. The estimates (mu_s, mu_k, a1, a2), the phase, the operating points
+ * and their formations, the mu_k windows, health and the clock carry over;
+ * the string's state starts afresh and the next sample warm-starts it (call
+ * it while the string is in slips or at rest). Allocates: not for the step
+ * loop. A refused depth (no room for the top section, beyond the survey)
+ * leaves the observer as it was. A checkpoint saved after it loads into an
+ * observer of the same case moved to the same depth. */
+DRILLCPP_API int drillcpp_obs_set_bit_depth(drillcpp_obs* o, double bit_depth);
 /* One measurement row (meas_cols >= 3 doubles, DRILLCPP_MEAS_*; missing
  * optional columns are "not provided") in, one estimate row (est_cols
  * doubles, DRILLCPP_EST_*) out. A time that is not finite, goes backwards or
@@ -573,6 +585,8 @@ DRILLCPP_API int drillcpp_obs_save(const drillcpp_obs* o, void* buf, size_t size
 #define DRILLCPP_OBS_INFO_STARTED 0   /* 1 once a sample was accepted (since create, reset or load) */
 #define DRILLCPP_OBS_INFO_LAST_TIME 1 /* s: time of the last accepted sample (NaN before the first) */
 #define DRILLCPP_OBS_INFO_DT 2        /* s: internal step */
+#define DRILLCPP_OBS_INFO_BIT_DEPTH 3 /* m MD: where its string's bit hangs (the case's, or drillcpp_obs_set_bit_depth's; ABI 1.10) */
+#define DRILLCPP_OBS_INFO_STRING_LENGTH 4 /* m: its string's length (ABI 1.10) */
 DRILLCPP_API int drillcpp_obs_info(const drillcpp_obs* o, int which, double* value);
 DRILLCPP_API int drillcpp_obs_load(drillcpp_obs* o, const void* buf, size_t size);
 

@@ -49,7 +49,7 @@ PHYSICS_MODULES = {
     "test_transport", "test_convergence", "test_references", "test_lumped_reference", "test_survey",
     "test_bit", "test_axial", "test_modes_static", "test_controllers", "test_observer", "test_live_update",
     "test_paper_scenario", "test_physics_mutants", "test_checkpoint", "test_observer_drift", "test_observer_split",
-    "test_formation_changes",
+    "test_formation_changes", "test_observer_depth",
 }
 
 

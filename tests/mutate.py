@@ -311,6 +311,13 @@ MUTANTS = [
            "(void)newest;", "formations: a lone departing window joins the fit"),
     Mutant("cpp/operating_points.cpp", "OperatingFit f = fit_range(top_of(changes_).first,",
            "OperatingFit f = fit_range(0,", "formations: the fit mixes every formation's windows"),
+    # -- the observer's string follows the depth (ABI 1.10)
+    Mutant("cpp/string_at_depth.cpp", "out.sections.front().length += bit_depth - spec.initial_bit_depth();",
+           "out.sections.front().length += 0.0;", "string follows the depth: the bit moved, the string not lengthened"),
+    Mutant("cpp/obs_laws.cpp", "mu_s_ = old.mu_s_, mu_k_ = old.mu_k_, a1_ = old.a1_, a2_ = old.a2_;",
+           "mu_s_ = old.mu_s_, a1_ = old.a1_, a2_ = old.a2_;", "string follows the depth: mu_k not carried over"),
+    Mutant("cpp/observer.cpp", "  copy_run_state(old.split_, split_);\n", "",
+           "string follows the depth: the operating points left behind at a connection"),
 ]
 
 

@@ -43,6 +43,9 @@ class StateFile:
         except OSError as e:
             raise InvalidInputError(f"--state {self.path}: cannot read: {e.strerror}") from None
         try:
+            depth = _saved_depth(self.meta_path)
+            if depth is not None and depth != obs.bit_depth:  # the string had followed the depth
+                obs.set_bit_depth(depth)
             obs.load(data)
         except DrillcppError as e:
             raise InvalidInputError(f"--state {self.path}: {e} (delete it to start afresh)") from None
@@ -88,9 +91,21 @@ class StateFile:
 
     def save(self, obs: Observer, origin: _dt.datetime | None) -> None:
         """Writes the checkpoint and its time record, each atomically."""
-        meta = {"time_origin": None if origin is None else origin.isoformat(), "last_time_s": obs.last_time}
+        meta = {"time_origin": None if origin is None else origin.isoformat(), "last_time_s": obs.last_time,
+                "bit_depth_m": obs.bit_depth}
         _atomic_write(self.meta_path, json.dumps(meta).encode(), f"--state {self.path}")
         _atomic_write(self.path, obs.save(), f"--state {self.path}")
+
+
+def _saved_depth(meta_path: str) -> float | None:
+    """The observer's bit depth [m] in a time record (written since ABI 1.10: the
+    string follows the depth), or None (none, older, or damaged: load() says so)."""
+    try:
+        with open(meta_path, encoding="utf-8") as f:
+            depth = json.load(f).get("bit_depth_m")
+        return float(depth) if depth is not None and math.isfinite(float(depth)) else None
+    except (OSError, ValueError, AttributeError, TypeError):
+        return None
 
 
 def _regular_or_missing(path: str, what: str) -> None:

@@ -87,6 +87,14 @@ def _warn(message: str) -> None:
     warnings.warn(message, DrillcppWarning, stacklevel=3)
 
 
+#: The observer's string follows the log's bit depth (docs/OBSERVER.md "The string
+#: follows the depth"): it is moved while the top drive is at rest (below
+#: REST_RAD_S, about 1 RPM: a connection, in slips) once the bit depth is
+#: FOLLOW_DEPTH_M from the string's, and before the first row.
+FOLLOW_DEPTH_M = 1.0
+REST_RAD_S = 0.1
+
+
 class _Run:
     """The observer over a stream of measurement blocks. A block the C
     library refuses (a bad time) is redone row by row to name the row; with
@@ -96,7 +104,7 @@ class _Run:
 
     def __init__(self, obs: Observer, where: Callable[[int], str], skip_jumps: bool,
                  warn: Callable[[str], Any] = _warn, time_name: str = "t_s",
-                 show: Callable[[float], str] = lambda t: f"{t:.9g}"):
+                 show: Callable[[float], str] = lambda t: f"{t:.9g}", follow_depth: bool = True):
         self.obs, self.where, self.skip_jumps, self.warn = obs, where, skip_jumps, warn
         self.time_name, self.show = time_name, show  # the log's time column and how it writes a time
         self.last_t = None
@@ -113,10 +121,61 @@ class _Run:
         self._stall_count = 0          # runs of stalled rows
         self._prev_stalled = False
         self._pending: list[str] = []  # warnings held until the skipped rows prove to be lone bad rows
+        self.follow = follow_depth     # move the observer's string with the log's bit depth
+        self.moves = 0                 # times it was moved
 
     def __call__(self, meas: np.ndarray, ids: np.ndarray, out: np.ndarray) -> np.ndarray:
         """Estimates for the rows kept: all, unless a row was skipped (then self.kept
-        is the mask of the rows kept; None when all were)."""
+        is the mask of the rows kept; None when all were). The observer's string
+        follows the log's bit depth (follow_depth): the block is cut there."""
+        at = self._follow_at(meas)
+        if at is None:
+            return self._block(meas, ids, out)
+        parts, kept = [], []
+        for a, b in zip([0, *at], [*at, len(meas)]):
+            if a > 0:
+                self._move(float(meas[a, MEAS_COLUMNS.index("bit_depth_m")]), ids[a])
+            if b > a:
+                parts.append(self._block(meas[a:b], ids[a:b], out[a:b]).copy())
+                kept.append(np.ones(b - a, dtype=bool) if self.kept is None else self.kept)
+        self.kept = None if all(k.all() for k in kept) else np.concatenate(kept)
+        est = np.concatenate(parts) if parts else out[:0]
+        out[:len(est)] = est
+        return out[:len(est)]
+
+    def _follow_at(self, meas: np.ndarray) -> list[int] | None:
+        """Rows before which the observer's string is moved to the row's bit
+        depth: the first row of the log (the string at the log's depth from the
+        start) and every row with the top drive at rest (a connection, in
+        slips) whose bit depth is FOLLOW_DEPTH_M or more from the string's.
+        None when there is none."""
+        if not len(meas) or not self.follow:
+            return None
+        depth = meas[:, MEAS_COLUMNS.index("bit_depth_m")]
+        rest = np.abs(meas[:, MEAS_COLUMNS.index("omega_td_rad_s")]) < REST_RAD_S
+        if not self.obs.last_time == self.obs.last_time:  # NaN: not started, the first row may move it
+            rest[0] = True
+        at, here = [], self.obs.bit_depth
+        for r in np.flatnonzero(rest & np.isfinite(depth) & (np.abs(depth - here) >= FOLLOW_DEPTH_M)):
+            if abs(depth[r] - here) >= FOLLOW_DEPTH_M:  # against the depth after the moves before it
+                at.append(int(r))
+                here = depth[r]
+        if at and at[0] == 0:  # the first row: moved before the block runs
+            self._move(float(depth[0]), None)
+            at = at[1:]
+        return at or None
+
+    def _move(self, depth: float, row: Any) -> None:
+        """obs.set_bit_depth(depth); a depth the string cannot reach is warned once and not followed."""
+        try:
+            self.obs.set_bit_depth(depth)
+            self.moves += 1
+        except InvalidInputError as e:
+            where = self.where(row) if row is not None else "the log"
+            self.warn(f"{where}: the observer's string does not follow the bit depth: {e}")
+            self.follow = False
+
+    def _block(self, meas: np.ndarray, ids: np.ndarray, out: np.ndarray) -> np.ndarray:
         before = self.last_t
         try:
             est = self.obs.run(meas, out=out[:len(meas)])

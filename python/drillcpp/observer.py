@@ -112,12 +112,35 @@ class Observer(Handle):
         self._call("save", buf, n[0], n)
         return bytes(ffi.buffer(buf, n[0]))
 
+    def _info(self, which: int) -> float:
+        v = ffi.new("double *")
+        self._call("info", which, v)
+        return v[0]
+
     @property
     def last_time(self) -> float:
         """Time [s] of the last accepted sample (NaN before the first)."""
-        v = ffi.new("double *")
-        self._call("info", lib.DRILLCPP_OBS_INFO_LAST_TIME, v)
-        return v[0]
+        return self._info(lib.DRILLCPP_OBS_INFO_LAST_TIME)
+
+    @property
+    def bit_depth(self) -> float:
+        """MD [m] where the observer's string has its bit: the case's, or set_bit_depth's."""
+        return self._info(lib.DRILLCPP_OBS_INFO_BIT_DEPTH)
+
+    @property
+    def string_length(self) -> float:
+        """Length [m] of the observer's string now."""
+        return self._info(lib.DRILLCPP_OBS_INFO_STRING_LENGTH)
+
+    def set_bit_depth(self, bit_depth: float) -> None:
+        """The string follows the depth (drillcpp_obs_set_bit_depth): the
+        observer's string rebuilt with its bit at `bit_depth` m MD, the top
+        section lengthened or shortened by as much; the estimates, phase,
+        operating points, formations, health and clock carry over, the
+        string's state starts afresh. Call it while the string is at rest (in
+        slips, at a connection); it allocates (docs/OBSERVER.md "The string
+        follows the depth")."""
+        self._call("set_bit_depth", float(bit_depth))
 
     def string_torque(self, wob: float = 0.0) -> float:
         """The string's side-friction torque per unit friction coefficient [N m]
