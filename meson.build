@@ -96,7 +96,7 @@ if python_build
           'python/drillcpp/case.py', 'python/drillcpp/reference.py', 'python/drillcpp/simulator.py',
           'python/drillcpp/observer.py', 'python/drillcpp/operating_points.py', 'python/drillcpp/formation.py',
           'python/drillcpp/rigstate.py', 'python/drillcpp/friction.py', 'python/drillcpp/plotting.py',
-          'python/drillcpp/rig_log.py', 'python/drillcpp/_state.py',
+          'python/drillcpp/rig_log.py', 'python/drillcpp/_state.py', 'python/drillcpp/depth_follow.py',
           'python/drillcpp/estimate.py', 'python/drillcpp/sweeps.py', 'python/drillcpp/demo.py',
           'python/drillcpp/wits0_out.py', 'python/drillcpp/dashboard_feed.py', 'python/drillcpp/dashboard_replay.py',
           'python/drillcpp/dashboard.py', 'python/drillcpp/cli_wits0.py', 'python/drillcpp/cli_dashboard.py',

@@ -65,7 +65,7 @@ void OperatingPoints::validate(const OperatingPointParams& p) {
   pos("operating_points.torque_cv_max", p.torque_cv_max);
   if (!(p.change_rel >= 0) || !(p.change_rel <= 10))
     throw InputError("operating_points.change_rel = " + fmt_num(p.change_rel) +
-                     " must be in [0, 10] (a share of the torque on bit, 0.15 is 15 %; 0: no formation changes)");
+                     " must be in [0, 10] (a share of the torque on bit, 0.10 is 10 %; 0: no formation changes)");
   if (p.change_points < 1 || p.change_points > 64)
     throw InputError("operating_points.change_points = " + std::to_string(p.change_points) +
                      " must be in [1, 64] (departing windows in a row that make a new formation)");

@@ -281,6 +281,11 @@ def test_coupled_truth_two_formations_in_the_high_rate_observer(two_rocks):
         est = obs.run(meas)
         found = obs.formations()
         pts = obs.split_points()
+        # a connection after drilling (a stand added, the string rebuilt): the
+        # windows and formations carry over (docs/OBSERVER.md "The string follows the depth")
+        obs.set_bit_depth(obs.bit_depth + 27.5)
+        np.testing.assert_array_equal(np.asarray(obs.split_points()), np.asarray(pts))
+        assert [f["a1_N"] for f in obs.formations()] == [f["a1_N"] for f in found]
     assert len(found) == 2, found
     assert abs(found[1]["top_m"] - top) < 1.0 and found[1]["top_m_lo"] <= found[1]["top_m"] <= found[1]["top_m_hi"]
     for f, eps in zip(found, (60e6, eps_b)):

@@ -27,7 +27,8 @@ LAYERS = [
     ("_tasks",),                     # tasks in this process, local processes or Dask
     ("units",),                      # RPM, DEG, M_H; rig units (pint)
     ("case",),                       # the case document and its tables
-    ("reference", "simulator", "observer", "operating_points", "formation"),
+    ("operating_points",),           # the bit-rock law from operating points (drillcpp_opfit); its rows
+    ("reference", "simulator", "observer", "formation", "depth_follow"),
     ("io.channels",),                # channels, channel maps, column resolution
     ("io.log",),                     # Log: clock, nulls, conversion to SI
     ("io.csv", "io.las", "io.witsml", "io.writers", "io.wits0", "io.wits0_server"),

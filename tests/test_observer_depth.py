@@ -110,24 +110,24 @@ def test_a_connection_carries_the_estimates(connection):
 
 
 def test_the_string_is_moved_only_at_rest_and_beyond_the_threshold(connection):
-    """The rule of drillcpp.estimate (estimate._Run): a bit depth that changes
+    """The rule of drillcpp.estimate (drillcpp.depth_follow): a bit depth that changes
     while the string turns (a misread block, a depth reset) moves nothing
     until the top drive is at rest; a change smaller than FOLLOW_DEPTH_M at
     rest moves nothing (the rows equal the fixed string's to the bit)."""
     from drillcpp._table import MEAS_COLUMNS
-    from drillcpp.estimate import _Run
+    from drillcpp.depth_follow import DepthFollower
     meas = np.full((8, len(MEAS_COLUMNS)), np.nan)
     meas[:, 0] = np.arange(8) * 0.01
     meas[:, MEAS_COLUMNS.index("omega_td_rad_s")] = [6, 6, 6, 6, 0, 0, 6, 0]
     meas[:, MEAS_COLUMNS.index("bit_depth_m")] = [1750, 1750, 1778, 1778, 1778, 1778.5, 1778.5, 1778.9]
     with dc.Observer(base()) as obs:
-        run = _Run(obs, str, skip_jumps=False)
-        assert run._follow_at(meas) == [4] and obs.bit_depth == 1750.0  # at rest, not at row 2 (turning)
+        run = DepthFollower(obs, print)
+        assert run.cuts(meas) == [4] and obs.bit_depth == 1750.0  # at rest, not at row 2 (turning)
         meas[:, MEAS_COLUMNS.index("bit_depth_m")] = 1751.0 - 0.01  # at the first row, a move under 1 m
-        assert run._follow_at(meas) is None
+        assert run.cuts(meas) is None
         meas[:, MEAS_COLUMNS.index("bit_depth_m")] = 1790.0  # before the first sample: moved first, turning or not
         meas[:, MEAS_COLUMNS.index("omega_td_rad_s")] = 6.0
-        assert run._follow_at(meas) is None and obs.bit_depth == 1790.0 and run.moves == 1
+        assert run.cuts(meas) is None and obs.bit_depth == 1790.0 and run.moves == 1
     log, n = connection
     small = {k: v.copy() for k, v in log.items()}
     small["bit_depth_m"] = np.where(np.arange(len(small["t_s"])) >= n, 1750.0 + 0.9 * FOLLOW_DEPTH_M, 1750.0)

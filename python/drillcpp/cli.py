@@ -89,8 +89,10 @@ def sense_line(s: dict[str, Any]) -> str:
     mu = (f"mu_k {s['mu_kinetic']:.3f} (trusted windows span {s['mu_kinetic_lo']:.3f} to {s['mu_kinetic_hi']:.3f}, "
           f"{s['windows']} of them)" if s["windows"] else "mu_k not measured (no trusted off-bottom window)")
     fit = (f"a1 {s['a1_N']:.4g} N, a2 {s['a2_Nm']:.4g} N m" if s["identifiable"] else s["reason"])
+    tops = ", ".join(f"{t:.2f}" for t in s.get("tops_m", []))
+    rocks = f"; {s['formations']} formations (tops at {tops} m)" if s.get("formations", 1) > 1 else ""
     return (f"wrote {s['rows']} rows (operating-point path) to {', '.join(s['files'])}; {mu}; "
-            f"{s['tare_periods']} tare period(s); bit-rock law: {fit}")
+            f"{s['tare_periods']} tare period(s); bit-rock law: {fit}{rocks}")
 
 
 def _print_replay(summaries: list[dict[str, Any]]) -> int:
@@ -120,7 +122,8 @@ def cmd_estimate(args: argparse.Namespace) -> int:
     if many:  # a folder or a glob of logs: one run per log, locally or on Dask (drillcpp.sweeps.replay)
         for flag, value in (("--follow", args.follow), ("--state", args.state), ("--plot", args.plot),
                             ("--formation-log", args.formation_log), ("--formation-plot", args.formation_plot),
-                            ("--windows", args.windows), ("--broomstick", args.broomstick)):
+                            ("--windows", args.windows), ("--broomstick", args.broomstick),
+                            ("--formations", args.formations)):
             if value:
                 raise InvalidInputError(f"{flag} takes one log; with a folder or glob of logs (--data "
                                         f"{args.data!r}) -o is a directory of NAME_est.csv")
@@ -141,10 +144,12 @@ def cmd_estimate(args: argparse.Namespace) -> int:
         s = rig_log.sense_file(args.case, args.data, args.output, args.map, args.units, args.formation_log,
                                args.windows, args.broomstick,
                                bin_m=parse_bin(args.formation_bin) if args.formation_bin else 5.0,
-                               warn=lambda m: print(printable(f"drillcpp: warning: {m}"), file=sys.stderr))
+                               warn=lambda m: print(printable(f"drillcpp: warning: {m}"), file=sys.stderr),
+                               formations_path=args.formations)
         print(sense_line(s), file=sys.stderr if args.output == "-" else sys.stdout)
         return 0
-    for flag, value in (("--windows", args.windows), ("--broomstick", args.broomstick)):
+    for flag, value in (("--windows", args.windows), ("--broomstick", args.broomstick),
+                        ("--formations", args.formations)):
         if value:
             raise InvalidInputError(f"{flag} is for the operating-point path (--path operating-points, or auto on a "
                                     f"log slower than {1 / rig_log.SLOW_LOG_S:g} Hz)")
@@ -466,6 +471,9 @@ def parser() -> argparse.ArgumentParser:
     e.add_argument("--windows", metavar="OUT",
                    help="operating-point path: also write mu_k of every off-bottom window with its interval [CSV "
                         "or LAS file]")
+    e.add_argument("--formations", metavar="OUT",
+                   help="operating-point path: also write one row per formation found (its top, eps, a1, a2 with "
+                        "90 %% intervals; docs/OPERATING_POINTS.md) [CSV or LAS file]")
     where, waits = _cluster_options()
     e.add_argument("--scheduler", **where)
     e.add_argument("--workers", type=int, help="with a folder or glob of logs: local processes [count; default: one "

@@ -23,6 +23,7 @@ from ._stream import Decimator, Progress, check_array_size, check_disk
 from ._table import EST_COLUMNS, MEAS_COLUMNS, ColumnData, Table, as_columns
 from .case import Case, CaseError
 from ._state import StateFile, signals_held
+from .depth_follow import FOLLOW_DEPTH_M, DepthFollower  # noqa: F401 (FOLLOW_DEPTH_M: the rule's threshold)
 from .formation import COLUMNS as FORMATION_COLUMNS
 from .formation import FormationLog, bit_radius
 from .observer import FLAG_CLOCK_STALLED, Observer
@@ -87,14 +88,6 @@ def _warn(message: str) -> None:
     warnings.warn(message, DrillcppWarning, stacklevel=3)
 
 
-#: The observer's string follows the log's bit depth (docs/OBSERVER.md "The string
-#: follows the depth"): it is moved while the top drive is at rest (below
-#: REST_RAD_S, about 1 RPM: a connection, in slips) once the bit depth is
-#: FOLLOW_DEPTH_M from the string's, and before the first row.
-FOLLOW_DEPTH_M = 1.0
-REST_RAD_S = 0.1
-
-
 class _Run:
     """The observer over a stream of measurement blocks. A block the C
     library refuses (a bad time) is redone row by row to name the row; with
@@ -121,20 +114,19 @@ class _Run:
         self._stall_count = 0          # runs of stalled rows
         self._prev_stalled = False
         self._pending: list[str] = []  # warnings held until the skipped rows prove to be lone bad rows
-        self.follow = follow_depth     # move the observer's string with the log's bit depth
-        self.moves = 0                 # times it was moved
+        self.depth = DepthFollower(obs, warn, follow_depth)  # the observer's string with the log's bit depth
 
     def __call__(self, meas: np.ndarray, ids: np.ndarray, out: np.ndarray) -> np.ndarray:
         """Estimates for the rows kept: all, unless a row was skipped (then self.kept
         is the mask of the rows kept; None when all were). The observer's string
         follows the log's bit depth (follow_depth): the block is cut there."""
-        at = self._follow_at(meas)
+        at = self.depth.cuts(meas)
         if at is None:
             return self._block(meas, ids, out)
         parts, kept = [], []
         for a, b in zip([0, *at], [*at, len(meas)]):
             if a > 0:
-                self._move(float(meas[a, MEAS_COLUMNS.index("bit_depth_m")]), ids[a])
+                self.depth.move(float(meas[a, MEAS_COLUMNS.index("bit_depth_m")]), self.where(ids[a]))
             if b > a:
                 parts.append(self._block(meas[a:b], ids[a:b], out[a:b]).copy())
                 kept.append(np.ones(b - a, dtype=bool) if self.kept is None else self.kept)
@@ -142,38 +134,6 @@ class _Run:
         est = np.concatenate(parts) if parts else out[:0]
         out[:len(est)] = est
         return out[:len(est)]
-
-    def _follow_at(self, meas: np.ndarray) -> list[int] | None:
-        """Rows before which the observer's string is moved to the row's bit
-        depth: the first row of the log (the string at the log's depth from the
-        start) and every row with the top drive at rest (a connection, in
-        slips) whose bit depth is FOLLOW_DEPTH_M or more from the string's.
-        None when there is none."""
-        if not len(meas) or not self.follow:
-            return None
-        depth = meas[:, MEAS_COLUMNS.index("bit_depth_m")]
-        rest = np.abs(meas[:, MEAS_COLUMNS.index("omega_td_rad_s")]) < REST_RAD_S
-        if not self.obs.last_time == self.obs.last_time:  # NaN: not started, the first row may move it
-            rest[0] = True
-        at, here = [], self.obs.bit_depth
-        for r in np.flatnonzero(rest & np.isfinite(depth) & (np.abs(depth - here) >= FOLLOW_DEPTH_M)):
-            if abs(depth[r] - here) >= FOLLOW_DEPTH_M:  # against the depth after the moves before it
-                at.append(int(r))
-                here = depth[r]
-        if at and at[0] == 0:  # the first row: moved before the block runs
-            self._move(float(depth[0]), None)
-            at = at[1:]
-        return at or None
-
-    def _move(self, depth: float, row: Any) -> None:
-        """obs.set_bit_depth(depth); a depth the string cannot reach is warned once and not followed."""
-        try:
-            self.obs.set_bit_depth(depth)
-            self.moves += 1
-        except InvalidInputError as e:
-            where = self.where(row) if row is not None else "the log"
-            self.warn(f"{where}: the observer's string does not follow the bit depth: {e}")
-            self.follow = False
 
     def _block(self, meas: np.ndarray, ids: np.ndarray, out: np.ndarray) -> np.ndarray:
         before = self.last_t

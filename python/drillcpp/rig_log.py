@@ -284,7 +284,7 @@ def sample_interval(case_path: str, data_path: str, channel_map: Any = None, war
 
 def sense_file(case_path: str, data_path: str, out_path: str, channel_map: Any = None, units: str = "si",
                formation_path: str | None = None, windows_path: str | None = None, broomstick_path: str | None = None,
-               bin_m: float = 5.0, warn: Any = None) -> dict[str, Any]:
+               bin_m: float = 5.0, warn: Any = None, formations_path: str | None = None) -> dict[str, Any]:
     """The CLI's operating-point path (`drillcpp estimate --path
     operating-points`, and the default for logs slower than 5 Hz): reads the
     whole rig log (CSV, LAS or WITSML; columns by the case's [log] map, then
@@ -294,7 +294,8 @@ def sense_file(case_path: str, data_path: str, out_path: str, channel_map: Any =
     code) to out_path, the
     formation log to formation_path, the off-bottom windows to windows_path
     (CSV or LAS, SI or field units), and the broomstick plot to
-    broomstick_path. Returns the summary with rows, out_path and files."""
+    broomstick_path, and one row per formation found to formations_path.
+    Returns the summary with rows, out_path and files."""
     case = Case.load(case_path)
     cmap = io.case_log_map(case, f"case {case_path}") or io.ChannelMap()
     cmap = cmap.merged(io.load_map(channel_map, io.RIG_CHANNELS) if isinstance(channel_map, str) else channel_map)
@@ -306,8 +307,9 @@ def sense_file(case_path: str, data_path: str, out_path: str, channel_map: Any =
     meta = {"source": data_path, "case": case_path, "path": "operating points (docs/OPERATING_POINTS.md)"}
     write_state_rows(out_path, ROW_COLUMNS, np.asarray(res.rows), units, meta)  # CSV: the state by name
     files = [out_path]
-    for path, cols, tab in ((formation_path, FORMATION_COLUMNS, res.formation), (windows_path, WINDOW_COLUMNS,
-                                                                                   res.windows)):
+    for path, cols, tab in ((formation_path, FORMATION_COLUMNS, res.formation),
+                            (windows_path, WINDOW_COLUMNS, res.windows),
+                            (formations_path, FORMATIONS_COLUMNS, res.formations)):
         if path:
             io.write_table(path, cols, tab, units, meta)
             files.append(path)

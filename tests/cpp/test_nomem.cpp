@@ -107,6 +107,13 @@ int main() {
   starved("obs_phase_change index", [&] { return drillcpp_obs_phase_change(o, 1000000, &t, &code); });
   starved("obs_load junk", [&] { return drillcpp_obs_load(o, junk, sizeof junk); });
   starved("obs_save short", [&] { size_t w; return drillcpp_obs_save(o, junk, 1, &w); });
+  // The string follows the depth (ABI 1.10): the rebuild allocates a whole observer;
+  // refused, the observer is as it was (same bit depth).
+  double obs_depth = 0, after = 0;
+  REQUIRE(drillcpp_obs_info(o, DRILLCPP_OBS_INFO_BIT_DEPTH, &obs_depth) == DRILLCPP_OK);
+  starved("obs_set_bit_depth", [&] { return drillcpp_obs_set_bit_depth(o, obs_depth + 10.0); });
+  REQUIRE(drillcpp_obs_info(o, DRILLCPP_OBS_INFO_BIT_DEPTH, &after) == DRILLCPP_OK && after == obs_depth);
+  starved("obs_split_formation index", [&] { return drillcpp_obs_split_formation(o, 99, prof.data(), 3); });
   starved("case_get unknown", [&] { return drillcpp_case_get(c, 99999, &v); });
   starved("case_set range", [&] { return drillcpp_case_set(c, DRILLCPP_P_MU_STATIC, -5.0); });
   starved("case_get_section index", [&] { return drillcpp_case_get_section(c, 999, 0, &v); });
