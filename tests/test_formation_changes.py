@@ -245,6 +245,7 @@ def test_coupled_truth_two_formations_from_rig_channels(two_rocks):
     f = res.formations
     assert f.shape == (2, len(FORMATIONS_COLUMNS)) and res.summary["formations"] == 2
     assert abs(f["top_m"][1] - top) < 1.0 and res.summary["tops_m"] == [f["top_m"][1]]
+    assert np.isnan(f["top_lo_m"][0]) and 1750.0 <= f["top_m"][0] < f["top_m"][1]  # the first: its first window
     for i, (eps, tol, inside) in enumerate(((60e6, 0.10, True), (eps_b, 0.10 if eps_b < 60e6 else 0.12, eps_b < 60e6))):
         assert f["fit_status"][i] == STATUS["ok"]
         assert f["eps_Pa"][i] == pytest.approx(eps, rel=tol), (i, f["eps_Pa"][i])

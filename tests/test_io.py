@@ -154,8 +154,12 @@ def test_field_units_and_las_outputs(tmp_path, capsys, reference):
     assert header[:9] == ["t_s", "omega_td_est_rpm", "omega_bit_rpm", "tau_bit_kft_lbf", "bit_angle_rad",
                           "mu_static", "mu_kinetic", "a1_klbf", "a2_kft_lbf"]
     assert header[14] == "tau_top_est_kft_lbf" and header[10] == "error_rpm"
+    # an interval's bounds in their estimate's unit (they stayed in N and N m, unlabelled in LAS, before)
+    assert header[18:22] == ["a1_klbf_lo", "a1_klbf_hi", "a2_kft_lbf_lo", "a2_kft_lbf_hi"]
+    assert io.output_column("eps_Pa_lo", "field")[:2] == ("eps_psi_lo", "psi")
     f = np.loadtxt(field_csv, delimiter=",", skiprows=1)
-    scale = {1: RPM, 2: RPM, 3: 1000 * FT * LBF, 7: 1000 * LBF, 8: 1000 * FT * LBF, 10: RPM, 14: 1000 * FT * LBF}
+    scale = {1: RPM, 2: RPM, 3: 1000 * FT * LBF, 7: 1000 * LBF, 8: 1000 * FT * LBF, 10: RPM, 14: 1000 * FT * LBF,
+             18: 1000 * LBF, 19: 1000 * LBF, 20: 1000 * FT * LBF, 21: 1000 * FT * LBF}
     for j in range(si.shape[1]):
         assert np.allclose(f[:, j] * scale.get(j, 1.0), si[:, j], rtol=2e-8, atol=1e-12, equal_nan=True), j
     import lasio
@@ -163,6 +167,7 @@ def test_field_units_and_las_outputs(tmp_path, capsys, reference):
         lf = lasio.read(str(path))
         assert lf.curves[0].mnemonic == "TIME" and lf.curves[0].unit == "s"
         assert lf.curves["TAU_BIT"].unit == units and lf.curves["MU_STATIC"].unit == ""
+        assert lf.curves["A2_LO"].unit == units and lf.curves["A2_LO"].descr.startswith("a2_")
         assert np.allclose(np.column_stack([c.data for c in lf.curves]), table, rtol=2e-8, atol=1e-12,
                            equal_nan=True)
     assert not list(tmp_path.glob("*.part"))

@@ -47,9 +47,11 @@ ROW_COLUMNS = ["t_s", "rig_state", "rig_state_code", "bit_depth_m", "hole_depth_
                "a1_N", "a1_N_lo", "a1_N_hi", "a2_Nm", "a2_Nm_lo", "a2_Nm_hi", "eps_Pa", "eps_Pa_lo", "eps_Pa_hi",
                "fit_status"]
 #: Columns of SensingResult.formations (SI): one row per formation the fit found
-#: (docs/OPERATING_POINTS.md "Formation boundaries"), its top (NaN for the first)
-#: between top_lo_m and top_hi_m, and the fit over its own windows.
-FORMATIONS_COLUMNS = ["formation", "top_m", "top_lo_m", "top_hi_m", "points", "levels",
+#: (docs/OPERATING_POINTS.md "Formation boundaries"), its top between top_lo_m and
+#: top_hi_m (for the first, top_m is where its first window starts and the interval
+#: NaN: its top lies above the log), and the fit over its own windows. top_m first:
+#: a LAS file's index is a depth.
+FORMATIONS_COLUMNS = ["top_m", "formation", "top_lo_m", "top_hi_m", "points", "levels",
                       "a1_N", "a1_N_lo", "a1_N_hi", "a2_Nm", "a2_Nm_lo", "a2_Nm_hi",
                       "eps_Pa", "eps_lo_Pa", "eps_hi_Pa", "contact_N_m", "contact_lo_N_m", "contact_hi_N_m",
                       "fit_status"]
@@ -217,21 +219,25 @@ def sense(log: Mapping[str, Any], case: Any, *, states: Mapping[str, Any] | None
                 formation.append((bins[a], a, b, r))
         last = r
         found = op.formations()
+        first_depth = op.points()["depth_first_m"]
     formation_tab = _formation_table(formation, bin_m, radius, t, rop, w, tq - tare_row, wob, on, depth)
     summary.update({"identifiable": last["identifiable"], "reason": last["reason"], "a1_N": last["a1_N"],
                     "a2_Nm": last["a2_Nm"], "eps_Pa": last["eps_Pa"], "tare_periods": len(tare["tare_Nm"]),
                     "rows": n, "wits_codes": sorted(set(WITS.values())), "formations": len(found),
                     "tops_m": [f["top_m"] for f in found[1:]]})
     return SensingResult(Table(rows, ROW_COLUMNS), windows, tare, formation_tab, summary, states,
-                         _formations_table(found, radius))
+                         _formations_table(found, radius, float(first_depth[0]) if len(first_depth) else math.nan))
 
 
-def _formations_table(found: list[dict[str, Any]], radius: float) -> Table:
-    """OperatingPointFit.formations() as a Table of FORMATIONS_COLUMNS."""
-    keys = ["formation", "top_m", "top_m_lo", "top_m_hi", "points", "levels", "a1_N", "a1_N_lo", "a1_N_hi",
+def _formations_table(found: list[dict[str, Any]], radius: float, first_depth: float) -> Table:
+    """OperatingPointFit.formations() as a Table of FORMATIONS_COLUMNS; the first
+    formation's top_m is `first_depth` (its first window's start)."""
+    keys = ["top_m", "formation", "top_m_lo", "top_m_hi", "points", "levels", "a1_N", "a1_N_lo", "a1_N_hi",
             "a2_Nm", "a2_Nm_lo", "a2_Nm_hi", "eps_Pa", "eps_Pa_lo", "eps_Pa_hi"]
     out = [[f[k] for k in keys] + [f[k] / radius ** 2 if radius > 0 else math.nan
                                    for k in ("a2_Nm", "a2_Nm_lo", "a2_Nm_hi")] + [f["status"]] for f in found]
+    if out and math.isnan(out[0][0]):
+        out[0][0] = first_depth
     return Table(np.array(out, dtype=float).reshape(-1, len(FORMATIONS_COLUMNS)), FORMATIONS_COLUMNS)
 
 

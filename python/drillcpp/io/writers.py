@@ -30,6 +30,11 @@ def output_column(name: str, units: str = "si") -> tuple[str, str, float]:
     lbf/ft (``omega_bit_rad_s`` -> ``omega_bit_rpm``, the value / 0.10472)."""
     if units not in UNIT_SYSTEMS:
         raise InvalidInputError(f"--units must be one of {', '.join(UNIT_SYSTEMS)}, got {units!r}")
+    for bound in ("_lo", "_hi"):  # an interval's bound is in its estimate's unit: a1_N_lo -> a1_klbf_lo
+        if name.endswith(bound) and len(name) > len(bound):
+            stem, label, factor = output_column(name[:-len(bound)], units)
+            if label:
+                return stem + bound, label, factor
     for si, si_label, fs, field_label, unit in _SUFFIXES:
         if name.endswith(si) and len(name) > len(si):
             if units == "si" or not unit:
@@ -44,7 +49,11 @@ def _si_per(unit: str, si: str) -> float:
 
 
 def _mnemonic(name: str) -> str:
-    """A LAS mnemonic: the column name without its unit suffix, upper case (omega_bit_rpm -> OMEGA_BIT)."""
+    """A LAS mnemonic: the column name without its unit suffix, upper case (omega_bit_rpm -> OMEGA_BIT;
+    a1_klbf_lo -> A1_LO)."""
+    for bound in ("_lo", "_hi"):
+        if name.endswith(bound) and _mnemonic(name[:-len(bound)]) != name[:-len(bound)].upper():
+            return _mnemonic(name[:-len(bound)]) + bound.upper()
     for suffix in sorted({x for s in _SUFFIXES for x in (s[0], s[2])}, key=len, reverse=True):
         if name.endswith(suffix) and len(name) > len(suffix):
             return name[:-len(suffix)].upper()
