@@ -136,7 +136,7 @@ def test_the_demos_step_test_meets_the_issue_tolerances(tmp_path):
     the coupled truth on 1 m cells, 100 s per ROP level and 60 s per RPM
     level, rig channels only. a1 and a2 within 5 % at 100 Hz, 10 % from 1 s
     means and 15 % from 4 s means, the truth inside each 90 % interval, mu_k
-    within 1 % (measured: -4.1/-0.5 %, -2.2/-2.0 %, -4.1/-0.8 %). The fourth
+    within 1 % (measured: -1.9/-2.3 %, -2.2/-2.0 %, -4.1/-0.8 %). The fourth
     row is the high-rate observer at 100 Hz on a 2.5 m grid, its a1 split
     from its own operating-point fit (observer.split = fit): within 5 %
     (measured -1.1/-2.7 %; the gradient law alone gives -49 %)."""
