@@ -19,6 +19,8 @@
 #include <cstdint>
 #include <limits>
 
+#include "steady_window.hpp"
+
 namespace drillcpp {
 
 class FrictionWindows {
@@ -36,7 +38,7 @@ class FrictionWindows {
   FrictionWindows() = default;
   explicit FrictionWindows(const Settings& s) : s_(s) {}
   void reset() {
-    open_ = false;
+    win_.close();
     count_ = 0;
     interval_ = {};
   }
@@ -47,7 +49,7 @@ class FrictionWindows {
 
   template <class A>
   void serialize(A& a) {
-    a.io(open_), a.io(t0_), a.io(n_[0]), a.io(n_[1]), a.io(w_[0]), a.io(w_[1]), a.io(st_), a.io(sq_);
+    win_.serialize(a);
     for (double& m : mu_) a.io(m);
     a.io_in(count_, 0, std::numeric_limits<int>::max(), "count_");
     if (a.reading()) interval_ = compute();
@@ -56,10 +58,7 @@ class FrictionWindows {
  private:
   Interval compute() const;
   Settings s_;
-  bool open_ = false;
-  double t0_ = 0;
-  std::int64_t n_[2] = {0, 0};
-  double w_[2] = {0, 0}, st_ = 0, sq_ = 0;  // per half the speed's sum; the signed torque's sum and square sum
+  SteadyWindow win_;  // the open window: |omega| by halves (channel 0), the torque signed by the rotation
   std::array<double, kMaxWindows> mu_{};   // window estimates, ring
   int count_ = 0;                          // made ever (the ring's write position is count_ % kMaxWindows)
   Interval interval_;

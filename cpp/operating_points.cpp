@@ -80,7 +80,7 @@ void OperatingPoints::validate(const OperatingPointParams& p) {
 }
 
 void OperatingPoints::reset() {
-  open_ = false;
+  win_.close();
   count_ = 0;
   stick_slip_ = 0;
   tops_.fill(FormationTop{});
@@ -96,54 +96,42 @@ const OperatingPoint& OperatingPoints::point(int i) const {
 bool OperatingPoints::update(double t, double v, double omega, double tau_bit, bool on_bottom, double depth,
                              double wob) {
   const bool valid = std::isfinite(t) && std::isfinite(v) && std::isfinite(omega) && std::isfinite(tau_bit) &&
-                     on_bottom && v > 0 && omega > 0 && (!open_ || t > tlast_);
+                     on_bottom && v > 0 && omega > 0 && (!win_.open() || t > tlast_);
   if (!valid) {
-    open_ = false;  // the window ends without a point
+    win_.close();  // the window ends without a point
     return false;
   }
-  if (!open_) {
-    open_ = true;
-    t0_ = t;
-    half_[0] = half_[1] = Half{};
-    st_ = sq_ = sd_ = 0;
+  if (!win_.open()) {
+    win_.start(t);
+    sd_ = 0;
     nd_ = 0;
     d0_ = d1_ = NAN;
   }
   tlast_ = t;
-  Half& h = half_[t - t0_ < 0.5 * p_.window_s ? 0 : 1];
-  ++h.n;
-  h.v += v, h.w += omega;
-  if (std::isfinite(wob)) h.wob += wob, ++h.nwob;
-  st_ += tau_bit;
-  sq_ += tau_bit * tau_bit;
+  win_.add(t, p_.window_s, {v, omega, wob}, tau_bit);
   if (std::isfinite(depth)) {
     sd_ += depth, ++nd_;
     if (!std::isfinite(d0_)) d0_ = depth;
     d1_ = depth;
   }
-  if (t - t0_ < p_.window_s) return false;
+  if (!win_.full(t, p_.window_s)) return false;
   const int before = count_;
   close_window();
-  open_ = false;
+  win_.close();
   return count_ != before;
 }
 
 void OperatingPoints::close_window() {
-  const Half &a = half_[0], &b = half_[1];
-  if (a.n == 0 || b.n == 0) return;  // samples too sparse for two halves
-  const double n = static_cast<double>(a.n + b.n);
-  const double mv = (a.v + b.v) / n, mw = (a.w + b.w) / n;
-  const auto drift = [](double sa, std::int64_t na, double sb, std::int64_t nb, double mean) {
-    return std::abs(sa / static_cast<double>(na) - sb / static_cast<double>(nb)) / std::abs(mean);
-  };
-  if (!(drift(a.v, a.n, b.v, b.n, mv) <= p_.steady_rel) || !(drift(a.w, a.n, b.w, b.n, mw) <= p_.steady_rel)) return;
+  if (!win_.halves(kV)) return;  // samples too sparse for two halves
+  const double mv = win_.mean(kV), mw = win_.mean(kOmega);
+  if (!(win_.drift(kV) <= p_.steady_rel) || !(win_.drift(kOmega) <= p_.steady_rel)) return;
   double wob = NAN;
-  if (a.nwob > 0 && b.nwob > 0) {
-    wob = (a.wob + b.wob) / static_cast<double>(a.nwob + b.nwob);
-    if (!(drift(a.wob, a.nwob, b.wob, b.nwob, wob) <= p_.wob_drift_rel)) return;  // WOB still building: not steady
+  if (win_.halves(kWob)) {
+    wob = win_.mean(kWob);
+    if (!(win_.drift(kWob) <= p_.wob_drift_rel)) return;  // WOB still building: not steady
   }
-  const double tau = st_ / n, var = std::max(0.0, sq_ / n - tau * tau);
-  if (!(std::sqrt(var) <= p_.torque_cv_max * std::abs(tau))) {  // stick-slip: the mean is not the law's
+  const double tau = win_.torque_mean();
+  if (!(win_.torque_sd() <= p_.torque_cv_max * std::abs(tau))) {  // stick-slip: the mean is not the law's
     ++stick_slip_;
     return;
   }
@@ -308,7 +296,7 @@ OperatingFit OperatingPoints::fit_range(int first, int last) const {
 // A member added to OperatingPoints must be listed in serialize() (or be a
 // setting in OperatingPointParams); then update this size
 // (tests/cpp/test_checkpoint.cpp checks that a restored copy continues bit for bit).
-static_assert(sizeof(OperatingPoints) == sizeof(OperatingPointParams) + 19640,
+static_assert(sizeof(OperatingPoints) == sizeof(OperatingPointParams) + 19664,
               "OperatingPoints changed: list the new member in serialize(), then update this size");
 
 }  // namespace drillcpp

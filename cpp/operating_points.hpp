@@ -61,6 +61,8 @@
 #include <cstdint>
 #include <limits>
 
+#include "steady_window.hpp"
+
 namespace drillcpp {
 
 struct OperatingPointParams {
@@ -146,9 +148,8 @@ class OperatingPoints {
   // The run state (cpp/checkpoint.hpp's archive convention).
   template <class A>
   void serialize(A& a) {
-    a.io(t0_), a.io(tlast_);
-    for (Half& h : half_) a.io(h.n), a.io(h.nwob), a.io(h.v), a.io(h.w), a.io(h.wob);
-    a.io(st_), a.io(sq_), a.io(sd_), a.io(nd_), a.io(d0_), a.io(d1_), a.io(open_);
+    win_.serialize(a);
+    a.io(tlast_), a.io(sd_), a.io(nd_), a.io(d0_), a.io(d1_);
     a.io_in(stick_slip_, std::int64_t(0), std::numeric_limits<std::int64_t>::max(), "stick_slip_");
     for (OperatingPoint& q : pts_) a.io(q.x), a.io(q.tau), a.io(q.depth), a.io(q.wob), a.io(q.t), a.io(q.d0), a.io(q.d1), a.io(q.dev), a.io(q.outlier);
     a.io_in(count_, 0, std::numeric_limits<int>::max(), "count_");
@@ -167,19 +168,15 @@ class OperatingPoints {
   int oldest() const { return count_ - point_count(); }  // index of the oldest point kept
   const FormationTop& top_of(int formation) const { return tops_[static_cast<std::size_t>(formation % kMaxFormations)]; }
   OperatingPointParams p_;
-  // the current window: per half (0, 1) the sample count and the sums of V,
-  // omega and WOB; over the whole window torque and depth
-  struct Half {
-    std::int64_t n = 0, nwob = 0;
-    double v = 0, w = 0, wob = 0;
-  };
-  double t0_ = 0, tlast_ = 0;
-  Half half_[2];
-  double st_ = 0, sq_ = 0, sd_ = 0;  // sums of the torque, its square and the depth
-  double d0_ = NAN, d1_ = NAN;        // the window's first and last finite depth
-  std::int64_t stick_slip_ = 0;       // windows left out for stick-slip
-  std::int64_t nd_ = 0;
-  bool open_ = false;
+  // the current window: V, omega and the WOB by halves, the torque on bit
+  // (cpp/steady_window.hpp); its depths here
+  enum { kV = 0, kOmega = 1, kWob = 2 };
+  SteadyWindow win_;
+  double tlast_ = 0;
+  double sd_ = 0;               // sum of the depths
+  double d0_ = NAN, d1_ = NAN;  // the window's first and last finite depth
+  std::int64_t stick_slip_ = 0;  // windows left out for stick-slip
+  std::int64_t nd_ = 0;          // depths summed
   std::array<OperatingPoint, kMaxPoints> pts_{};
   int count_ = 0;  // points ever made (the ring's write position is count_ % kMaxPoints)
   std::array<FormationTop, kMaxFormations> tops_{};  // formation k's top at k % kMaxFormations
