@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 import drillcpp as dc
-from drillcpp.estimate import FOLLOW_DEPTH_M, estimate_file, measurement_matrix
+from drillcpp.depth_follow import FOLLOW_DEPTH_M
+from drillcpp.estimate import estimate_file, measurement_matrix
 
 ROOT = Path(__file__).resolve().parents[1]
 KEYS = ("t_s", "omega_td_rad_s", "tau_top_Nm", "bit_depth_m", "hole_depth_m")

@@ -23,7 +23,7 @@ from ._stream import Decimator, Progress, check_array_size, check_disk
 from ._table import EST_COLUMNS, MEAS_COLUMNS, ColumnData, Table, as_columns
 from .case import Case, CaseError
 from ._state import StateFile, signals_held
-from .depth_follow import FOLLOW_DEPTH_M, DepthFollower  # noqa: F401 (FOLLOW_DEPTH_M: the rule's threshold)
+from .depth_follow import DepthFollower
 from .formation import COLUMNS as FORMATION_COLUMNS
 from .formation import FormationLog, bit_radius
 from .observer import FLAG_CLOCK_STALLED, Observer
