@@ -1333,7 +1333,9 @@ int drillcpp_opfit_result(const drillcpp_opfit* f, double* out, size_t cols) {
 
 int drillcpp_opfit_formation_count(const drillcpp_opfit* f, size_t* n) {
   if (!f) return kNullHandle;
-  return op_count(f->err, "opfit_formation_count", n, static_cast<size_t>(f->fit.formation_count()));
+  return guarded(&f->err, [&] {
+    return op_count(f->err, "opfit_formation_count", n, static_cast<size_t>(f->fit.formation_count()));
+  });
 }
 
 int drillcpp_opfit_formation(const drillcpp_opfit* f, size_t i, double* out, size_t cols) {
@@ -1344,7 +1346,7 @@ int drillcpp_opfit_formation(const drillcpp_opfit* f, size_t i, double* out, siz
 
 int drillcpp_opfit_point_count(const drillcpp_opfit* f, size_t* n) {
   if (!f) return kNullHandle;
-  return op_count(f->err, "opfit_point_count", n, static_cast<size_t>(f->fit.point_count()));
+  return guarded(&f->err, [&] { return op_count(f->err, "opfit_point_count", n, static_cast<size_t>(f->fit.point_count())); });
 }
 
 int drillcpp_opfit_point(const drillcpp_opfit* f, size_t i, double* out, size_t cols) {
@@ -1354,7 +1356,9 @@ int drillcpp_opfit_point(const drillcpp_opfit* f, size_t i, double* out, size_t 
 
 int drillcpp_obs_split_point_count(const drillcpp_obs* o, size_t* n) {
   if (!o) return kNullHandle;
-  return op_count(o->err, "obs_split_point_count", n, static_cast<size_t>(o->obs.split().accumulator().point_count()));
+  return guarded(&o->err, [&] {
+    return op_count(o->err, "obs_split_point_count", n, static_cast<size_t>(o->obs.split().accumulator().point_count()));
+  });
 }
 
 int drillcpp_obs_split_point(const drillcpp_obs* o, size_t i, double* out, size_t cols) {
@@ -1364,8 +1368,10 @@ int drillcpp_obs_split_point(const drillcpp_obs* o, size_t i, double* out, size_
 
 int drillcpp_obs_split_formation_count(const drillcpp_obs* o, size_t* n) {
   if (!o) return kNullHandle;
-  return op_count(o->err, "obs_split_formation_count", n,
-                  static_cast<size_t>(o->obs.split().accumulator().formation_count()));
+  return guarded(&o->err, [&] {
+    return op_count(o->err, "obs_split_formation_count", n,
+                    static_cast<size_t>(o->obs.split().accumulator().formation_count()));
+  });
 }
 
 int drillcpp_obs_split_formation(const drillcpp_obs* o, size_t i, double* out, size_t cols) {

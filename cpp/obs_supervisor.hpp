@@ -59,6 +59,13 @@ class Supervisor {
   Phase phase() const { return phase_; }
   bool on_bottom_phase() const { return phase_ == Phase::OnBottomSettling || phase_ == Phase::OnBottomTuning; }
   bool axial_info() const { return axial_info_; }
+  // The string moved to put its bit at `bit_depth` (drillcpp_obs_set_bit_depth):
+  // the own tracking follows, the hole no shallower than the bit.
+  void move_bit(double bit_depth) {
+    axial_.bit_depth = bit_depth;
+    axial_.hole_depth = std::max(axial_.hole_depth, bit_depth);
+    axial_.on_bottom = axial_.bit_depth >= axial_.hole_depth;
+  }
   std::int64_t changes() const { return log_count_; }
   const PhaseChange& change(std::int64_t i) const { return log_[static_cast<std::size_t>(i % kLogSize)]; }
 

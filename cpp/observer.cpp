@@ -160,6 +160,7 @@ void Observer::adopt(const Observer& old) {
   copy_run_state(old.input_, input_);
   copy_run_state(old.health_, health_);
   copy_run_state(old.supervisor_, supervisor_);
+  supervisor_.move_bit(model_->initial_bit_depth);  // its own depth tracking: the bit where the string now puts it
   copy_run_state(old.split_, split_);
   copy_run_state(old.friction_, friction_);
   laws_.adopt(old.laws_, old.started_);

@@ -173,7 +173,10 @@ void OperatingPoints::detect_change() {
     pend_ = -1, pend_n_ = 0;
     return;
   }
-  if (!goes_on) pend_ = newest, pend_n_ = 0, pend_sign_ = side;
+  if (!goes_on) {  // a new run; one waiting on the other side departed alone: outliers
+    for (int k = std::max(pend_, first); pend_ >= 0 && k < newest; ++k) at(k).outlier = true;
+    pend_ = newest, pend_n_ = 0, pend_sign_ = side;
+  }
   if (++pend_n_ < p_.change_points) return;
   // The new formation began where the departure did: the windows just before
   // the run that departed on its side by more than half of change_rel (a
@@ -195,10 +198,19 @@ void OperatingPoints::detect_change() {
   top.top_hi = at(pend_).d0;
   top.top_lo = pend_ - 1 >= first ? at(pend_ - 1).d1 : top.top_hi;
   if (!std::isfinite(top.top_lo)) top.top_lo = top.top_hi;
+  if (!std::isfinite(top.top_hi)) top.top_hi = top.top_lo;  // a window without depths: the other bound
   top.top = 0.5 * (top.top_lo + top.top_hi);
   ++changes_;
   tops_[static_cast<std::size_t>(changes_ % kMaxFormations)] = top;
   pend_ = -1, pend_n_ = 0;
+}
+
+void OperatingPoints::check_restored() const {
+  const auto bad = [](const std::string& what) { throw InputError("checkpoint: operating points: " + what + " (corrupted)"); };
+  if (pend_ >= 0 && (pend_ < std::max(top_of(changes_).first, oldest()) || (pend_sign_ != 1 && pend_sign_ != -1)))
+    bad("a waiting run outside the current formation's points kept");
+  for (int k = std::max(1, changes_ + 1 - kMaxFormations + 1); k <= changes_; ++k)
+    if (!(top_of(k).first > top_of(k - 1).first)) bad("formation tops out of order");
 }
 
 OperatingFit OperatingPoints::fit() const {
@@ -235,6 +247,7 @@ OperatingFit OperatingPoints::fit_range(int first, int last) const {
     if (!at(k).outlier && (!std::isfinite(newest) || !std::isfinite(d) || std::abs(newest - d) <= p_.depth_span_m))
       idx[m++] = k;
   }
+  if (m == 0) return f;  // every point kept in the range an outlier
   auto point = [this](int k) -> const OperatingPoint& { return at(k); };
   std::sort(idx.begin(), idx.begin() + m, [&](int a, int b) { return point(a).x < point(b).x; });
   std::array<double, kMaxPoints> lx{}, ly{};

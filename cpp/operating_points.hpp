@@ -155,12 +155,17 @@ class OperatingPoints {
     a.io_in(count_, 0, std::numeric_limits<int>::max(), "count_");
     for (FormationTop& f : tops_) a.io_in(f.first, 0, count_, "tops_.first"), a.io(f.top), a.io(f.top_lo), a.io(f.top_hi);
     a.io_in(changes_, 0, count_, "changes_");
-    a.io_in(pend_, -1, count_, "pend_"), a.io_in(pend_n_, 0, count_, "pend_n_"), a.io_in(pend_sign_, -1, 1, "pend_sign_");
+    a.io_in(pend_, -1, count_ - 1, "pend_"), a.io_in(pend_n_, 0, p_.change_points - 1, "pend_n_");
+    a.io_in(pend_sign_, -1, 1, "pend_sign_");
+    if (a.reading()) check_restored();
   }
 
  private:
   void close_window();
   void detect_change();  // the newest point against its formation's law
+  // After a checkpoint is read: the waiting run and the formation tops
+  // consistent with the points kept (InputError "corrupted" otherwise).
+  void check_restored() const;
   // The fit over the points with index (among all ever made) in [first, last) still kept.
   OperatingFit fit_range(int first, int last) const;
   const OperatingPoint& at(int k) const { return pts_[static_cast<std::size_t>(k % kMaxPoints)]; }

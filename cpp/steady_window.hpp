@@ -12,6 +12,7 @@
 //     (stick-slip beyond a share).
 // Owns: only its run state (serialize() lists it). add() allocates nothing.
 #pragma once
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 

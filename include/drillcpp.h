@@ -528,7 +528,9 @@ DRILLCPP_API int drillcpp_obs_reset(drillcpp_obs* o);
  * it while the string is in slips or at rest). Allocates: not for the step
  * loop. A refused depth (no room for the top section, beyond the survey)
  * leaves the observer as it was. A checkpoint saved after it loads into an
- * observer of the same case moved to the same depth. */
+ * observer of the same case moved to the same depth. The text of
+ * drillcpp_obs_warnings is the new string's: a pointer it gave before is no
+ * longer valid. */
 DRILLCPP_API int drillcpp_obs_set_bit_depth(drillcpp_obs* o, double bit_depth);
 /* One measurement row (meas_cols >= 3 doubles, DRILLCPP_MEAS_*; missing
  * optional columns are "not provided") in, one estimate row (est_cols

@@ -318,6 +318,10 @@ MUTANTS = [
            "mu_s_ = old.mu_s_, a1_ = old.a1_, a2_ = old.a2_;", "string follows the depth: mu_k not carried over"),
     Mutant("cpp/observer.cpp", "  copy_run_state(old.split_, split_);\n", "",
            "string follows the depth: the operating points left behind at a connection"),
+    Mutant("cpp/observer.cpp", "  supervisor_.move_bit(model_->initial_bit_depth);", "",
+           "string follows the depth: the supervisor's own bit tracking left at the old string's"),
+    Mutant("cpp/operating_points.cpp", "  if (!std::isfinite(top.top_hi)) top.top_hi = top.top_lo;", "",
+           "formations: a first window without depths leaves the top NaN"),
 ]
 
 

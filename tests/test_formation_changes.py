@@ -113,6 +113,47 @@ def test_one_odd_window_is_no_change_and_stays_out():
         assert r["a1_N"] == pytest.approx(A1, rel=0.02) and r["points"] == len(np.asarray(pts["outlier"])) - 1
 
 
+def test_a_run_replaced_by_one_on_the_other_side_stays_out():
+    """change_points = 3: two windows at +20 % then one at -20 % and the law
+    again. Neither run is confirmed; all three departed alone (the first run
+    was cut by the other side's), so all three are outliers and the law is
+    found as without them (they went back into the fit before)."""
+    rng = np.random.default_rng(12)
+    rows = two_rock_log(STEPS + [(30, 65)] * 2, 1e9, A1, rng, noise=5.0)
+    with fit_of(rows, change_points=3) as clean:
+        a1_clean = clean.result()["a1_N"]
+    t = rows[:, 0]
+    win = [(t > 530 + 21 * i) & (t <= 550 + 21 * i) for i in range(3)]
+    with fit_of(rows, change_points=3) as probe:  # where the windows of that hold close
+        ends = np.asarray(probe.points()["t_s"])
+    hold = ends[ends > 500][1:4]
+    for end, factor in zip(hold, (1.2, 1.2, 0.8)):
+        rows[(t > end - 20.0) & (t <= end), 3] *= factor
+    with fit_of(rows, change_points=3) as f:
+        pts = f.points()
+        out = np.asarray(pts["outlier"]) == 1
+        assert len(f.formations()) == 1 and out.sum() == 3, np.asarray(pts["departure"])
+        assert f.result()["a1_N"] == pytest.approx(a1_clean, rel=1e-3)
+
+
+def test_a_departing_window_without_depths_still_gives_a_top():
+    """The first window of the new rock has no depth (the depth channel
+    dropped out for it): the top is the other bound, not NaN."""
+    levels = STEPS + [(30, 65)] + STEPS
+    top = top_after(levels, 5, 0.45)
+    rows = two_rock_log(levels, top, 1.5 * A1, np.random.default_rng(7))
+    with fit_of(rows) as f:
+        first_new = f.formations()[1]["top_m_hi"]
+        pts = f.points()
+        end = float(np.asarray(pts["t_s"])[np.asarray(pts["depth_first_m"]) == first_new][0])
+    t = rows[:, 0]
+    rows[(t > end - 20.5) & (t <= end), 5] = np.nan  # that window's depths gone (not the one before's)
+    with fit_of(rows) as f:
+        b = f.formations()[1]
+        assert np.isfinite(b["top_m"]) and b["top_m_lo"] == b["top_m_hi"] == b["top_m"]
+        assert b["top_m"] == pytest.approx(top, abs=30 / 3600 * 45)
+
+
 def test_a_run_that_fades_below_change_rel_still_makes_the_change():
     """A departure of 15 % in the first window below the top and 7 % in the
     next (above half of change_rel): hysteresis makes the two a run, so the

@@ -75,6 +75,25 @@ def test_a_moved_observer_is_the_one_built_there(longer):
         np.testing.assert_array_equal(np.asarray(moved.run(meas)), np.asarray(built.run(meas2)))
 
 
+def test_a_moved_observer_tracks_its_bit_there_without_depth_channels(longer):
+    """A log with no depth or on-bottom channel: the observer's own tracking
+    (the bit from the block's velocity) moves with the string, so the moved
+    observer decides on and off bottom as the one built there (the rows to
+    the bit). Before, it kept the old string's bit and hole."""
+    there = base()
+    there.sections[0].length_m += 50.0
+    there.drilling.bit_depth_m, there.drilling.hole_depth_m = 1800.0, 1800.0
+    rop_only = {k: longer[k] for k in ("t_s", "omega_td_rad_s", "tau_top_Nm")}
+    rop_only["rop_m_s"] = np.zeros_like(rop_only["t_s"])
+    meas, oc = measurement_matrix(base(), rop_only)
+    meas2, oc2 = measurement_matrix(there, rop_only)
+    with dc.Observer(oc) as moved, dc.Observer(oc2) as built:
+        moved.set_bit_depth(1800.0)
+        a, b = moved.run(meas), built.run(meas2)
+        assert b["on_bottom"][-1] == 1  # the hole at the bit: on bottom from the start
+        np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
+
+
 def test_mu_k_on_a_longer_string(longer):
     """On the string 50 m longer: the case's fixed string reads mu_k 2.9 %
     high (the ratio of the two strings' torque per unit mu); moved to the
@@ -129,6 +148,18 @@ def test_the_string_is_moved_only_at_rest_and_beyond_the_threshold(connection):
         meas[:, MEAS_COLUMNS.index("bit_depth_m")] = 1790.0  # before the first sample: moved first, turning or not
         meas[:, MEAS_COLUMNS.index("omega_td_rad_s")] = 6.0
         assert run.cuts(meas) is None and obs.bit_depth == 1790.0 and run.moves == 1
+        # within one block: down a stand at rest, then back up (each against the depth after the move before)
+        meas[:, MEAS_COLUMNS.index("omega_td_rad_s")] = 0.0
+        meas[:, MEAS_COLUMNS.index("bit_depth_m")] = [1790, 1790, 1817.5, 1817.5, 1790.5, 1790.5, 1790.5, 1790.5]
+        assert run.cuts(meas) == [2, 4]
+    warned = []
+    with dc.Observer(base()) as obs:  # a depth the string cannot reach: warned once, never followed after
+        run = DepthFollower(obs, warned.append)
+        meas[:, MEAS_COLUMNS.index("bit_depth_m")] = [1750, 1750, 1e5, 1e5, 1800, 1800, 1800, 1800]
+        obs.run(meas[:1])
+        for r in run.cuts(meas[1:]) or []:
+            run.move(float(meas[1 + r, MEAS_COLUMNS.index("bit_depth_m")]), f"row {1 + r}")
+        assert len(warned) == 1 and "beyond the survey" in warned[0] and obs.bit_depth == 1750.0
     log, n = connection
     small = {k: v.copy() for k, v in log.items()}
     small["bit_depth_m"] = np.where(np.arange(len(small["t_s"])) >= n, 1750.0 + 0.9 * FOLLOW_DEPTH_M, 1750.0)

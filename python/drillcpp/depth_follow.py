@@ -41,17 +41,19 @@ class DepthFollower:
         if np.isnan(self.obs.last_time):  # not started: the first row may move it, turning or not
             rest[0] = True
         at, here = [], self.obs.bit_depth
-        for r in np.flatnonzero(rest & np.isfinite(depth) & (np.abs(depth - here) >= FOLLOW_DEPTH_M)):
+        for r in np.flatnonzero(rest & np.isfinite(depth)):  # against the depth after the moves before
             if abs(depth[r] - here) >= FOLLOW_DEPTH_M:
                 at.append(int(r))
                 here = depth[r]
         if at and at[0] == 0:
-            self.move(float(depth[0]), "the log's first row")
+            self.move(float(depth[0]), "the block's first row")
             at = at[1:]
         return at or None
 
     def move(self, depth: float, where: str) -> None:
         """obs.set_bit_depth(depth), counted in `moves`; refused: warned naming `where`, not followed again."""
+        if not self.enabled:
+            return
         try:
             self.obs.set_bit_depth(depth)
             self.moves += 1

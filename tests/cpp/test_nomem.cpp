@@ -114,6 +114,8 @@ int main() {
   starved("obs_set_bit_depth", [&] { return drillcpp_obs_set_bit_depth(o, obs_depth + 10.0); });
   REQUIRE(drillcpp_obs_info(o, DRILLCPP_OBS_INFO_BIT_DEPTH, &after) == DRILLCPP_OK && after == obs_depth);
   starved("obs_split_formation index", [&] { return drillcpp_obs_split_formation(o, 99, prof.data(), 3); });
+  starved("obs_split_point_count NULL", [&] { return drillcpp_obs_split_point_count(o, nullptr); });
+  starved("obs_split_formation_count NULL", [&] { return drillcpp_obs_split_formation_count(o, nullptr); });
   starved("case_get unknown", [&] { return drillcpp_case_get(c, 99999, &v); });
   starved("case_set range", [&] { return drillcpp_case_set(c, DRILLCPP_P_MU_STATIC, -5.0); });
   starved("case_get_section index", [&] { return drillcpp_case_get_section(c, 999, 0, &v); });
