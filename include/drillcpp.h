@@ -580,8 +580,8 @@ DRILLCPP_API const char* drillcpp_obs_warnings(const drillcpp_obs* o);
  * the whole checkpoint) and any count or index out of range. Continuing from
  * a checkpoint gives outputs bit-identical to the uninterrupted run. Neither
  * call allocates on success (the handle keeps a spare state to read into).
- * The buffer stays the caller's. Format 2 since ABI 1.6 (format 1, without
- * the checksum, is refused with a message saying so). */
+ * The buffer stays the caller's. Format 4 since ABI 1.10 (formats 1 to 3
+ * are refused with a message naming them; docs/ABI.md "Checkpoints"). */
 DRILLCPP_API int drillcpp_obs_save(const drillcpp_obs* o, void* buf, size_t size, size_t* written);
 /* Scalar information about an observer (ABI 1.2). */
 #define DRILLCPP_OBS_INFO_STARTED 0   /* 1 once a sample was accepted (since create, reset or load) */
