@@ -219,13 +219,18 @@ def test_the_page_is_installed_with_the_package():
 
 
 # ---- the server on real sockets ----
-@pytest.fixture
-def served():
-    feed = DashboardFeed(0.108, ring=6000, history=2000)
+def _serve(ring):
+    """A feed of `ring` rows behind a server on a free loopback port, stopped after."""
+    feed = DashboardFeed(0.108, ring=ring, history=2000)
     server = DashboardServer(feed, "127.0.0.1", 0)
     server.start()
     yield feed, server
     server.stop()
+
+
+@pytest.fixture
+def served():
+    yield from _serve(6000)
 
 
 def get(url, timeout=5):
@@ -254,11 +259,7 @@ def test_server_serves_the_page_its_scripts_and_the_data(served):
 
 @pytest.fixture
 def big():
-    feed = DashboardFeed(0.108, ring=30_000, history=2000)
-    server = DashboardServer(feed, "127.0.0.1", 0)
-    server.start()
-    yield feed, server
-    server.stop()
+    yield from _serve(30_000)
 
 
 def test_a_stalled_client_holds_up_neither_the_estimate_nor_other_clients(big):

@@ -2,6 +2,7 @@
 operating-point path for data at any rate, docs/OPERATING_POINTS.md "From a
 rig log"): on the paper's own truth with the rig's channels only, on bad
 logs, and on the real Volve log."""
+import math
 import warnings
 from pathlib import Path
 
@@ -152,3 +153,20 @@ def test_the_demos_step_test_meets_the_issue_tolerances(tmp_path):
     lines = step_test_lines(s)
     assert len(lines) == 5 and "100 Hz" in lines[1] and "[" in lines[1] and "observer" in lines[4]
     assert (tmp_path / "step_test.csv").stat().st_size > 0
+
+
+def test_a_first_formation_whose_windows_fell_out_has_no_top():
+    """On a long log the oldest windows fall out of the newest 256 (the full
+    Volve log: 18 formations): the first formation kept with no window left
+    gets no top, not the depth of a later formation's window (it read 734.6 m
+    below the next top at 733.0 m)."""
+    from drillcpp.rig_log import _formations_table
+    gone = {k: math.nan for k in ("top_m", "top_m_lo", "top_m_hi", "a1_N", "a1_N_lo", "a1_N_hi", "a2_Nm", "a2_Nm_lo",
+                                  "a2_Nm_hi", "eps_Pa", "eps_Pa_lo", "eps_Pa_hi")}
+    first = {**gone, "formation": 0, "points": 0, "levels": 0, "status": 1}
+    later = {**gone, "formation": 1, "points": 3, "levels": 1, "status": 2, "top_m": 733.0}
+    t = _formations_table([first, later], 0.108, 734.6)
+    assert np.isnan(t["top_m"][0]) and t["top_m"][1] == 733.0
+    kept = _formations_table([{**first, "points": 4}, later], 0.108, 730.0)
+    assert kept["top_m"][0] == 730.0
+

@@ -231,12 +231,13 @@ def sense(log: Mapping[str, Any], case: Any, *, states: Mapping[str, Any] | None
 
 def _formations_table(found: list[dict[str, Any]], radius: float, first_depth: float) -> Table:
     """OperatingPointFit.formations() as a Table of FORMATIONS_COLUMNS; the first
-    formation's top_m is `first_depth` (its first window's start)."""
+    formation's top_m is `first_depth` (the oldest window kept) while its own
+    windows are kept, else NaN (on a long log they fall out of the newest 256)."""
     keys = ["top_m", "formation", "top_m_lo", "top_m_hi", "points", "levels", "a1_N", "a1_N_lo", "a1_N_hi",
             "a2_Nm", "a2_Nm_lo", "a2_Nm_hi", "eps_Pa", "eps_Pa_lo", "eps_Pa_hi"]
     out = [[f[k] for k in keys] + [f[k] / radius ** 2 if radius > 0 else math.nan
                                    for k in ("a2_Nm", "a2_Nm_lo", "a2_Nm_hi")] + [f["status"]] for f in found]
-    if out and math.isnan(out[0][0]):
+    if out and math.isnan(out[0][0]) and found[0]["points"] > 0:  # its windows still kept: the first is the oldest
         out[0][0] = first_depth
     return Table(np.array(out, dtype=float).reshape(-1, len(FORMATIONS_COLUMNS)), FORMATIONS_COLUMNS)
 
